@@ -1,0 +1,282 @@
+//! The abstract syntax tree of a constitution file, as the parser classifies it. No meaning: names are not
+//! resolved, numbers are not checked, probabilities are not evaluated. Every node carries its `Span`.
+//!
+//! A file is a list of items. Clauses keep ProbLog's shapes: a (possibly probabilistic) fact or rule, an
+//! annotated disjunction, or a distributional clause `head ~ dist(...)`. The directives `query/1`,
+//! `evidence/1,2` and `doubt_feature/2`, and the stdlib's `:- builtin(...)` declarations, are items of their
+//! own, so that later phases never re-discover them from clause shapes.
+
+use crate::span::Span;
+
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SourceFile {
+    pub items: Vec<Item>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Item {
+    Clause(Clause),
+    Query(Query),
+    Evidence(Evidence),
+    DoubtFeature(DoubtFeature),
+    Builtin(BuiltinDecl),
+    /// Any other `:- Goal.` directive, e.g. `:- use_module(library(lists)).`; the compiler decides.
+    Directive(Term),
+}
+
+impl Item {
+    pub fn span(&self) -> Span {
+        match self {
+            Item::Clause(clause) => clause.span,
+            Item::Query(query) => query.span,
+            Item::Evidence(evidence) => evidence.span,
+            Item::DoubtFeature(feature) => feature.span,
+            Item::Builtin(builtin) => builtin.span,
+            Item::Directive(term) => term.span,
+        }
+    }
+}
+
+/// `head.`, `head :- body.`, `p :: head :- body.`, `p1::h1; p2::h2 :- body.`, `head ~ dist :- body.`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clause {
+    pub head: Head,
+    pub body: Option<Body>,
+    /// Text of the `%!` doc comment lines directly above the clause, joined by newlines.
+    pub doc: Option<String>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Head {
+    /// `a(X)` or `p :: a(X)`; `prob` is the annotation as written (a number, `1/10`, a variable, ...).
+    Atom { prob: Option<Term>, atom: Term },
+    /// `p1::h1; p2::h2; ...`, an annotated disjunction with at least two choices.
+    Disjunction(Vec<Choice>),
+    /// `atom ~ dist(params...)`, a distributional clause; `dist` is kept as a term.
+    Distribution { atom: Term, dist: Term },
+}
+
+/// One `p :: atom` alternative of an annotated disjunction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Choice {
+    pub prob: Term,
+    pub atom: Term,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub kind: BodyKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum BodyKind {
+    /// A call of a predicate: an atom (`true`, `fail`, `a`) or a compound (`p(X, y)`).
+    Goal(Term),
+    /// `\+ G` or `not(G)`.
+    Not(Box<Body>),
+    /// `G1, G2, ...` (at least two).
+    And(Vec<Body>),
+    /// `G1; G2; ...` (at least two).
+    Or(Vec<Body>),
+    /// `L op R` for an arithmetic comparison.
+    Compare(CompareOp, Term, Term),
+    /// `L is R`.
+    Is(Term, Term),
+    /// `L = R`.
+    Unify(Term, Term),
+    /// `L \= R`.
+    NotUnify(Term, Term),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum CompareOp {
+    Lt,
+    Gt,
+    Le,
+    Ge,
+    Eq,
+    Ne,
+}
+
+impl CompareOp {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CompareOp::Lt => "<",
+            CompareOp::Gt => ">",
+            CompareOp::Le => "=<",
+            CompareOp::Ge => ">=",
+            CompareOp::Eq => "=:=",
+            CompareOp::Ne => "=\\=",
+        }
+    }
+
+    pub fn from_str(text: &str) -> Option<CompareOp> {
+        Some(match text {
+            "<" => CompareOp::Lt,
+            ">" => CompareOp::Gt,
+            "=<" => CompareOp::Le,
+            ">=" => CompareOp::Ge,
+            "=:=" => CompareOp::Eq,
+            "=\\=" => CompareOp::Ne,
+            _ => return None,
+        })
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Term {
+    pub kind: TermKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum TermKind {
+    /// A variable; `_` is the anonymous variable, `_Name` a named one that is allowed to be a singleton.
+    Var(String),
+    /// An atom, also a quoted one (`'New York'`); the name is stored unquoted.
+    Atom(String),
+    Int(i64),
+    Float(f64),
+    /// A double-quoted string.
+    Str(String),
+    /// `f(a1, ..., an)` with n >= 1; operators that are not arithmetic (`,`, `;`, `:-`, `::`, `~`,
+    /// comparisons, `\+`) appear as compounds with the operator as functor when nested inside a term.
+    Compound(String, Vec<Term>),
+    /// `[a, b | Tail]`; `[]` is `List(vec![], None)`.
+    List(Vec<Term>, Option<Box<Term>>),
+    /// `{a, b, c}`: a set of values (the categorical domain of a doubt feature).
+    Set(Vec<Term>),
+    /// An arithmetic expression `L op R`.
+    BinOp(ArithOp, Box<Term>, Box<Term>),
+    /// Unary minus `-T`.
+    Neg(Box<Term>),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ArithOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    IntDiv,
+    Mod,
+    Pow,
+}
+
+impl ArithOp {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ArithOp::Add => "+",
+            ArithOp::Sub => "-",
+            ArithOp::Mul => "*",
+            ArithOp::Div => "/",
+            ArithOp::IntDiv => "//",
+            ArithOp::Mod => "mod",
+            ArithOp::Pow => "**",
+        }
+    }
+
+    /// Binding strength as in Prolog: 500 for `+ -`, 400 for `* / // mod`, 200 for `**` and `^`.
+    pub fn precedence(self) -> u32 {
+        match self {
+            ArithOp::Add | ArithOp::Sub => 500,
+            ArithOp::Mul | ArithOp::Div | ArithOp::IntDiv | ArithOp::Mod => 400,
+            ArithOp::Pow => 200,
+        }
+    }
+}
+
+impl Term {
+    pub fn new(kind: TermKind, span: Span) -> Term {
+        Term { kind, span }
+    }
+
+    /// Name and arity when the term is an atom or a compound (a callable term).
+    pub fn functor(&self) -> Option<(&str, usize)> {
+        match &self.kind {
+            TermKind::Atom(name) => Some((name.as_str(), 0)),
+            TermKind::Compound(name, args) => Some((name.as_str(), args.len())),
+            _ => None,
+        }
+    }
+
+    /// The arguments of a compound (empty for an atom or anything else).
+    pub fn args(&self) -> &[Term] {
+        match &self.kind {
+            TermKind::Compound(_, args) => args,
+            _ => &[],
+        }
+    }
+
+    /// Calls `visit` on every variable occurrence, left to right.
+    pub fn for_each_var<'a>(&'a self, visit: &mut impl FnMut(&'a str, Span)) {
+        match &self.kind {
+            TermKind::Var(name) => visit(name, self.span),
+            TermKind::Atom(_) | TermKind::Int(_) | TermKind::Float(_) | TermKind::Str(_) => {}
+            TermKind::Compound(_, args) | TermKind::Set(args) => {
+                args.iter().for_each(|arg| arg.for_each_var(visit))
+            }
+            TermKind::List(items, tail) => {
+                items.iter().for_each(|item| item.for_each_var(visit));
+                if let Some(tail) = tail {
+                    tail.for_each_var(visit);
+                }
+            }
+            TermKind::BinOp(_, lhs, rhs) => {
+                lhs.for_each_var(visit);
+                rhs.for_each_var(visit);
+            }
+            TermKind::Neg(inner) => inner.for_each_var(visit),
+        }
+    }
+}
+
+/// `query(Atom).`
+#[derive(Clone, Debug, PartialEq)]
+pub struct Query {
+    pub atom: Term,
+    pub span: Span,
+}
+
+/// `evidence(Atom, true|false).` or `evidence(Atom).` (meaning true).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evidence {
+    pub atom: Term,
+    pub value: bool,
+    pub span: Span,
+}
+
+/// `doubt_feature(Name, {c1, c2}).` or `doubt_feature(Name, [Lo, Hi]).`
+#[derive(Clone, Debug, PartialEq)]
+pub struct DoubtFeature {
+    pub name: String,
+    pub name_span: Span,
+    pub domain: DoubtDomain,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum DoubtDomain {
+    /// `{c1, c2, ...}`: the values as written (the checker wants atoms, distinct, at least one).
+    Categorical(Vec<Term>),
+    /// `[Lo, Hi]`: the bounds as written (the checker wants numbers with Lo < Hi).
+    Continuous(Term, Term),
+}
+
+/// `:- builtin(name(type1, ..., typeN), kind).` in a stdlib file, with its `%!` doc comment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuiltinDecl {
+    pub name: String,
+    pub name_span: Span,
+    /// Argument types as written: `location`, `tag`, `number`, `integer`, `atom`, `list`, `term`.
+    pub params: Vec<(String, Span)>,
+    /// `probability` (a probabilistic fact per argument tuple), `normal` (a normal random variable),
+    /// `deterministic` (a logical builtin).
+    pub kind: String,
+    pub kind_span: Span,
+    pub doc: Option<String>,
+    pub span: Span,
+}
