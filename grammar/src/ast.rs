@@ -113,7 +113,7 @@ impl CompareOp {
         }
     }
 
-    pub fn from_str(text: &str) -> Option<CompareOp> {
+    pub fn parse(text: &str) -> Option<CompareOp> {
         Some(match text {
             "<" => CompareOp::Lt,
             ">" => CompareOp::Gt,

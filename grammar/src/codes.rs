@@ -31,7 +31,7 @@ macro_rules! codes {
                 match self { $( Code::$variant => crate::diagnostic::Severity::$severity, )* }
             }
 
-            pub fn from_str(text: &str) -> Option<Code> {
+            pub fn parse(text: &str) -> Option<Code> {
                 match text { $( $text => Some(Code::$variant), )* _ => None }
             }
         }

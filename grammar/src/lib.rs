@@ -6,9 +6,13 @@
 //! and recovers at the next `.`, so several syntax errors in one file are all reported.
 
 pub mod ast;
+mod classify;
 pub mod codes;
 pub mod diagnostic;
+mod parser;
+pub mod print;
 pub mod span;
+pub mod token;
 
 pub use codes::Code;
 pub use diagnostic::{Diagnostic, Label, Severity};
@@ -17,6 +21,5 @@ pub use span::{LineIndex, Span};
 /// Parses a whole file, tolerantly: the result holds every item that parsed, the diagnostics every
 /// problem. Callers that need a clean file (the CLI) check `diagnostic::has_errors`.
 pub fn parse(source: &str) -> (ast::SourceFile, Vec<Diagnostic>) {
-    let _ = source;
-    (ast::SourceFile::default(), Vec::new())
+    parser::parse(source)
 }

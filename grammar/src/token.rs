@@ -1,0 +1,267 @@
+//! The lexer: logos turns source text into tokens with byte spans.
+//!
+//! Comments and whitespace are skipped; `%!` doc comments are kept as their own token so that the parser
+//! driver can attach them to the next item. A character that starts no token, an unterminated block
+//! comment or quote, and a number that does not fit become `Tok::Error` with a code, so the driver can report
+//! them and keep lexing: lexing never stops early and never panics.
+
+use crate::codes::Code;
+use logos::Logos;
+
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum LexError {
+    #[default]
+    UnexpectedCharacter,
+    UnterminatedComment,
+    UnterminatedString,
+    InvalidNumber,
+}
+
+impl LexError {
+    pub fn code(&self) -> Code {
+        match self {
+            LexError::UnexpectedCharacter => Code::UnexpectedCharacter,
+            LexError::UnterminatedComment => Code::UnterminatedComment,
+            LexError::UnterminatedString => Code::UnterminatedString,
+            LexError::InvalidNumber => Code::InvalidNumber,
+        }
+    }
+}
+
+#[derive(Logos, Clone, Debug, PartialEq)]
+#[logos(error = LexError)]
+#[logos(skip r"[ \t\r\n\f]+")]
+pub enum Tok {
+    #[regex(r"%![^\n]*", |lex| lex.slice()[2..].trim().to_string(), priority = 10)]
+    DocComment(String),
+    #[regex(r"%[^\n]*", logos::skip, priority = 5)]
+    #[token("/*", block_comment)]
+    Comment,
+
+    #[regex(r"[A-Z_][A-Za-z0-9_]*", |lex| lex.slice().to_string())]
+    Var(String),
+    #[regex(r"[a-z][A-Za-z0-9_]*", |lex| lex.slice().to_string())]
+    Name(String),
+    #[token("'", quoted_atom)]
+    QuotedName(String),
+    #[token("\"", string_literal)]
+    Str(String),
+    #[regex(r"[0-9]+", |lex| lex.slice().parse::<i64>().map_err(|_| LexError::InvalidNumber))]
+    Int(i64),
+    #[regex(r"[0-9]+\.[0-9]+([eE][+-]?[0-9]+)?", parse_float)]
+    #[regex(r"[0-9]+[eE][+-]?[0-9]+", parse_float)]
+    Float(f64),
+
+    #[token("(")]
+    LParen,
+    #[token(")")]
+    RParen,
+    #[token("[")]
+    LBracket,
+    #[token("]")]
+    RBracket,
+    #[token("{")]
+    LBrace,
+    #[token("}")]
+    RBrace,
+    #[token(",")]
+    Comma,
+    #[token("|")]
+    Bar,
+    #[token(".")]
+    Dot,
+    #[token(":-")]
+    Neck,
+    #[token("::")]
+    ProbSep,
+    #[token(";")]
+    Semicolon,
+    #[token("->")]
+    Arrow,
+    #[token("*->")]
+    SoftArrow,
+    #[token("!")]
+    Cut,
+    #[token("~")]
+    Tilde,
+    #[token("\\+")]
+    NotProvable,
+    #[token("=")]
+    Unify,
+    #[token("\\=")]
+    NotUnify,
+    #[token("==")]
+    Identical,
+    #[token("\\==")]
+    NotIdentical,
+    #[token("<")]
+    Lt,
+    #[token(">")]
+    Gt,
+    #[token("=<")]
+    Le,
+    #[token(">=")]
+    Ge,
+    #[token("=:=")]
+    ArithEq,
+    #[token("=\\=")]
+    ArithNe,
+    #[token("is")]
+    Is,
+    #[token("+")]
+    Plus,
+    #[token("-")]
+    Minus,
+    #[token("*")]
+    Star,
+    #[token("/")]
+    Slash,
+    #[token("//")]
+    DoubleSlash,
+    #[token("mod")]
+    Mod,
+    #[token("**")]
+    Power,
+    #[token("^")]
+    Caret,
+}
+
+/// Keywords and operator symbols of the lexer, for the test that the editor grammars agree with it.
+pub const KEYWORDS: &[&str] = &[
+    "is",
+    "mod",
+    "not",
+    "query",
+    "evidence",
+    "doubt_feature",
+    "builtin",
+];
+
+/// Every fixed symbol the lexer knows, for the editor-agreement and token-soup tests.
+pub const SYMBOLS: &[&str] = &[
+    "(", ")", "[", "]", "{", "}", ",", "|", ".", ":-", "::", ";", "->", "*->", "!", "~", "\\+",
+    "=", "\\=", "==", "\\==", "<", ">", "=<", ">=", "=:=", "=\\=", "+", "-", "*", "/", "//", "**",
+    "^",
+];
+
+fn parse_float(lex: &mut logos::Lexer<Tok>) -> Result<f64, LexError> {
+    match lex.slice().parse::<f64>() {
+        Ok(value) if value.is_finite() => Ok(value),
+        _ => Err(LexError::InvalidNumber),
+    }
+}
+
+fn block_comment(lex: &mut logos::Lexer<Tok>) -> logos::FilterResult<(), LexError> {
+    match lex.remainder().find("*/") {
+        Some(end) => {
+            lex.bump(end + 2);
+            logos::FilterResult::Skip
+        }
+        None => {
+            lex.bump(lex.remainder().len());
+            logos::FilterResult::Error(LexError::UnterminatedComment)
+        }
+    }
+}
+
+/// Reads up to the closing quote; `\x` escapes and a doubled quote stand for themselves.
+fn read_quoted(lex: &mut logos::Lexer<Tok>, quote: char) -> Result<String, LexError> {
+    let mut text = String::new();
+    let mut chars = lex.remainder().char_indices().peekable();
+    while let Some((offset, ch)) = chars.next() {
+        if ch == quote {
+            if let Some(&(_, next)) = chars.peek() {
+                if next == quote {
+                    chars.next();
+                    text.push(quote);
+                    continue;
+                }
+            }
+            lex.bump(offset + ch.len_utf8());
+            return Ok(text);
+        }
+        if ch == '\n' {
+            break;
+        }
+        if ch == '\\' {
+            match chars.next() {
+                Some((_, 'n')) => text.push('\n'),
+                Some((_, 't')) => text.push('\t'),
+                Some((_, escaped)) => text.push(escaped),
+                None => break,
+            }
+            continue;
+        }
+        text.push(ch);
+    }
+    // Unterminated: consume to the end of the line, so that lexing resumes on the next one.
+    let line_len = lex.remainder().find('\n').unwrap_or(lex.remainder().len());
+    lex.bump(line_len);
+    Err(LexError::UnterminatedString)
+}
+
+fn quoted_atom(lex: &mut logos::Lexer<Tok>) -> Result<String, LexError> {
+    read_quoted(lex, '\'')
+}
+
+fn string_literal(lex: &mut logos::Lexer<Tok>) -> Result<String, LexError> {
+    read_quoted(lex, '"')
+}
+
+impl std::fmt::Display for Tok {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Tok::DocComment(_) => write!(f, "doc comment"),
+            Tok::Comment => write!(f, "comment"),
+            Tok::Var(name) => write!(f, "variable `{name}`"),
+            Tok::Name(name) => write!(f, "atom `{name}`"),
+            Tok::QuotedName(name) => write!(f, "atom `'{name}'`"),
+            Tok::Str(_) => write!(f, "string"),
+            Tok::Int(value) => write!(f, "number `{value}`"),
+            Tok::Float(value) => write!(f, "number `{value}`"),
+            other => write!(f, "`{}`", symbol_text(other)),
+        }
+    }
+}
+
+fn symbol_text(tok: &Tok) -> &'static str {
+    match tok {
+        Tok::LParen => "(",
+        Tok::RParen => ")",
+        Tok::LBracket => "[",
+        Tok::RBracket => "]",
+        Tok::LBrace => "{",
+        Tok::RBrace => "}",
+        Tok::Comma => ",",
+        Tok::Bar => "|",
+        Tok::Dot => ".",
+        Tok::Neck => ":-",
+        Tok::ProbSep => "::",
+        Tok::Semicolon => ";",
+        Tok::Arrow => "->",
+        Tok::SoftArrow => "*->",
+        Tok::Cut => "!",
+        Tok::Tilde => "~",
+        Tok::NotProvable => "\\+",
+        Tok::Unify => "=",
+        Tok::NotUnify => "\\=",
+        Tok::Identical => "==",
+        Tok::NotIdentical => "\\==",
+        Tok::Lt => "<",
+        Tok::Gt => ">",
+        Tok::Le => "=<",
+        Tok::Ge => ">=",
+        Tok::ArithEq => "=:=",
+        Tok::ArithNe => "=\\=",
+        Tok::Is => "is",
+        Tok::Plus => "+",
+        Tok::Minus => "-",
+        Tok::Star => "*",
+        Tok::Slash => "/",
+        Tok::DoubleSlash => "//",
+        Tok::Mod => "mod",
+        Tok::Power => "**",
+        Tok::Caret => "^",
+        _ => "?",
+    }
+}
