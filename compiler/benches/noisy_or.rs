@@ -1,0 +1,2 @@
+//! Placeholder until the noisy-or benchmark lands.
+fn main() {}

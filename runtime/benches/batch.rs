@@ -1,0 +1,2 @@
+//! Placeholder until the batch benchmark lands.
+fn main() {}
