@@ -1,0 +1,923 @@
+//! Query-directed grounding: from the lowered program and its queries to the relevant ground program.
+//!
+//! How it works: tabled top-down evaluation. Every call of a user predicate, up to variable renaming, gets a
+//! table; evaluating a table resolves each clause of the predicate against the call and runs the body over
+//! the current answers of the tables it calls (creating tables for new calls), so recursion never recurses in
+//! the solver: it shows up as answers that appear in a later pass. Passes repeat until no table gains an
+//! answer (the least fixpoint of "possibly true" atoms, treating every probabilistic choice as possible). The
+//! last pass records, for every ground atom, its ground rules: a body of literals (positive atoms, negated
+//! sets of proofs, comparisons on random variables) plus the probabilistic choice the clause instance makes.
+//! Deterministic builtins and arithmetic run during grounding; random variables stay symbolic. Only what the
+//! queries and evidence reach is grounded.
+
+mod builtins;
+pub(crate) mod lower;
+pub(crate) mod term;
+
+use builtins::{BuiltinError, EvalError};
+use coco_grammar::ast::CompareOp;
+use coco_grammar::{Code, Diagnostic, Span};
+use lower::{ClauseHead, Goal, LoweredClause};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use term::{variant_key, Interner, Subst, Sym, T};
+
+pub use builtins::DETERMINISTIC;
+
+/// Index of a ground atom in [`GroundProgram::atoms`].
+pub type AtomId = u32;
+
+/// How a builtin of the stdlib is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuiltinKind {
+    /// One probabilistic fact per ground call whose probability is a per-cell input (`over/2`).
+    Probability,
+    /// One normal random variable per ground call whose mean and sigma are per-cell inputs (`distance/2`).
+    Normal,
+    Deterministic,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Lit {
+    Pos(AtomId),
+    /// The negation of "one of these proofs holds" (`\+ G` for a ground G: the proofs of G).
+    Neg(Vec<Vec<Lit>>),
+    /// A comparison involving random variables, by index into [`GroundProgram::comparisons`].
+    Compare(u32),
+}
+
+/// A probabilistic choice: a Boolean fact (values false/true) or an annotated disjunction (one value per
+/// head, then "none").
+#[derive(Clone, Debug)]
+pub struct Choice {
+    pub probs: Vec<f64>,
+    pub name: String,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct Rule {
+    pub body: Vec<Lit>,
+    /// The choice variable and the value it must take for this rule to fire.
+    pub choice: Option<(u32, u32)>,
+    pub span: Span,
+}
+
+/// A parameter of a distribution: a number, or a per-cell input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Param {
+    Const(f64),
+    Input(u32),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dist {
+    Normal(Param, Param),
+    Uniform(Param, Param),
+    Beta(Param, Param),
+    Exponential(Param),
+}
+
+/// A random variable: a ground distributional atom with its distribution, defined when `condition` (a
+/// disjunction of proofs; empty proof = always) holds.
+#[derive(Clone, Debug)]
+pub struct RandomVar {
+    pub atom: AtomId,
+    pub dist: Dist,
+    pub condition: Vec<Vec<Lit>>,
+    pub span: Span,
+}
+
+/// A comparison with random variables: `lhs op rhs`, both ground arithmetic terms.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Comparison {
+    pub op: CompareOpKey,
+    pub lhs: T,
+    pub rhs: T,
+}
+
+/// `CompareOp` as an ordered key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CompareOpKey(pub u8);
+
+impl CompareOpKey {
+    pub fn new(op: CompareOp) -> CompareOpKey {
+        CompareOpKey(match op {
+            CompareOp::Lt => 0,
+            CompareOp::Gt => 1,
+            CompareOp::Le => 2,
+            CompareOp::Ge => 3,
+            CompareOp::Eq => 4,
+            CompareOp::Ne => 5,
+        })
+    }
+
+    pub fn op(self) -> CompareOp {
+        match self.0 {
+            0 => CompareOp::Lt,
+            1 => CompareOp::Gt,
+            2 => CompareOp::Le,
+            3 => CompareOp::Ge,
+            4 => CompareOp::Eq,
+            _ => CompareOp::Ne,
+        }
+    }
+}
+
+/// A per-cell input that a spatial builtin needs: `relation(args)` and which statistic.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct InputSpec {
+    pub relation: String,
+    /// The ground arguments as text (`x`, `red`).
+    pub args: Vec<String>,
+    pub stat: InputStat,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum InputStat {
+    Probability,
+    Mean,
+    Sigma,
+}
+
+#[derive(Clone, Debug)]
+pub struct QueryResult {
+    /// The query as written.
+    pub span: Span,
+    /// The ground instances found, in order of discovery.
+    pub answers: Vec<AtomId>,
+}
+
+/// The relevant ground program.
+#[derive(Debug, Default)]
+pub struct GroundProgram {
+    pub interner: Interner,
+    pub atoms: Vec<T>,
+    pub rules: BTreeMap<AtomId, Vec<Rule>>,
+    pub choices: Vec<Choice>,
+    /// Atoms that are a probabilistic builtin: the input holding their probability.
+    pub input_facts: BTreeMap<AtomId, u32>,
+    pub random_vars: BTreeMap<AtomId, RandomVar>,
+    pub comparisons: Vec<(Comparison, Span)>,
+    pub inputs: Vec<InputSpec>,
+    pub queries: Vec<QueryResult>,
+    pub evidence: Vec<(AtomId, bool, Span)>,
+}
+
+impl GroundProgram {
+    pub fn atom_text(&self, atom: AtomId) -> String {
+        self.atoms.get(atom as usize).map_or_else(|| "?".to_string(), |term| term::term_text(&self.interner, term))
+    }
+}
+
+/// What grounding starts from: the lowered clauses and the builtins.
+pub struct GroundInput<'a> {
+    pub clauses: &'a [LoweredClause],
+    pub builtins: &'a BTreeMap<(String, usize), BuiltinKind>,
+    pub queries: Vec<(T, u32, Span)>,
+    pub evidence: Vec<(T, bool, Span)>,
+    pub limits: Limits,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    pub max_atoms: usize,
+    pub max_tables: usize,
+    pub max_passes: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { max_atoms: 2_000_000, max_tables: 200_000, max_passes: 10_000 }
+    }
+}
+
+struct Table {
+    call: T,
+    n_vars: u32,
+    answers: Vec<AtomId>,
+    answer_set: BTreeSet<AtomId>,
+}
+
+#[derive(Clone)]
+struct State {
+    subst: Subst,
+    lits: Vec<Lit>,
+}
+
+struct Grounder<'a> {
+    input: &'a GroundInput<'a>,
+    interner: Interner,
+    by_predicate: BTreeMap<(Sym, usize), Vec<usize>>,
+    distributional: BTreeSet<(Sym, usize)>,
+    builtin_kinds: BTreeMap<(Sym, usize), BuiltinKind>,
+    atoms: Vec<T>,
+    atom_index: HashMap<T, AtomId>,
+    tables: Vec<Table>,
+    table_index: HashMap<T, usize>,
+    rules: BTreeMap<AtomId, BTreeSet<(Vec<Lit>, Option<(u32, u32)>, u32, u32)>>,
+    choice_index: HashMap<(usize, Vec<T>), u32>,
+    choices: Vec<Choice>,
+    input_facts: BTreeMap<AtomId, u32>,
+    inputs: Vec<InputSpec>,
+    input_index: BTreeMap<InputSpec, u32>,
+    random_vars: BTreeMap<AtomId, (Dist, BTreeSet<Vec<Lit>>, Span)>,
+    comparisons: Vec<(Comparison, Span)>,
+    comparison_index: HashMap<Comparison, u32>,
+    diagnostics: Vec<Diagnostic>,
+    reported: BTreeSet<(u32, Code)>,
+    overflow: bool,
+}
+
+/// Grounds the program for its queries and evidence. Errors are diagnostics; the result is `None` when
+/// grounding could not finish.
+pub fn ground(input: &GroundInput<'_>, interner: Interner) -> (Option<GroundProgram>, Vec<Diagnostic>) {
+    let mut grounder = Grounder {
+        input,
+        interner,
+        by_predicate: BTreeMap::new(),
+        distributional: BTreeSet::new(),
+        builtin_kinds: BTreeMap::new(),
+        atoms: Vec::new(),
+        atom_index: HashMap::new(),
+        tables: Vec::new(),
+        table_index: HashMap::new(),
+        rules: BTreeMap::new(),
+        choice_index: HashMap::new(),
+        choices: Vec::new(),
+        input_facts: BTreeMap::new(),
+        inputs: Vec::new(),
+        input_index: BTreeMap::new(),
+        random_vars: BTreeMap::new(),
+        comparisons: Vec::new(),
+        comparison_index: HashMap::new(),
+        diagnostics: Vec::new(),
+        reported: BTreeSet::new(),
+        overflow: false,
+    };
+    grounder.index();
+    let query_tables: Vec<usize> = input.queries.iter().map(|(term, n_vars, _)| grounder.table_for(term, *n_vars)).collect();
+    let evidence_tables: Vec<usize> = input.evidence.iter().map(|(term, _, _)| grounder.table_for(term, 0)).collect();
+
+    let mut passes = 0;
+    loop {
+        passes += 1;
+        grounder.rules.clear();
+        grounder.random_vars.clear();
+        let mut changed = false;
+        let mut idx = 0;
+        while idx < grounder.tables.len() && !grounder.overflow {
+            changed |= grounder.evaluate(idx);
+            idx += 1;
+        }
+        if grounder.overflow || passes >= input.limits.max_passes {
+            let span = input.queries.first().map_or(Span::default(), |q| q.2);
+            grounder.diagnostics.push(
+                Diagnostic::new(Code::GroundingLimit, span, "grounding exceeded its limit")
+                    .with_label("grounding this query does not terminate or is too large")
+                    .with_note(format!(
+                        "limits: {} ground atoms, {} tables, {} passes; a recursive clause that builds ever larger terms never ends",
+                        input.limits.max_atoms, input.limits.max_tables, input.limits.max_passes
+                    )),
+            );
+            return (None, grounder.diagnostics);
+        }
+        if !changed {
+            break;
+        }
+    }
+
+    let queries = input
+        .queries
+        .iter()
+        .zip(&query_tables)
+        .map(|((_, _, span), &table)| QueryResult {
+            span: *span,
+            answers: grounder.tables.get(table).map(|t| t.answers.clone()).unwrap_or_default(),
+        })
+        .collect();
+    let mut evidence = Vec::new();
+    for ((term, value, span), &table) in input.evidence.iter().zip(&evidence_tables) {
+        let atom = grounder.intern_atom(term.clone());
+        let derivable = grounder.tables.get(table).is_some_and(|t| t.answer_set.contains(&atom));
+        if !derivable && *value {
+            // Evidence true on an atom with no derivation: probability 0, reported at inference.
+        }
+        evidence.push((atom, *value, *span));
+    }
+    let rules = std::mem::take(&mut grounder.rules)
+        .into_iter()
+        .map(|(atom, rules)| {
+            let rules = rules
+                .into_iter()
+                .map(|(body, choice, start, end)| Rule { body, choice, span: Span { start, end } })
+                .collect();
+            (atom, rules)
+        })
+        .collect();
+    let random_vars = std::mem::take(&mut grounder.random_vars)
+        .into_iter()
+        .map(|(atom, (dist, condition, span))| (atom, RandomVar { atom, dist, condition: condition.into_iter().collect(), span }))
+        .collect();
+    let program = GroundProgram {
+        interner: grounder.interner,
+        atoms: grounder.atoms,
+        rules,
+        choices: grounder.choices,
+        input_facts: grounder.input_facts,
+        random_vars,
+        comparisons: grounder.comparisons,
+        inputs: grounder.inputs,
+        queries,
+        evidence,
+    };
+    (Some(program), grounder.diagnostics)
+}
+
+impl Grounder<'_> {
+    fn index(&mut self) {
+        for (idx, clause) in self.input.clauses.iter().enumerate() {
+            let heads: Vec<&T> = match &clause.head {
+                ClauseHead::Atom { atom, .. } => vec![atom],
+                ClauseHead::Disjunction(choices) => choices.iter().map(|(_, atom)| atom).collect(),
+                ClauseHead::Distribution { atom, .. } => vec![atom],
+            };
+            for head in heads {
+                if let Some(key) = head.functor() {
+                    let list = self.by_predicate.entry(key).or_default();
+                    if !list.contains(&idx) {
+                        list.push(idx);
+                    }
+                    if matches!(clause.head, ClauseHead::Distribution { .. }) {
+                        self.distributional.insert(key);
+                    }
+                }
+            }
+        }
+        for ((name, arity), kind) in self.input.builtins {
+            let sym = self.interner.intern(name);
+            // A program that defines a spatial relation itself (the paper's example facts) uses its own.
+            if !self.by_predicate.contains_key(&(sym, *arity)) {
+                self.builtin_kinds.insert((sym, *arity), *kind);
+            }
+        }
+    }
+
+    fn error(&mut self, code: Code, span: Span, message: String, help: Option<String>) {
+        if self.reported.insert((span.start, code)) {
+            let mut diagnostic = Diagnostic::new(code, span, message);
+            if let Some(help) = help {
+                diagnostic = diagnostic.with_help(help);
+            }
+            self.diagnostics.push(diagnostic);
+        }
+    }
+
+    fn text(&self, term: &T) -> String {
+        term::term_text(&self.interner, term)
+    }
+
+    fn intern_atom(&mut self, term: T) -> AtomId {
+        if let Some(&id) = self.atom_index.get(&term) {
+            return id;
+        }
+        if self.atoms.len() >= self.input.limits.max_atoms {
+            self.overflow = true;
+        }
+        let id = self.atoms.len() as AtomId;
+        self.atoms.push(term.clone());
+        self.atom_index.insert(term, id);
+        id
+    }
+
+    fn table_for(&mut self, call: &T, _n_vars: u32) -> usize {
+        let key = variant_key(call);
+        if let Some(&idx) = self.table_index.get(&key) {
+            return idx;
+        }
+        if self.tables.len() >= self.input.limits.max_tables {
+            self.overflow = true;
+        }
+        let n_vars = count_vars(&key);
+        self.tables.push(Table { call: key.clone(), n_vars, answers: Vec::new(), answer_set: BTreeSet::new() });
+        self.table_index.insert(key, self.tables.len() - 1);
+        self.tables.len() - 1
+    }
+
+    fn is_random(&self, term: &T) -> bool {
+        term.functor().is_some_and(|key| {
+            self.distributional.contains(&key) || self.builtin_kinds.get(&key) == Some(&BuiltinKind::Normal)
+        })
+    }
+
+    /// Re-evaluates one table against the current answers; true when it gained answers.
+    fn evaluate(&mut self, table_idx: usize) -> bool {
+        let Some(table) = self.tables.get(table_idx) else { return false };
+        let call = table.call.clone();
+        let n_call_vars = table.n_vars;
+        let Some(key) = call.functor() else { return false };
+        let clause_ids = self.by_predicate.get(&key).cloned().unwrap_or_default();
+        let mut gained = false;
+        for clause_idx in clause_ids {
+            let Some(clause) = self.input.clauses.get(clause_idx) else { continue };
+            let mut subst = Subst::default();
+            subst.fresh(n_call_vars);
+            let offset = subst.fresh(clause.n_vars);
+            let heads: Vec<(usize, T)> = match &clause.head {
+                ClauseHead::Atom { atom, .. } | ClauseHead::Distribution { atom, .. } => vec![(0, atom.shift(offset))],
+                ClauseHead::Disjunction(choices) => {
+                    choices.iter().enumerate().map(|(i, (_, atom))| (i, atom.shift(offset))).collect()
+                }
+            };
+            for (head_idx, head) in heads {
+                let mut start = subst.clone();
+                if !start.unify(&call, &head) {
+                    continue;
+                }
+                let states = match &clause.body {
+                    Some(body) => self.solve(&body.shifted(offset), vec![State { subst: start, lits: Vec::new() }]),
+                    None => vec![State { subst: start, lits: Vec::new() }],
+                };
+                for state in states {
+                    gained |= self.record(table_idx, clause_idx, clause, offset, head_idx, &head, state);
+                }
+            }
+        }
+        gained
+    }
+
+    /// Records one solution of a clause body: the ground head as an answer, and its rule.
+    #[allow(clippy::too_many_arguments)]
+    fn record(&mut self, table_idx: usize, clause_idx: usize, clause: &LoweredClause, offset: u32, head_idx: usize, head: &T, state: State) -> bool {
+        let ground_head = state.subst.resolve(head);
+        if !ground_head.is_ground() {
+            let text = self.text(&ground_head);
+            self.error(
+                Code::NonGroundQuery,
+                clause.span,
+                format!("clause derives the non-ground atom `{text}`"),
+                Some("every head variable must be bound by the body".to_string()),
+            );
+            return false;
+        }
+        let instance: Vec<T> = (0..clause.n_vars).map(|v| state.subst.resolve(&T::Var(offset + v))).collect();
+        let atom = self.intern_atom(ground_head.clone());
+        let span = clause.span;
+        let choice = match &clause.head {
+            ClauseHead::Atom { prob: None, .. } => None,
+            ClauseHead::Atom { prob: Some(prob), .. } => {
+                let Some(p) = self.probability(&state.subst.resolve(&prob.shift(offset)), span) else { return false };
+                if p >= 1.0 {
+                    None
+                } else {
+                    let name = self.text(&ground_head);
+                    Some((self.choice(clause_idx, instance, vec![1.0 - p, p], name, span), 1))
+                }
+            }
+            ClauseHead::Disjunction(alternatives) => {
+                let mut probs = Vec::with_capacity(alternatives.len() + 1);
+                for (prob, _) in alternatives {
+                    let Some(p) = self.probability(&state.subst.resolve(&prob.shift(offset)), span) else { return false };
+                    probs.push(p);
+                }
+                let rest = 1.0 - probs.iter().sum::<f64>();
+                if rest < -1e-9 {
+                    self.error(Code::DisjunctionMassAboveOne, span, "annotated disjunction has probability mass above 1".to_string(), None);
+                    return false;
+                }
+                probs.push(rest.max(0.0));
+                let names: Vec<String> = alternatives.iter().map(|(_, atom)| self.text(&state.subst.resolve(&atom.shift(offset)))).collect();
+                Some((self.choice(clause_idx, instance, probs, names.join("; "), span), head_idx as u32))
+            }
+            ClauseHead::Distribution { dist, .. } => {
+                let dist_term = state.subst.resolve(&dist.shift(offset));
+                let Some(dist) = self.distribution(&dist_term, span) else { return false };
+                let entry = self.random_vars.entry(atom).or_insert_with(|| (dist.clone(), BTreeSet::new(), span));
+                if entry.0 != dist {
+                    let text = term::term_text(&self.interner, &ground_head);
+                    self.error(
+                        Code::Unsupported,
+                        span,
+                        format!("`{text}` has two different distributions"),
+                        Some("a random variable must be defined by one distributional clause instance".to_string()),
+                    );
+                }
+                if let Some(entry) = self.random_vars.get_mut(&atom) {
+                    entry.1.insert(state.lits.clone());
+                }
+                None
+            }
+        };
+        self.rules.entry(atom).or_default().insert((state.lits, choice, span.start, span.end));
+        let Some(table) = self.tables.get_mut(table_idx) else { return false };
+        if table.answer_set.insert(atom) {
+            table.answers.push(atom);
+            true
+        } else {
+            false
+        }
+    }
+
+    fn choice(&mut self, clause_idx: usize, instance: Vec<T>, probs: Vec<f64>, name: String, span: Span) -> u32 {
+        let key = (clause_idx, instance);
+        if let Some(&id) = self.choice_index.get(&key) {
+            return id;
+        }
+        let id = self.choices.len() as u32;
+        self.choices.push(Choice { probs, name, span });
+        self.choice_index.insert(key, id);
+        id
+    }
+
+    fn probability(&mut self, term: &T, span: Span) -> Option<f64> {
+        match builtins::eval(&self.interner, term, &|_| false) {
+            Ok(value) => {
+                let p = value.as_f64();
+                if (0.0..=1.0).contains(&p) {
+                    Some(p)
+                } else {
+                    self.error(Code::ProbabilityOutOfRange, span, format!("probability {p} is outside [0, 1]"), None);
+                    None
+                }
+            }
+            Err(_) => {
+                let text = self.text(term);
+                self.error(Code::NonNumericProbability, span, format!("probability `{text}` is not a number"), None);
+                None
+            }
+        }
+    }
+
+    fn param(&mut self, term: &T, span: Span) -> Option<Param> {
+        match builtins::eval(&self.interner, term, &|_| false) {
+            Ok(value) => Some(Param::Const(value.as_f64())),
+            Err(_) => {
+                let text = self.text(term);
+                self.error(
+                    Code::MonteCarloEstimate,
+                    span,
+                    format!("distribution parameter `{text}` is not a number"),
+                    Some("parameters that are random variables are not supported yet".to_string()),
+                );
+                None
+            }
+        }
+    }
+
+    fn distribution(&mut self, term: &T, span: Span) -> Option<Dist> {
+        let (name, args) = match term {
+            T::Compound(functor, args) => (self.interner.name(*functor).to_string(), args.clone()),
+            _ => return None,
+        };
+        let mut params = Vec::new();
+        for arg in args.iter() {
+            params.push(self.param(arg, span)?);
+        }
+        let invalid = |p: &Param, ok: fn(f64) -> bool| matches!(p, Param::Const(v) if !ok(*v));
+        let dist = match (name.as_str(), params.as_slice()) {
+            ("normal", [mu, sigma]) if !invalid(sigma, |s| s > 0.0) => Dist::Normal(*mu, *sigma),
+            ("uniform", [Param::Const(a), Param::Const(b)]) if a < b => Dist::Uniform(Param::Const(*a), Param::Const(*b)),
+            ("beta", [a, b]) if !invalid(a, |v| v > 0.0) && !invalid(b, |v| v > 0.0) => Dist::Beta(*a, *b),
+            ("exponential", [rate]) if !invalid(rate, |v| v > 0.0) => Dist::Exponential(*rate),
+            _ => {
+                let text = self.text(term);
+                self.error(Code::InvalidDistributionParameter, span, format!("invalid distribution `{text}`"), None);
+                return None;
+            }
+        };
+        Some(dist)
+    }
+
+    fn input(&mut self, relation: &str, args: &[T], stat: InputStat) -> u32 {
+        let spec = InputSpec {
+            relation: relation.to_string(),
+            args: args.iter().map(|arg| term::term_text(&self.interner, arg)).collect(),
+            stat,
+        };
+        if let Some(&id) = self.input_index.get(&spec) {
+            return id;
+        }
+        let id = self.inputs.len() as u32;
+        self.inputs.push(spec.clone());
+        self.input_index.insert(spec, id);
+        id
+    }
+
+    /// Makes sure the random variables in a ground arithmetic term are defined (grounding their clauses).
+    fn register_random(&mut self, term: &T) {
+        if let Some(key) = term.functor() {
+            if self.builtin_kinds.get(&key) == Some(&BuiltinKind::Normal) && term.is_ground() {
+                let name = self.interner.name(key.0).to_string();
+                let args = term.args().to_vec();
+                let atom = self.intern_atom(term.clone());
+                let mu = self.input(&name, &args, InputStat::Mean);
+                let sigma = self.input(&name, &args, InputStat::Sigma);
+                self.random_vars.entry(atom).or_insert_with(|| {
+                    (Dist::Normal(Param::Input(mu), Param::Input(sigma)), BTreeSet::from([Vec::new()]), Span::default())
+                });
+                return;
+            }
+            if self.distributional.contains(&key) {
+                self.table_for(term, 0);
+                return;
+            }
+        }
+        for arg in term.args() {
+            self.register_random(arg);
+        }
+    }
+
+    fn solve(&mut self, goal: &Goal, states: Vec<State>) -> Vec<State> {
+        if states.is_empty() || self.overflow {
+            return Vec::new();
+        }
+        match goal {
+            Goal::And(parts) => parts.iter().fold(states, |states, part| self.solve(part, states)),
+            Goal::Or(parts) => {
+                let mut out = Vec::new();
+                for part in parts {
+                    out.extend(self.solve(part, states.clone()));
+                }
+                out
+            }
+            Goal::Not(inner, span) => {
+                let mut out = Vec::new();
+                for state in states {
+                    let inner_states = self.solve(inner, vec![State { subst: state.subst.clone(), lits: Vec::new() }]);
+                    let proofs: BTreeSet<Vec<Lit>> = inner_states.into_iter().map(|s| s.lits).collect();
+                    if proofs.iter().any(Vec::is_empty) {
+                        continue; // The negated goal certainly holds.
+                    }
+                    let _ = span;
+                    let mut next = state;
+                    if !proofs.is_empty() {
+                        next.lits.push(Lit::Neg(proofs.into_iter().collect()));
+                    }
+                    out.push(next);
+                }
+                out
+            }
+            Goal::Unify(a, b) => states
+                .into_iter()
+                .filter_map(|mut state| state.subst.unify(a, b).then_some(state))
+                .collect(),
+            Goal::NotUnify(a, b) => states
+                .into_iter()
+                .filter(|state| {
+                    let mut probe = state.subst.clone();
+                    !probe.unify(a, b)
+                })
+                .collect(),
+            Goal::Is(lhs, rhs, span) => {
+                let mut out = Vec::new();
+                for mut state in states {
+                    let value = state.subst.resolve(rhs);
+                    let result = match builtins::eval(&self.interner, &value, &|t| self.is_random(t)) {
+                        Ok(number) => number.to_term(),
+                        Err(EvalError::Random) => {
+                            self.register_random(&value);
+                            value
+                        }
+                        Err(error) => {
+                            self.eval_error(&error, *span);
+                            continue;
+                        }
+                    };
+                    if state.subst.unify(lhs, &result) {
+                        out.push(state);
+                    }
+                }
+                out
+            }
+            Goal::Compare(op, lhs, rhs, span) => {
+                let mut out = Vec::new();
+                for mut state in states {
+                    let a = state.subst.resolve(lhs);
+                    let b = state.subst.resolve(rhs);
+                    let ea = builtins::eval(&self.interner, &a, &|t| self.is_random(t));
+                    let eb = builtins::eval(&self.interner, &b, &|t| self.is_random(t));
+                    match (ea, eb) {
+                        (Ok(x), Ok(y)) => {
+                            if compare(*op, x.as_f64(), y.as_f64()) {
+                                out.push(state);
+                            }
+                        }
+                        (Err(e), _) | (_, Err(e)) if e != EvalError::Random => self.eval_error(&e, *span),
+                        _ => {
+                            self.register_random(&a);
+                            self.register_random(&b);
+                            let comparison = Comparison { op: CompareOpKey::new(*op), lhs: a, rhs: b };
+                            let id = match self.comparison_index.get(&comparison) {
+                                Some(&id) => id,
+                                None => {
+                                    let id = self.comparisons.len() as u32;
+                                    self.comparisons.push((comparison.clone(), *span));
+                                    self.comparison_index.insert(comparison, id);
+                                    id
+                                }
+                            };
+                            state.lits.push(Lit::Compare(id));
+                            out.push(state);
+                        }
+                    }
+                }
+                out
+            }
+            Goal::Call(term, span) => {
+                let mut out = Vec::new();
+                for state in states {
+                    out.extend(self.call(term, *span, state));
+                }
+                out
+            }
+        }
+    }
+
+    fn eval_error(&mut self, error: &EvalError, span: Span) {
+        let (code, message) = match error {
+            EvalError::Unbound => (Code::NonGroundQuery, "arithmetic on a variable without a value".to_string()),
+            EvalError::NotNumeric(term) => (Code::NonNumericComparison, format!("`{}` is not a number", self.text(term))),
+            EvalError::Undefined(what) => (Code::NonNumericComparison, format!("arithmetic is undefined here: {what}")),
+            EvalError::Random => return,
+        };
+        self.error(code, span, message, None);
+    }
+
+    fn call(&mut self, term: &T, span: Span, state: State) -> Vec<State> {
+        let goal = state.subst.resolve(term);
+        let Some((sym, arity)) = goal.functor() else {
+            self.error(Code::NonGroundQuery, span, "a goal is a variable without a value".to_string(), None);
+            return Vec::new();
+        };
+        if !self.by_predicate.contains_key(&(sym, arity)) {
+            match self.builtin_kinds.get(&(sym, arity)).copied() {
+                Some(BuiltinKind::Probability) => {
+                    if !goal.is_ground() {
+                        let text = self.text(&goal);
+                        self.error(Code::NonGroundQuery, span, format!("`{text}` must be ground when it runs"), None);
+                        return Vec::new();
+                    }
+                    let name = self.interner.name(sym).to_string();
+                    let args = goal.args().to_vec();
+                    let input = self.input(&name, &args, InputStat::Probability);
+                    let atom = self.intern_atom(goal);
+                    self.input_facts.insert(atom, input);
+                    let mut next = state;
+                    next.lits.push(Lit::Pos(atom));
+                    return vec![next];
+                }
+                Some(BuiltinKind::Normal) => {
+                    let text = self.text(&goal);
+                    self.error(
+                        Code::InvalidGoal,
+                        span,
+                        format!("`{text}` is a random variable, not a goal"),
+                        Some("compare it with a number, e.g. `distance(X, T) > 1.0`".to_string()),
+                    );
+                    return Vec::new();
+                }
+                _ => {}
+            }
+            let name = self.interner.name(sym).to_string();
+            let args = goal.args().to_vec();
+            return match builtins::call(&mut self.interner, &name, &args, &state.subst) {
+                Some(Ok(substs)) => substs.into_iter().map(|subst| State { subst, lits: state.lits.clone() }).collect(),
+                Some(Err(BuiltinError::Instantiation(what))) => {
+                    self.error(Code::NonGroundQuery, span, format!("{what}"), None);
+                    Vec::new()
+                }
+                Some(Err(BuiltinError::TooMany)) => {
+                    self.error(Code::GroundingLimit, span, "a builtin call has too many solutions".to_string(), None);
+                    Vec::new()
+                }
+                // Unknown predicate: the checker reports it; here it simply has no solutions.
+                None => Vec::new(),
+            };
+        }
+        if self.distributional.contains(&(sym, arity)) {
+            let text = self.text(&goal);
+            self.error(
+                Code::InvalidGoal,
+                span,
+                format!("`{text}` is a random variable, not a goal"),
+                Some("compare it with a number, e.g. `velocity(Z) < 0.8`".to_string()),
+            );
+            return Vec::new();
+        }
+        let table_idx = self.table_for(&goal, 0);
+        let answers = self.tables.get(table_idx).map(|t| t.answers.clone()).unwrap_or_default();
+        let mut out = Vec::new();
+        for answer in answers {
+            let Some(atom_term) = self.atoms.get(answer as usize).cloned() else { continue };
+            let mut next = state.clone();
+            if next.subst.unify(&goal, &atom_term) {
+                next.lits.push(Lit::Pos(answer));
+                out.push(next);
+            }
+        }
+        out
+    }
+}
+
+fn compare(op: CompareOp, a: f64, b: f64) -> bool {
+    match op {
+        CompareOp::Lt => a < b,
+        CompareOp::Gt => a > b,
+        CompareOp::Le => a <= b,
+        CompareOp::Ge => a >= b,
+        CompareOp::Eq => a == b,
+        CompareOp::Ne => a != b,
+    }
+}
+
+fn count_vars(term: &T) -> u32 {
+    match term {
+        T::Var(var) => var + 1,
+        T::Compound(_, args) => args.iter().map(count_vars).max().unwrap_or(0),
+        _ => 0,
+    }
+}
+
+impl Goal {
+    /// The goal with every variable shifted by `offset`.
+    fn shifted(&self, offset: u32) -> Goal {
+        match self {
+            Goal::Call(term, span) => Goal::Call(term.shift(offset), *span),
+            Goal::Not(inner, span) => Goal::Not(Box::new(inner.shifted(offset)), *span),
+            Goal::And(parts) => Goal::And(parts.iter().map(|p| p.shifted(offset)).collect()),
+            Goal::Or(parts) => Goal::Or(parts.iter().map(|p| p.shifted(offset)).collect()),
+            Goal::Compare(op, a, b, span) => Goal::Compare(*op, a.shift(offset), b.shift(offset), *span),
+            Goal::Is(a, b, span) => Goal::Is(a.shift(offset), b.shift(offset), *span),
+            Goal::Unify(a, b) => Goal::Unify(a.shift(offset), b.shift(offset)),
+            Goal::NotUnify(a, b) => Goal::NotUnify(a.shift(offset), b.shift(offset)),
+        }
+    }
+}
+
+impl GroundProgram {
+    /// A stable text dump of the relevant ground program: choices, input facts, random variables,
+    /// comparisons and rules, in id order.
+    pub fn dump(&self) -> String {
+        use std::fmt::Write;
+        let mut out = String::new();
+        for (id, choice) in self.choices.iter().enumerate() {
+            let probs: Vec<String> = choice.probs.iter().map(|p| format!("{p:.10}")).collect();
+            let _ = writeln!(out, "choice c{id} [{}] {}", probs.join(", "), choice.name);
+        }
+        for (atom, input) in &self.input_facts {
+            let _ = writeln!(out, "input-fact {} = input{input}", self.atom_text(*atom));
+        }
+        for (id, spec) in self.inputs.iter().enumerate() {
+            let _ = writeln!(out, "input{id} {}({}) {:?}", spec.relation, spec.args.join(","), spec.stat);
+        }
+        for (atom, rv) in &self.random_vars {
+            let _ = writeln!(out, "random {} ~ {:?} when {}", self.atom_text(*atom), rv.dist, self.proofs_text(&rv.condition));
+        }
+        for (id, (comparison, _)) in self.comparisons.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "compare k{id} {} {} {}",
+                term::term_text(&self.interner, &comparison.lhs),
+                comparison.op.op().as_str(),
+                term::term_text(&self.interner, &comparison.rhs)
+            );
+        }
+        for (atom, rules) in &self.rules {
+            for rule in rules {
+                let mut parts: Vec<String> = Vec::new();
+                if let Some((choice, value)) = rule.choice {
+                    parts.push(format!("c{choice}={value}"));
+                }
+                parts.extend(rule.body.iter().map(|lit| self.lit_text(lit)));
+                let body = if parts.is_empty() { "true".to_string() } else { parts.join(", ") };
+                let _ = writeln!(out, "{} :- {body}.", self.atom_text(*atom));
+            }
+        }
+        out
+    }
+
+    fn lit_text(&self, lit: &Lit) -> String {
+        match lit {
+            Lit::Pos(atom) => self.atom_text(*atom),
+            Lit::Neg(proofs) => format!("\\+ {}", self.proofs_text(proofs)),
+            Lit::Compare(id) => format!("k{id}"),
+        }
+    }
+
+    fn proofs_text(&self, proofs: &[Vec<Lit>]) -> String {
+        let alternatives: Vec<String> = proofs
+            .iter()
+            .map(|proof| {
+                if proof.is_empty() {
+                    "true".to_string()
+                } else {
+                    proof.iter().map(|lit| self.lit_text(lit)).collect::<Vec<_>>().join(", ")
+                }
+            })
+            .collect();
+        match alternatives.len() {
+            0 => "false".to_string(),
+            1 => alternatives.join(""),
+            _ => format!("({})", alternatives.join("; ")),
+        }
+    }
+}

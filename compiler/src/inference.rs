@@ -1,0 +1,192 @@
+//! Exact inference, front to back: lower the checked AST, ground it for the queries and evidence, build the
+//! propositional formulas, compile them into one smooth d-DNNF circuit.
+//!
+//! The result, [`CompiledProgram`], holds the circuit with one root per query instance (the query conjoined
+//! with the evidence) and one for the evidence alone, so `P(q | e) = root_q / root_e`. Leaves whose weights
+//! come from spatial builtins read per-cell inputs ([`InputSpec`]); the same compiled program serves one
+//! point (`coco query`) and a whole grid (`coco eval`).
+
+mod continuous;
+mod formula;
+
+use crate::circuit::Circuit;
+use crate::ground::lower::{LoweredClause, Lowerer};
+use crate::ground::term::Interner;
+use crate::ground::{self, BuiltinKind, GroundInput, GroundProgram, InputSpec, Limits};
+use crate::logic::FormulaArena;
+use coco_grammar::ast::{self, Item};
+use coco_grammar::{Code, Diagnostic, Span};
+use std::collections::BTreeMap;
+
+/// One query instance of the compiled program.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompiledQuery {
+    /// The ground atom as ProbLog prints it: `constitution(x,z)`.
+    pub text: String,
+    /// The circuit root of `query AND evidence`.
+    pub root: usize,
+    /// Span of the `query` directive (or of the command-line query: empty).
+    pub span: Span,
+}
+
+#[derive(Clone, Debug)]
+pub struct CompiledProgram {
+    pub circuit: Circuit,
+    pub queries: Vec<CompiledQuery>,
+    /// The circuit root of the evidence alone; `None` without evidence.
+    pub evidence_root: Option<usize>,
+    /// The per-cell inputs, in input-column order.
+    pub inputs: Vec<InputSpec>,
+    /// Text dump of the relevant ground program (`coco emit --stage ground`).
+    pub ground_text: String,
+}
+
+/// Extra queries and evidence (from the command line), and limits.
+#[derive(Clone, Debug, Default)]
+pub struct InferenceConfig {
+    /// When non-empty, these replace the file's `query/1` directives.
+    pub queries: Vec<ast::Term>,
+    /// Added to (and overriding, per atom) the file's evidence.
+    pub evidence: Vec<(ast::Term, bool)>,
+    pub limits: Option<Limits>,
+}
+
+impl CompiledProgram {
+    /// Probabilities of every query from the circuit's root values (evidence divided out).
+    pub fn probabilities(&self, root_values: &[f64]) -> Vec<f64> {
+        let evidence = self.evidence_root.and_then(|root| root_values.get(root).copied()).unwrap_or(1.0);
+        self.queries
+            .iter()
+            .map(|query| {
+                let joint = root_values.get(query.root).copied().unwrap_or(0.0);
+                if evidence > 0.0 {
+                    (joint / evidence).clamp(0.0, 1.0)
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect()
+    }
+}
+
+/// The builtins that grounding treats specially, from the stdlib declarations.
+pub fn builtin_kinds(declarations: &[&ast::BuiltinDecl]) -> BTreeMap<(String, usize), BuiltinKind> {
+    declarations
+        .iter()
+        .map(|decl| {
+            let kind = match decl.kind.as_str() {
+                "probability" => BuiltinKind::Probability,
+                "normal" => BuiltinKind::Normal,
+                _ => BuiltinKind::Deterministic,
+            };
+            ((decl.name.clone(), decl.params.len()), kind)
+        })
+        .collect()
+}
+
+/// Grounds and compiles a program (its stdlib declarations passed in `builtins`). Diagnostics are returned
+/// either way; the program is `None` when an error prevents a correct result.
+pub fn compile(
+    file: &ast::SourceFile,
+    builtins: &BTreeMap<(String, usize), BuiltinKind>,
+    config: &InferenceConfig,
+) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    let mut interner = Interner::default();
+    let mut lowerer = Lowerer { interner: &mut interner };
+    let mut clauses: Vec<LoweredClause> = Vec::new();
+    let mut queries = Vec::new();
+    let mut evidence: Vec<(ground::term::T, bool, Span)> = Vec::new();
+    for item in &file.items {
+        match item {
+            Item::Clause(clause) => clauses.push(lowerer.clause(clause)),
+            Item::Query(query) if config.queries.is_empty() => {
+                let (term, n_vars) = lowerer.standalone(&query.atom);
+                queries.push((term, n_vars, query.span));
+            }
+            Item::Evidence(item) => {
+                let (term, _) = lowerer.standalone(&item.atom);
+                evidence.push((term, item.value, item.span));
+            }
+            _ => {}
+        }
+    }
+    for query in &config.queries {
+        let (term, n_vars) = lowerer.standalone(query);
+        queries.push((term, n_vars, Span::default()));
+    }
+    for (atom, value) in &config.evidence {
+        let (term, _) = lowerer.standalone(atom);
+        evidence.retain(|(existing, _, _)| *existing != term);
+        evidence.push((term, *value, Span::default()));
+    }
+    let mut diagnostics = Vec::new();
+    for (term, _, span) in &evidence {
+        if !term.is_ground() {
+            diagnostics.push(
+                Diagnostic::new(Code::NonGroundQuery, *span, "evidence must be a ground atom")
+                    .with_label("has a variable"),
+            );
+        }
+    }
+    if !diagnostics.is_empty() {
+        return (None, diagnostics);
+    }
+    let input = GroundInput { clauses: &clauses, builtins, queries, evidence, limits: config.limits.unwrap_or_default() };
+    let (program, ground_diagnostics) = ground::ground(&input, interner);
+    diagnostics.extend(ground_diagnostics);
+    let Some(program) = program else { return (None, diagnostics) };
+    if coco_grammar::diagnostic::has_errors(&diagnostics) {
+        return (None, diagnostics);
+    }
+    let compiled = compile_ground(&program, &mut diagnostics);
+    (compiled, diagnostics)
+}
+
+fn compile_ground(program: &GroundProgram, diagnostics: &mut Vec<Diagnostic>) -> Option<CompiledProgram> {
+    let mut arena = FormulaArena::new();
+    let continuous = continuous::build(program, &mut arena);
+    for (id, reason) in &continuous.inexact {
+        let span = program.comparisons.get(*id as usize).map_or(Span::default(), |(_, span)| *span);
+        diagnostics.push(
+            Diagnostic::new(Code::MonteCarloEstimate, span, "comparison has no exact form")
+                .with_severity(coco_grammar::Severity::Error)
+                .with_label(reason.clone())
+                .with_note("exact inference handles one random variable against a constant, and linear combinations of independent normals"),
+        );
+    }
+    if !continuous.inexact.is_empty() {
+        return None;
+    }
+    let mut builder = formula::FormulaBuilder::new(program, arena, continuous);
+    let mut evidence_parts = Vec::new();
+    for (atom, value, _) in &program.evidence {
+        let formula = builder.atom(*atom);
+        evidence_parts.push(if *value { formula } else { builder.arena.not(formula) });
+    }
+    let evidence_formula = builder.arena.and(evidence_parts);
+    let mut roots = Vec::new();
+    let mut queries = Vec::new();
+    for query in &program.queries {
+        if query.answers.is_empty() && query.span != Span::default() {
+            diagnostics.push(
+                Diagnostic::new(Code::QueryMatchesNothing, query.span, "query has no derivation")
+                    .with_label("its probability is 0")
+                    .with_help("check the spelling of the atom and that some clause can derive it"),
+            );
+        }
+        for &atom in &query.answers {
+            let formula = builder.atom(atom);
+            let joint = builder.arena.and([formula, evidence_formula]);
+            queries.push(CompiledQuery { text: program.atom_text(atom), root: roots.len(), span: query.span });
+            roots.push(joint);
+        }
+    }
+    let evidence_root = if program.evidence.is_empty() {
+        None
+    } else {
+        roots.push(evidence_formula);
+        Some(roots.len() - 1)
+    };
+    let circuit = crate::knowledge::compile(&builder.arena, &roots);
+    Some(CompiledProgram { circuit, queries, evidence_root, inputs: program.inputs.clone(), ground_text: program.dump() })
+}
