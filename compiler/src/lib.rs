@@ -1,3 +1,5 @@
 //! Placeholder.
 
+pub mod circuit;
+pub mod knowledge;
 pub mod logic;

@@ -1,0 +1,188 @@
+//! Differential tests of the knowledge compiler: for thousands of random small formulas over Boolean and
+//! categorical variables (constant, input and normal-interval weights), the compiled circuit passes
+//! `check_properties` and every root's value equals brute-force enumeration of worlds, by direct circuit
+//! evaluation and through the tape; the circuit also survives a `to_text`/`from_text` round trip.
+
+use coco_compiler::circuit::{Circuit, Tape};
+use coco_compiler::knowledge::compile;
+use coco_compiler::logic::{
+    probability_by_enumeration, Distribution, FormulaArena, FormulaId, InputId, RandomVar, Scalar,
+    VarId, Weight,
+};
+use proptest::prelude::*;
+
+/// A formula shape; atoms name variables and values modulo the actual counts.
+#[derive(Clone, Debug)]
+enum Tree {
+    Atom(u32, u32),
+    Const(bool),
+    Not(Box<Tree>),
+    And(Vec<Tree>),
+    Or(Vec<Tree>),
+}
+
+fn tree() -> impl Strategy<Value = Tree> {
+    let leaf = prop_oneof![
+        8 => (0u32..8, 0u32..4).prop_map(|(var, value)| Tree::Atom(var, value)),
+        1 => any::<bool>().prop_map(Tree::Const),
+    ];
+    leaf.prop_recursive(5, 40, 4, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|t| Tree::Not(Box::new(t))),
+            prop::collection::vec(inner.clone(), 1..4).prop_map(Tree::And),
+            prop::collection::vec(inner, 1..4).prop_map(Tree::Or),
+        ]
+    })
+}
+
+/// Kind of variable: 0 Boolean constant, 1 Boolean input, 2 categorical constant, 3 normal intervals.
+fn var_spec() -> impl Strategy<Value = (u8, Vec<f64>)> {
+    let kind = prop_oneof![3 => Just(0u8), 3 => Just(1u8), 1 => Just(2u8), 1 => Just(3u8)];
+    (kind, prop::collection::vec(0.01f64..1.0, 4))
+}
+
+fn make_var(idx: usize, kind: u8, raw: &[f64]) -> RandomVar {
+    let name = format!("v{idx}");
+    match kind {
+        0 => RandomVar::boolean(name, raw.first().copied().unwrap_or(0.5)),
+        1 => RandomVar::boolean_input(name, InputId(0)),
+        2 => {
+            let n = 3 + (idx % 2);
+            let total: f64 = raw.iter().take(n).sum();
+            RandomVar {
+                weights: raw
+                    .iter()
+                    .take(n)
+                    .map(|w| Weight::Const(w / total))
+                    .collect(),
+                name,
+            }
+        }
+        _ => {
+            let dist = Distribution::Normal {
+                mu: Scalar::Input(InputId(1)),
+                sigma: Scalar::Input(InputId(2)),
+            };
+            let bounds = [f64::NEG_INFINITY, -0.5, 0.25, 1.0, f64::INFINITY];
+            let weights = bounds
+                .windows(2)
+                .map(|pair| Weight::Interval {
+                    dist,
+                    lo: pair[0],
+                    hi: pair[1],
+                })
+                .collect();
+            RandomVar { weights, name }
+        }
+    }
+}
+
+fn build(arena: &mut FormulaArena, tree: &Tree) -> FormulaId {
+    match tree {
+        Tree::Atom(var, value) => {
+            let n_vars = arena.vars().len() as u32;
+            let var = VarId(var % n_vars);
+            let n_values = arena.var(var).map_or(1, RandomVar::n_values);
+            arena.value(var, value % n_values)
+        }
+        Tree::Const(true) => arena.tru(),
+        Tree::Const(false) => arena.fls(),
+        Tree::Not(child) => {
+            let child = build(arena, child);
+            arena.not(child)
+        }
+        Tree::And(children) => {
+            let children: Vec<FormulaId> =
+                children.iter().map(|child| build(arena, child)).collect();
+            arena.and(children)
+        }
+        Tree::Or(children) => {
+            let children: Vec<FormulaId> =
+                children.iter().map(|child| build(arena, child)).collect();
+            arena.or(children)
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn circuit_equals_enumeration(
+        specs in prop::collection::vec(var_spec(), 1..=8),
+        trees in prop::collection::vec(tree(), 1..=3),
+        p in 0.0f64..=1.0,
+        mu in -1.0f64..1.0,
+        sigma in 0.1f64..2.0,
+    ) {
+        let mut arena = FormulaArena::new();
+        for (idx, (kind, raw)) in specs.iter().enumerate() {
+            arena.add_var(make_var(idx, *kind, raw));
+        }
+        let roots: Vec<FormulaId> = trees.iter().map(|tree| build(&mut arena, tree)).collect();
+        let circuit = compile(&arena, &roots);
+        prop_assert_eq!(circuit.check_properties(), Ok(()));
+        let inputs = [p, mu, sigma];
+        let values = circuit.evaluate(&inputs);
+        let tape = Tape::new(&circuit);
+        let columns: Vec<&[f64]> = inputs.iter().map(std::slice::from_ref).collect();
+        let (mut scratch, mut tape_values) = (Vec::new(), Vec::new());
+        tape.evaluate_chunk(&columns, 1, &mut scratch, &mut tape_values);
+        for (root_idx, root) in roots.iter().enumerate() {
+            let expected = probability_by_enumeration(&arena, *root, &inputs);
+            let actual = values.get(root_idx).copied().unwrap_or(f64::NAN);
+            prop_assert!((actual - expected).abs() <= 1e-12, "root {}: {} vs {}", root_idx, actual, expected);
+            let from_tape = tape_values.get(root_idx).copied().unwrap_or(f64::NAN);
+            prop_assert!((from_tape - expected.clamp(0.0, 1.0)).abs() <= 1e-12);
+        }
+        prop_assert_eq!(Circuit::from_text(&circuit.to_text()), Ok(circuit));
+    }
+}
+
+/// `or(f_1, ..., f_k)` and the noisy-or with causes `or(c_i & e_i)`: linear-size circuits.
+#[test]
+fn noisy_or_compiles_linearly() {
+    for k in [10usize, 100, 400] {
+        let mut arena = FormulaArena::new();
+        let facts: Vec<FormulaId> = (0..k)
+            .map(|idx| {
+                let var = arena.add_var(RandomVar::boolean(format!("f{idx}"), 0.01));
+                arena.boolean(var)
+            })
+            .collect();
+        let plain = arena.or(facts.clone());
+        let causes: Vec<FormulaId> = facts
+            .iter()
+            .enumerate()
+            .map(|(idx, fact)| {
+                let var = arena.add_var(RandomVar::boolean(format!("c{idx}"), 0.5));
+                let cause = arena.boolean(var);
+                arena.and([cause, *fact])
+            })
+            .collect();
+        let noisy = arena.or(causes);
+        let circuit = compile(&arena, &[plain, noisy]);
+        assert_eq!(circuit.check_properties(), Ok(()));
+        // Both roots together: about 18 nodes and 30 edges per fact, with no quadratic term.
+        assert!(
+            circuit.n_nodes() <= 20 * k,
+            "k = {k}: {} nodes",
+            circuit.n_nodes()
+        );
+        assert!(
+            circuit.n_edges() <= 40 * k,
+            "k = {k}: {} edges",
+            circuit.n_edges()
+        );
+        println!(
+            "k = {k}: {} nodes, {} edges",
+            circuit.n_nodes(),
+            circuit.n_edges()
+        );
+        let values = circuit.evaluate(&[]);
+        let expected_plain = 1.0 - 0.99f64.powi(k as i32);
+        let expected_noisy = 1.0 - 0.995f64.powi(k as i32);
+        assert!((values[0] - expected_plain).abs() < 1e-12);
+        assert!((values[1] - expected_noisy).abs() < 1e-12);
+    }
+}
