@@ -4,5 +4,8 @@
 //! previous phase's output (AST -> checked program -> ground program -> formulas -> circuit); problems are
 //! returned as `Diagnostic`s with spans into the source.
 
+pub mod circuit;
 pub mod ground;
+pub mod inference;
+pub mod knowledge;
 pub mod logic;
