@@ -165,7 +165,10 @@ pub struct GroundProgram {
 
 impl GroundProgram {
     pub fn atom_text(&self, atom: AtomId) -> String {
-        self.atoms.get(atom as usize).map_or_else(|| "?".to_string(), |term| term::term_text(&self.interner, term))
+        self.atoms.get(atom as usize).map_or_else(
+            || "?".to_string(),
+            |term| term::term_text(&self.interner, term),
+        )
     }
 }
 
@@ -187,7 +190,11 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Limits {
-        Limits { max_atoms: 2_000_000, max_tables: 200_000, max_passes: 10_000 }
+        Limits {
+            max_atoms: 2_000_000,
+            max_tables: 200_000,
+            max_passes: 10_000,
+        }
     }
 }
 
@@ -230,7 +237,10 @@ struct Grounder<'a> {
 
 /// Grounds the program for its queries and evidence. Errors are diagnostics; the result is `None` when
 /// grounding could not finish.
-pub fn ground(input: &GroundInput<'_>, interner: Interner) -> (Option<GroundProgram>, Vec<Diagnostic>) {
+pub fn ground(
+    input: &GroundInput<'_>,
+    interner: Interner,
+) -> (Option<GroundProgram>, Vec<Diagnostic>) {
     let mut grounder = Grounder {
         input,
         interner,
@@ -255,8 +265,16 @@ pub fn ground(input: &GroundInput<'_>, interner: Interner) -> (Option<GroundProg
         overflow: false,
     };
     grounder.index();
-    let query_tables: Vec<usize> = input.queries.iter().map(|(term, n_vars, _)| grounder.table_for(term, *n_vars)).collect();
-    let evidence_tables: Vec<usize> = input.evidence.iter().map(|(term, _, _)| grounder.table_for(term, 0)).collect();
+    let query_tables: Vec<usize> = input
+        .queries
+        .iter()
+        .map(|(term, n_vars, _)| grounder.table_for(term, *n_vars))
+        .collect();
+    let evidence_tables: Vec<usize> = input
+        .evidence
+        .iter()
+        .map(|(term, _, _)| grounder.table_for(term, 0))
+        .collect();
 
     let mut passes = 0;
     loop {
@@ -286,19 +304,29 @@ pub fn ground(input: &GroundInput<'_>, interner: Interner) -> (Option<GroundProg
         }
     }
 
-    let queries = input
-        .queries
-        .iter()
-        .zip(&query_tables)
-        .map(|((_, _, span), &table)| QueryResult {
+    let mut queries = Vec::new();
+    for ((term, _, span), &table) in input.queries.iter().zip(&query_tables) {
+        let mut answers = grounder
+            .tables
+            .get(table)
+            .map(|t| t.answers.clone())
+            .unwrap_or_default();
+        // A ground query without a derivation is still answered, with probability 0 (as ProbLog does).
+        if answers.is_empty() && term.is_ground() {
+            answers.push(grounder.intern_atom(term.clone()));
+        }
+        queries.push(QueryResult {
             span: *span,
-            answers: grounder.tables.get(table).map(|t| t.answers.clone()).unwrap_or_default(),
-        })
-        .collect();
+            answers,
+        });
+    }
     let mut evidence = Vec::new();
     for ((term, value, span), &table) in input.evidence.iter().zip(&evidence_tables) {
         let atom = grounder.intern_atom(term.clone());
-        let derivable = grounder.tables.get(table).is_some_and(|t| t.answer_set.contains(&atom));
+        let derivable = grounder
+            .tables
+            .get(table)
+            .is_some_and(|t| t.answer_set.contains(&atom));
         if !derivable && *value {
             // Evidence true on an atom with no derivation: probability 0, reported at inference.
         }
@@ -309,14 +337,28 @@ pub fn ground(input: &GroundInput<'_>, interner: Interner) -> (Option<GroundProg
         .map(|(atom, rules)| {
             let rules = rules
                 .into_iter()
-                .map(|(body, choice, start, end)| Rule { body, choice, span: Span { start, end } })
+                .map(|(body, choice, start, end)| Rule {
+                    body,
+                    choice,
+                    span: Span { start, end },
+                })
                 .collect();
             (atom, rules)
         })
         .collect();
     let random_vars = std::mem::take(&mut grounder.random_vars)
         .into_iter()
-        .map(|(atom, (dist, condition, span))| (atom, RandomVar { atom, dist, condition: condition.into_iter().collect(), span }))
+        .map(|(atom, (dist, condition, span))| {
+            (
+                atom,
+                RandomVar {
+                    atom,
+                    dist,
+                    condition: condition.into_iter().collect(),
+                    span,
+                },
+            )
+        })
         .collect();
     let program = GroundProgram {
         interner: grounder.interner,
@@ -398,35 +440,51 @@ impl Grounder<'_> {
             self.overflow = true;
         }
         let n_vars = count_vars(&key);
-        self.tables.push(Table { call: key.clone(), n_vars, answers: Vec::new(), answer_set: BTreeSet::new() });
+        self.tables.push(Table {
+            call: key.clone(),
+            n_vars,
+            answers: Vec::new(),
+            answer_set: BTreeSet::new(),
+        });
         self.table_index.insert(key, self.tables.len() - 1);
         self.tables.len() - 1
     }
 
     fn is_random(&self, term: &T) -> bool {
         term.functor().is_some_and(|key| {
-            self.distributional.contains(&key) || self.builtin_kinds.get(&key) == Some(&BuiltinKind::Normal)
+            self.distributional.contains(&key)
+                || self.builtin_kinds.get(&key) == Some(&BuiltinKind::Normal)
         })
     }
 
     /// Re-evaluates one table against the current answers; true when it gained answers.
     fn evaluate(&mut self, table_idx: usize) -> bool {
-        let Some(table) = self.tables.get(table_idx) else { return false };
+        let Some(table) = self.tables.get(table_idx) else {
+            return false;
+        };
         let call = table.call.clone();
         let n_call_vars = table.n_vars;
-        let Some(key) = call.functor() else { return false };
+        let Some(key) = call.functor() else {
+            return false;
+        };
         let clause_ids = self.by_predicate.get(&key).cloned().unwrap_or_default();
         let mut gained = false;
         for clause_idx in clause_ids {
-            let Some(clause) = self.input.clauses.get(clause_idx) else { continue };
+            let Some(clause) = self.input.clauses.get(clause_idx) else {
+                continue;
+            };
             let mut subst = Subst::default();
             subst.fresh(n_call_vars);
             let offset = subst.fresh(clause.n_vars);
             let heads: Vec<(usize, T)> = match &clause.head {
-                ClauseHead::Atom { atom, .. } | ClauseHead::Distribution { atom, .. } => vec![(0, atom.shift(offset))],
-                ClauseHead::Disjunction(choices) => {
-                    choices.iter().enumerate().map(|(i, (_, atom))| (i, atom.shift(offset))).collect()
+                ClauseHead::Atom { atom, .. } | ClauseHead::Distribution { atom, .. } => {
+                    vec![(0, atom.shift(offset))]
                 }
+                ClauseHead::Disjunction(choices) => choices
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (_, atom))| (i, atom.shift(offset)))
+                    .collect(),
             };
             for (head_idx, head) in heads {
                 let mut start = subst.clone();
@@ -434,11 +492,22 @@ impl Grounder<'_> {
                     continue;
                 }
                 let states = match &clause.body {
-                    Some(body) => self.solve(&body.shifted(offset), vec![State { subst: start, lits: Vec::new() }]),
-                    None => vec![State { subst: start, lits: Vec::new() }],
+                    Some(body) => self.solve(
+                        &body.shifted(offset),
+                        vec![State {
+                            subst: start,
+                            lits: Vec::new(),
+                        }],
+                    ),
+                    None => vec![State {
+                        subst: start,
+                        lits: Vec::new(),
+                    }],
                 };
                 for state in states {
-                    gained |= self.record(table_idx, clause_idx, clause, offset, head_idx, &head, state);
+                    gained |= self.record(
+                        table_idx, clause_idx, clause, offset, head_idx, &head, state,
+                    );
                 }
             }
         }
@@ -447,7 +516,16 @@ impl Grounder<'_> {
 
     /// Records one solution of a clause body: the ground head as an answer, and its rule.
     #[allow(clippy::too_many_arguments)]
-    fn record(&mut self, table_idx: usize, clause_idx: usize, clause: &LoweredClause, offset: u32, head_idx: usize, head: &T, state: State) -> bool {
+    fn record(
+        &mut self,
+        table_idx: usize,
+        clause_idx: usize,
+        clause: &LoweredClause,
+        offset: u32,
+        head_idx: usize,
+        head: &T,
+        state: State,
+    ) -> bool {
         let ground_head = state.subst.resolve(head);
         if !ground_head.is_ground() {
             let text = self.text(&ground_head);
@@ -459,39 +537,68 @@ impl Grounder<'_> {
             );
             return false;
         }
-        let instance: Vec<T> = (0..clause.n_vars).map(|v| state.subst.resolve(&T::Var(offset + v))).collect();
+        let instance: Vec<T> = (0..clause.n_vars)
+            .map(|v| state.subst.resolve(&T::Var(offset + v)))
+            .collect();
         let atom = self.intern_atom(ground_head.clone());
         let span = clause.span;
         let choice = match &clause.head {
             ClauseHead::Atom { prob: None, .. } => None,
-            ClauseHead::Atom { prob: Some(prob), .. } => {
-                let Some(p) = self.probability(&state.subst.resolve(&prob.shift(offset)), span) else { return false };
+            ClauseHead::Atom {
+                prob: Some(prob), ..
+            } => {
+                let Some(p) = self.probability(&state.subst.resolve(&prob.shift(offset)), span)
+                else {
+                    return false;
+                };
                 if p >= 1.0 {
                     None
                 } else {
                     let name = self.text(&ground_head);
-                    Some((self.choice(clause_idx, instance, vec![1.0 - p, p], name, span), 1))
+                    Some((
+                        self.choice(clause_idx, instance, vec![1.0 - p, p], name, span),
+                        1,
+                    ))
                 }
             }
             ClauseHead::Disjunction(alternatives) => {
                 let mut probs = Vec::with_capacity(alternatives.len() + 1);
                 for (prob, _) in alternatives {
-                    let Some(p) = self.probability(&state.subst.resolve(&prob.shift(offset)), span) else { return false };
+                    let Some(p) = self.probability(&state.subst.resolve(&prob.shift(offset)), span)
+                    else {
+                        return false;
+                    };
                     probs.push(p);
                 }
                 let rest = 1.0 - probs.iter().sum::<f64>();
                 if rest < -1e-9 {
-                    self.error(Code::DisjunctionMassAboveOne, span, "annotated disjunction has probability mass above 1".to_string(), None);
+                    self.error(
+                        Code::DisjunctionMassAboveOne,
+                        span,
+                        "annotated disjunction has probability mass above 1".to_string(),
+                        None,
+                    );
                     return false;
                 }
                 probs.push(rest.max(0.0));
-                let names: Vec<String> = alternatives.iter().map(|(_, atom)| self.text(&state.subst.resolve(&atom.shift(offset)))).collect();
-                Some((self.choice(clause_idx, instance, probs, names.join("; "), span), head_idx as u32))
+                let names: Vec<String> = alternatives
+                    .iter()
+                    .map(|(_, atom)| self.text(&state.subst.resolve(&atom.shift(offset))))
+                    .collect();
+                Some((
+                    self.choice(clause_idx, instance, probs, names.join("; "), span),
+                    head_idx as u32,
+                ))
             }
             ClauseHead::Distribution { dist, .. } => {
                 let dist_term = state.subst.resolve(&dist.shift(offset));
-                let Some(dist) = self.distribution(&dist_term, span) else { return false };
-                let entry = self.random_vars.entry(atom).or_insert_with(|| (dist.clone(), BTreeSet::new(), span));
+                let Some(dist) = self.distribution(&dist_term, span) else {
+                    return false;
+                };
+                let entry = self
+                    .random_vars
+                    .entry(atom)
+                    .or_insert_with(|| (dist.clone(), BTreeSet::new(), span));
                 if entry.0 != dist {
                     let text = term::term_text(&self.interner, &ground_head);
                     self.error(
@@ -507,8 +614,13 @@ impl Grounder<'_> {
                 None
             }
         };
-        self.rules.entry(atom).or_default().insert((state.lits, choice, span.start, span.end));
-        let Some(table) = self.tables.get_mut(table_idx) else { return false };
+        self.rules
+            .entry(atom)
+            .or_default()
+            .insert((state.lits, choice, span.start, span.end));
+        let Some(table) = self.tables.get_mut(table_idx) else {
+            return false;
+        };
         if table.answer_set.insert(atom) {
             table.answers.push(atom);
             true
@@ -517,7 +629,14 @@ impl Grounder<'_> {
         }
     }
 
-    fn choice(&mut self, clause_idx: usize, instance: Vec<T>, probs: Vec<f64>, name: String, span: Span) -> u32 {
+    fn choice(
+        &mut self,
+        clause_idx: usize,
+        instance: Vec<T>,
+        probs: Vec<f64>,
+        name: String,
+        span: Span,
+    ) -> u32 {
         let key = (clause_idx, instance);
         if let Some(&id) = self.choice_index.get(&key) {
             return id;
@@ -535,13 +654,23 @@ impl Grounder<'_> {
                 if (0.0..=1.0).contains(&p) {
                     Some(p)
                 } else {
-                    self.error(Code::ProbabilityOutOfRange, span, format!("probability {p} is outside [0, 1]"), None);
+                    self.error(
+                        Code::ProbabilityOutOfRange,
+                        span,
+                        format!("probability {p} is outside [0, 1]"),
+                        None,
+                    );
                     None
                 }
             }
             Err(_) => {
                 let text = self.text(term);
-                self.error(Code::NonNumericProbability, span, format!("probability `{text}` is not a number"), None);
+                self.error(
+                    Code::NonNumericProbability,
+                    span,
+                    format!("probability `{text}` is not a number"),
+                    None,
+                );
                 None
             }
         }
@@ -575,12 +704,21 @@ impl Grounder<'_> {
         let invalid = |p: &Param, ok: fn(f64) -> bool| matches!(p, Param::Const(v) if !ok(*v));
         let dist = match (name.as_str(), params.as_slice()) {
             ("normal", [mu, sigma]) if !invalid(sigma, |s| s > 0.0) => Dist::Normal(*mu, *sigma),
-            ("uniform", [Param::Const(a), Param::Const(b)]) if a < b => Dist::Uniform(Param::Const(*a), Param::Const(*b)),
-            ("beta", [a, b]) if !invalid(a, |v| v > 0.0) && !invalid(b, |v| v > 0.0) => Dist::Beta(*a, *b),
+            ("uniform", [Param::Const(a), Param::Const(b)]) if a < b => {
+                Dist::Uniform(Param::Const(*a), Param::Const(*b))
+            }
+            ("beta", [a, b]) if !invalid(a, |v| v > 0.0) && !invalid(b, |v| v > 0.0) => {
+                Dist::Beta(*a, *b)
+            }
             ("exponential", [rate]) if !invalid(rate, |v| v > 0.0) => Dist::Exponential(*rate),
             _ => {
                 let text = self.text(term);
-                self.error(Code::InvalidDistributionParameter, span, format!("invalid distribution `{text}`"), None);
+                self.error(
+                    Code::InvalidDistributionParameter,
+                    span,
+                    format!("invalid distribution `{text}`"),
+                    None,
+                );
                 return None;
             }
         };
@@ -590,7 +728,10 @@ impl Grounder<'_> {
     fn input(&mut self, relation: &str, args: &[T], stat: InputStat) -> u32 {
         let spec = InputSpec {
             relation: relation.to_string(),
-            args: args.iter().map(|arg| term::term_text(&self.interner, arg)).collect(),
+            args: args
+                .iter()
+                .map(|arg| term::term_text(&self.interner, arg))
+                .collect(),
             stat,
         };
         if let Some(&id) = self.input_index.get(&spec) {
@@ -612,7 +753,11 @@ impl Grounder<'_> {
                 let mu = self.input(&name, &args, InputStat::Mean);
                 let sigma = self.input(&name, &args, InputStat::Sigma);
                 self.random_vars.entry(atom).or_insert_with(|| {
-                    (Dist::Normal(Param::Input(mu), Param::Input(sigma)), BTreeSet::from([Vec::new()]), Span::default())
+                    (
+                        Dist::Normal(Param::Input(mu), Param::Input(sigma)),
+                        BTreeSet::from([Vec::new()]),
+                        Span::default(),
+                    )
                 });
                 return;
             }
@@ -631,7 +776,9 @@ impl Grounder<'_> {
             return Vec::new();
         }
         match goal {
-            Goal::And(parts) => parts.iter().fold(states, |states, part| self.solve(part, states)),
+            Goal::And(parts) => parts
+                .iter()
+                .fold(states, |states, part| self.solve(part, states)),
             Goal::Or(parts) => {
                 let mut out = Vec::new();
                 for part in parts {
@@ -642,8 +789,15 @@ impl Grounder<'_> {
             Goal::Not(inner, span) => {
                 let mut out = Vec::new();
                 for state in states {
-                    let inner_states = self.solve(inner, vec![State { subst: state.subst.clone(), lits: Vec::new() }]);
-                    let proofs: BTreeSet<Vec<Lit>> = inner_states.into_iter().map(|s| s.lits).collect();
+                    let inner_states = self.solve(
+                        inner,
+                        vec![State {
+                            subst: state.subst.clone(),
+                            lits: Vec::new(),
+                        }],
+                    );
+                    let proofs: BTreeSet<Vec<Lit>> =
+                        inner_states.into_iter().map(|s| s.lits).collect();
                     if proofs.iter().any(Vec::is_empty) {
                         continue; // The negated goal certainly holds.
                     }
@@ -671,17 +825,18 @@ impl Grounder<'_> {
                 let mut out = Vec::new();
                 for mut state in states {
                     let value = state.subst.resolve(rhs);
-                    let result = match builtins::eval(&self.interner, &value, &|t| self.is_random(t)) {
-                        Ok(number) => number.to_term(),
-                        Err(EvalError::Random) => {
-                            self.register_random(&value);
-                            value
-                        }
-                        Err(error) => {
-                            self.eval_error(&error, *span);
-                            continue;
-                        }
-                    };
+                    let result =
+                        match builtins::eval(&self.interner, &value, &|t| self.is_random(t)) {
+                            Ok(number) => number.to_term(),
+                            Err(EvalError::Random) => {
+                                self.register_random(&value);
+                                value
+                            }
+                            Err(error) => {
+                                self.eval_error(&error, *span);
+                                continue;
+                            }
+                        };
                     if state.subst.unify(lhs, &result) {
                         out.push(state);
                     }
@@ -701,11 +856,17 @@ impl Grounder<'_> {
                                 out.push(state);
                             }
                         }
-                        (Err(e), _) | (_, Err(e)) if e != EvalError::Random => self.eval_error(&e, *span),
+                        (Err(e), _) | (_, Err(e)) if e != EvalError::Random => {
+                            self.eval_error(&e, *span)
+                        }
                         _ => {
                             self.register_random(&a);
                             self.register_random(&b);
-                            let comparison = Comparison { op: CompareOpKey::new(*op), lhs: a, rhs: b };
+                            let comparison = Comparison {
+                                op: CompareOpKey::new(*op),
+                                lhs: a,
+                                rhs: b,
+                            };
                             let id = match self.comparison_index.get(&comparison) {
                                 Some(&id) => id,
                                 None => {
@@ -734,9 +895,18 @@ impl Grounder<'_> {
 
     fn eval_error(&mut self, error: &EvalError, span: Span) {
         let (code, message) = match error {
-            EvalError::Unbound => (Code::NonGroundQuery, "arithmetic on a variable without a value".to_string()),
-            EvalError::NotNumeric(term) => (Code::NonNumericComparison, format!("`{}` is not a number", self.text(term))),
-            EvalError::Undefined(what) => (Code::NonNumericComparison, format!("arithmetic is undefined here: {what}")),
+            EvalError::Unbound => (
+                Code::NonGroundQuery,
+                "arithmetic on a variable without a value".to_string(),
+            ),
+            EvalError::NotNumeric(term) => (
+                Code::NonNumericComparison,
+                format!("`{}` is not a number", self.text(term)),
+            ),
+            EvalError::Undefined(what) => (
+                Code::NonNumericComparison,
+                format!("arithmetic is undefined here: {what}"),
+            ),
             EvalError::Random => return,
         };
         self.error(code, span, message, None);
@@ -745,7 +915,12 @@ impl Grounder<'_> {
     fn call(&mut self, term: &T, span: Span, state: State) -> Vec<State> {
         let goal = state.subst.resolve(term);
         let Some((sym, arity)) = goal.functor() else {
-            self.error(Code::NonGroundQuery, span, "a goal is a variable without a value".to_string(), None);
+            self.error(
+                Code::NonGroundQuery,
+                span,
+                "a goal is a variable without a value".to_string(),
+                None,
+            );
             return Vec::new();
         };
         if !self.by_predicate.contains_key(&(sym, arity)) {
@@ -753,7 +928,12 @@ impl Grounder<'_> {
                 Some(BuiltinKind::Probability) => {
                     if !goal.is_ground() {
                         let text = self.text(&goal);
-                        self.error(Code::NonGroundQuery, span, format!("`{text}` must be ground when it runs"), None);
+                        self.error(
+                            Code::NonGroundQuery,
+                            span,
+                            format!("`{text}` must be ground when it runs"),
+                            None,
+                        );
                         return Vec::new();
                     }
                     let name = self.interner.name(sym).to_string();
@@ -780,13 +960,24 @@ impl Grounder<'_> {
             let name = self.interner.name(sym).to_string();
             let args = goal.args().to_vec();
             return match builtins::call(&mut self.interner, &name, &args, &state.subst) {
-                Some(Ok(substs)) => substs.into_iter().map(|subst| State { subst, lits: state.lits.clone() }).collect(),
+                Some(Ok(substs)) => substs
+                    .into_iter()
+                    .map(|subst| State {
+                        subst,
+                        lits: state.lits.clone(),
+                    })
+                    .collect(),
                 Some(Err(BuiltinError::Instantiation(what))) => {
                     self.error(Code::NonGroundQuery, span, format!("{what}"), None);
                     Vec::new()
                 }
                 Some(Err(BuiltinError::TooMany)) => {
-                    self.error(Code::GroundingLimit, span, "a builtin call has too many solutions".to_string(), None);
+                    self.error(
+                        Code::GroundingLimit,
+                        span,
+                        "a builtin call has too many solutions".to_string(),
+                        None,
+                    );
                     Vec::new()
                 }
                 // Unknown predicate: the checker reports it; here it simply has no solutions.
@@ -804,10 +995,16 @@ impl Grounder<'_> {
             return Vec::new();
         }
         let table_idx = self.table_for(&goal, 0);
-        let answers = self.tables.get(table_idx).map(|t| t.answers.clone()).unwrap_or_default();
+        let answers = self
+            .tables
+            .get(table_idx)
+            .map(|t| t.answers.clone())
+            .unwrap_or_default();
         let mut out = Vec::new();
         for answer in answers {
-            let Some(atom_term) = self.atoms.get(answer as usize).cloned() else { continue };
+            let Some(atom_term) = self.atoms.get(answer as usize).cloned() else {
+                continue;
+            };
             let mut next = state.clone();
             if next.subst.unify(&goal, &atom_term) {
                 next.lits.push(Lit::Pos(answer));
@@ -845,7 +1042,9 @@ impl Goal {
             Goal::Not(inner, span) => Goal::Not(Box::new(inner.shifted(offset)), *span),
             Goal::And(parts) => Goal::And(parts.iter().map(|p| p.shifted(offset)).collect()),
             Goal::Or(parts) => Goal::Or(parts.iter().map(|p| p.shifted(offset)).collect()),
-            Goal::Compare(op, a, b, span) => Goal::Compare(*op, a.shift(offset), b.shift(offset), *span),
+            Goal::Compare(op, a, b, span) => {
+                Goal::Compare(*op, a.shift(offset), b.shift(offset), *span)
+            }
             Goal::Is(a, b, span) => Goal::Is(a.shift(offset), b.shift(offset), *span),
             Goal::Unify(a, b) => Goal::Unify(a.shift(offset), b.shift(offset)),
             Goal::NotUnify(a, b) => Goal::NotUnify(a.shift(offset), b.shift(offset)),
@@ -867,10 +1066,22 @@ impl GroundProgram {
             let _ = writeln!(out, "input-fact {} = input{input}", self.atom_text(*atom));
         }
         for (id, spec) in self.inputs.iter().enumerate() {
-            let _ = writeln!(out, "input{id} {}({}) {:?}", spec.relation, spec.args.join(","), spec.stat);
+            let _ = writeln!(
+                out,
+                "input{id} {}({}) {:?}",
+                spec.relation,
+                spec.args.join(","),
+                spec.stat
+            );
         }
         for (atom, rv) in &self.random_vars {
-            let _ = writeln!(out, "random {} ~ {:?} when {}", self.atom_text(*atom), rv.dist, self.proofs_text(&rv.condition));
+            let _ = writeln!(
+                out,
+                "random {} ~ {:?} when {}",
+                self.atom_text(*atom),
+                rv.dist,
+                self.proofs_text(&rv.condition)
+            );
         }
         for (id, (comparison, _)) in self.comparisons.iter().enumerate() {
             let _ = writeln!(
@@ -888,7 +1099,11 @@ impl GroundProgram {
                     parts.push(format!("c{choice}={value}"));
                 }
                 parts.extend(rule.body.iter().map(|lit| self.lit_text(lit)));
-                let body = if parts.is_empty() { "true".to_string() } else { parts.join(", ") };
+                let body = if parts.is_empty() {
+                    "true".to_string()
+                } else {
+                    parts.join(", ")
+                };
                 let _ = writeln!(out, "{} :- {body}.", self.atom_text(*atom));
             }
         }
@@ -910,7 +1125,11 @@ impl GroundProgram {
                 if proof.is_empty() {
                     "true".to_string()
                 } else {
-                    proof.iter().map(|lit| self.lit_text(lit)).collect::<Vec<_>>().join(", ")
+                    proof
+                        .iter()
+                        .map(|lit| self.lit_text(lit))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 }
             })
             .collect();

@@ -52,9 +52,19 @@ pub struct InferenceConfig {
 }
 
 impl CompiledProgram {
+    /// The probability of the evidence (1 without evidence).
+    pub fn evidence_probability(&self, root_values: &[f64]) -> f64 {
+        self.evidence_root
+            .and_then(|root| root_values.get(root).copied())
+            .unwrap_or(1.0)
+    }
+
     /// Probabilities of every query from the circuit's root values (evidence divided out).
     pub fn probabilities(&self, root_values: &[f64]) -> Vec<f64> {
-        let evidence = self.evidence_root.and_then(|root| root_values.get(root).copied()).unwrap_or(1.0);
+        let evidence = self
+            .evidence_root
+            .and_then(|root| root_values.get(root).copied())
+            .unwrap_or(1.0);
         self.queries
             .iter()
             .map(|query| {
@@ -92,7 +102,9 @@ pub fn compile(
     config: &InferenceConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
     let mut interner = Interner::default();
-    let mut lowerer = Lowerer { interner: &mut interner };
+    let mut lowerer = Lowerer {
+        interner: &mut interner,
+    };
     let mut clauses: Vec<LoweredClause> = Vec::new();
     let mut queries = Vec::new();
     let mut evidence: Vec<(ground::term::T, bool, Span)> = Vec::new();
@@ -123,18 +135,30 @@ pub fn compile(
     for (term, _, span) in &evidence {
         if !term.is_ground() {
             diagnostics.push(
-                Diagnostic::new(Code::NonGroundQuery, *span, "evidence must be a ground atom")
-                    .with_label("has a variable"),
+                Diagnostic::new(
+                    Code::NonGroundQuery,
+                    *span,
+                    "evidence must be a ground atom",
+                )
+                .with_label("has a variable"),
             );
         }
     }
     if !diagnostics.is_empty() {
         return (None, diagnostics);
     }
-    let input = GroundInput { clauses: &clauses, builtins, queries, evidence, limits: config.limits.unwrap_or_default() };
+    let input = GroundInput {
+        clauses: &clauses,
+        builtins,
+        queries,
+        evidence,
+        limits: config.limits.unwrap_or_default(),
+    };
     let (program, ground_diagnostics) = ground::ground(&input, interner);
     diagnostics.extend(ground_diagnostics);
-    let Some(program) = program else { return (None, diagnostics) };
+    let Some(program) = program else {
+        return (None, diagnostics);
+    };
     if coco_grammar::diagnostic::has_errors(&diagnostics) {
         return (None, diagnostics);
     }
@@ -142,11 +166,17 @@ pub fn compile(
     (compiled, diagnostics)
 }
 
-fn compile_ground(program: &GroundProgram, diagnostics: &mut Vec<Diagnostic>) -> Option<CompiledProgram> {
+fn compile_ground(
+    program: &GroundProgram,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<CompiledProgram> {
     let mut arena = FormulaArena::new();
     let continuous = continuous::build(program, &mut arena);
     for (id, reason) in &continuous.inexact {
-        let span = program.comparisons.get(*id as usize).map_or(Span::default(), |(_, span)| *span);
+        let span = program
+            .comparisons
+            .get(*id as usize)
+            .map_or(Span::default(), |(_, span)| *span);
         diagnostics.push(
             Diagnostic::new(Code::MonteCarloEstimate, span, "comparison has no exact form")
                 .with_severity(coco_grammar::Severity::Error)
@@ -161,23 +191,47 @@ fn compile_ground(program: &GroundProgram, diagnostics: &mut Vec<Diagnostic>) ->
     let mut evidence_parts = Vec::new();
     for (atom, value, _) in &program.evidence {
         let formula = builder.atom(*atom);
-        evidence_parts.push(if *value { formula } else { builder.arena.not(formula) });
+        evidence_parts.push(if *value {
+            formula
+        } else {
+            builder.arena.not(formula)
+        });
     }
     let evidence_formula = builder.arena.and(evidence_parts);
     let mut roots = Vec::new();
     let mut queries = Vec::new();
     for query in &program.queries {
-        if query.answers.is_empty() && query.span != Span::default() {
+        let derivable = query
+            .answers
+            .iter()
+            .any(|atom| program.rules.contains_key(atom) || program.input_facts.contains_key(atom));
+        if !derivable {
             diagnostics.push(
-                Diagnostic::new(Code::QueryMatchesNothing, query.span, "query has no derivation")
-                    .with_label("its probability is 0")
-                    .with_help("check the spelling of the atom and that some clause can derive it"),
+                Diagnostic::new(
+                    Code::QueryMatchesNothing,
+                    query.span,
+                    "query has no derivation",
+                )
+                .with_label("its probability is 0")
+                .with_help("check the spelling of the atom and that some clause can derive it"),
             );
         }
-        for &atom in &query.answers {
+        let mut answers: Vec<(String, ground::AtomId)> = query
+            .answers
+            .iter()
+            .map(|&atom| (program.atom_text(atom), atom))
+            .collect();
+        // Instances of one query in a stable order: by their text, as ProbLog prints them.
+        answers.sort();
+        answers.dedup();
+        for (_, atom) in answers {
             let formula = builder.atom(atom);
             let joint = builder.arena.and([formula, evidence_formula]);
-            queries.push(CompiledQuery { text: program.atom_text(atom), root: roots.len(), span: query.span });
+            queries.push(CompiledQuery {
+                text: program.atom_text(atom),
+                root: roots.len(),
+                span: query.span,
+            });
             roots.push(joint);
         }
     }
@@ -188,5 +242,11 @@ fn compile_ground(program: &GroundProgram, diagnostics: &mut Vec<Diagnostic>) ->
         Some(roots.len() - 1)
     };
     let circuit = crate::knowledge::compile(&builder.arena, &roots);
-    Some(CompiledProgram { circuit, queries, evidence_root, inputs: program.inputs.clone(), ground_text: program.dump() })
+    Some(CompiledProgram {
+        circuit,
+        queries,
+        evidence_root,
+        inputs: program.inputs.clone(),
+        ground_text: program.dump(),
+    })
 }

@@ -61,7 +61,11 @@ impl Num {
 }
 
 /// Evaluates an arithmetic term; `is_random` says whether a callable term denotes a random variable.
-pub fn eval(interner: &Interner, term: &T, is_random: &dyn Fn(&T) -> bool) -> Result<Num, EvalError> {
+pub fn eval(
+    interner: &Interner,
+    term: &T,
+    is_random: &dyn Fn(&T) -> bool,
+) -> Result<Num, EvalError> {
     match term {
         T::Var(_) => Err(EvalError::Unbound),
         T::Int(value) => Ok(Num::Int(*value)),
@@ -107,15 +111,24 @@ fn apply(name: &str, args: &[Num]) -> Option<Result<Num, EvalError>> {
     let float = |f: fn(f64) -> f64, x: Num| Ok(Float(f(x.as_f64())));
     Some(match (name, args) {
         ("+", [a, b]) => match (a, b) {
-            (Int(x), Int(y)) => x.checked_add(*y).map(Int).ok_or(EvalError::Undefined("integer overflow")),
+            (Int(x), Int(y)) => x
+                .checked_add(*y)
+                .map(Int)
+                .ok_or(EvalError::Undefined("integer overflow")),
             _ => Ok(Float(a.as_f64() + b.as_f64())),
         },
         ("-", [a, b]) => match (a, b) {
-            (Int(x), Int(y)) => x.checked_sub(*y).map(Int).ok_or(EvalError::Undefined("integer overflow")),
+            (Int(x), Int(y)) => x
+                .checked_sub(*y)
+                .map(Int)
+                .ok_or(EvalError::Undefined("integer overflow")),
             _ => Ok(Float(a.as_f64() - b.as_f64())),
         },
         ("*", [a, b]) => match (a, b) {
-            (Int(x), Int(y)) => x.checked_mul(*y).map(Int).ok_or(EvalError::Undefined("integer overflow")),
+            (Int(x), Int(y)) => x
+                .checked_mul(*y)
+                .map(Int)
+                .ok_or(EvalError::Undefined("integer overflow")),
             _ => Ok(Float(a.as_f64() * b.as_f64())),
         },
         ("/", [a, b]) => match (a, b) {
@@ -128,33 +141,49 @@ fn apply(name: &str, args: &[Num]) -> Option<Result<Num, EvalError>> {
             if *y == 0 {
                 Err(EvalError::Undefined("division by zero"))
             } else {
-                x.checked_div(*y).map(Int).ok_or(EvalError::Undefined("integer overflow"))
+                x.checked_div(*y)
+                    .map(Int)
+                    .ok_or(EvalError::Undefined("integer overflow"))
             }
         }
         ("mod", [Int(x), Int(y)]) => {
             if *y == 0 {
                 Err(EvalError::Undefined("division by zero"))
             } else {
-                x.checked_rem_euclid(*y).map(|r| Int(if *y < 0 && r != 0 { r + y } else { r })).ok_or(EvalError::Undefined("integer overflow"))
+                x.checked_rem_euclid(*y)
+                    .map(|r| Int(if *y < 0 && r != 0 { r + y } else { r }))
+                    .ok_or(EvalError::Undefined("integer overflow"))
             }
         }
-        ("**" | "^", [Int(x), Int(y)]) if *y >= 0 && name == "^" => {
-            u32::try_from(*y).ok().and_then(|y| x.checked_pow(y)).map(Int).ok_or(EvalError::Undefined("integer overflow"))
-        }
+        ("**" | "^", [Int(x), Int(y)]) if *y >= 0 && name == "^" => u32::try_from(*y)
+            .ok()
+            .and_then(|y| x.checked_pow(y))
+            .map(Int)
+            .ok_or(EvalError::Undefined("integer overflow")),
         ("**" | "^", [a, b]) => Ok(Float(a.as_f64().powf(b.as_f64()))),
         ("-", [a]) => match a {
-            Int(x) => x.checked_neg().map(Int).ok_or(EvalError::Undefined("integer overflow")),
+            Int(x) => x
+                .checked_neg()
+                .map(Int)
+                .ok_or(EvalError::Undefined("integer overflow")),
             Float(x) => Ok(Float(-x)),
         },
         ("+", [a]) => Ok(*a),
         ("abs", [a]) => match a {
-            Int(x) => x.checked_abs().map(Int).ok_or(EvalError::Undefined("integer overflow")),
+            Int(x) => x
+                .checked_abs()
+                .map(Int)
+                .ok_or(EvalError::Undefined("integer overflow")),
             Float(x) => Ok(Float(x.abs())),
         },
-        ("sqrt", [a]) if a.as_f64() < 0.0 => Err(EvalError::Undefined("square root of a negative number")),
+        ("sqrt", [a]) if a.as_f64() < 0.0 => {
+            Err(EvalError::Undefined("square root of a negative number"))
+        }
         ("sqrt", [a]) => float(f64::sqrt, *a),
         ("exp", [a]) => float(f64::exp, *a),
-        ("log", [a]) if a.as_f64() <= 0.0 => Err(EvalError::Undefined("logarithm of a number <= 0")),
+        ("log", [a]) if a.as_f64() <= 0.0 => {
+            Err(EvalError::Undefined("logarithm of a number <= 0"))
+        }
         ("log", [a]) => float(f64::ln, *a),
         ("log", [base, a]) if a.as_f64() <= 0.0 || base.as_f64() <= 0.0 => {
             Err(EvalError::Undefined("logarithm of a number <= 0"))
@@ -207,11 +236,18 @@ fn is_nil(interner: &Interner, term: &T) -> bool {
 
 fn make_list(interner: &Interner, items: &[T], tail: T) -> T {
     let cons = interner.lookup(".").unwrap_or(0);
-    items.iter().rev().fold(tail, |list, item| T::Compound(cons, Rc::from(vec![item.clone(), list])))
+    items.iter().rev().fold(tail, |list, item| {
+        T::Compound(cons, Rc::from(vec![item.clone(), list]))
+    })
 }
 
 /// Runs a deterministic builtin on resolved arguments; `None` when `name/arity` is not one.
-pub fn call(interner: &mut Interner, name: &str, args: &[T], subst: &Subst) -> Option<Result<Vec<Subst>, BuiltinError>> {
+pub fn call(
+    interner: &mut Interner,
+    name: &str,
+    args: &[T],
+    subst: &Subst,
+) -> Option<Result<Vec<Subst>, BuiltinError>> {
     // `'.'` and `[]` must exist for list construction.
     interner.intern(".");
     let nil = T::Atom(interner.intern("[]"));
@@ -229,17 +265,25 @@ pub fn call(interner: &mut Interner, name: &str, args: &[T], subst: &Subst) -> O
         ("fail" | "false", []) => Ok(Vec::new()),
         ("between", [lo, hi, x]) => match (lo, hi) {
             (T::Int(lo), T::Int(hi)) => match x {
-                T::Int(value) => Ok(if lo <= value && value <= hi { vec![subst.clone()] } else { Vec::new() }),
+                T::Int(value) => Ok(if lo <= value && value <= hi {
+                    vec![subst.clone()]
+                } else {
+                    Vec::new()
+                }),
                 T::Var(_) => {
                     if hi.saturating_sub(*lo) > MAX_SOLUTIONS {
                         Err(BuiltinError::TooMany)
                     } else {
-                        Ok((*lo..=*hi).flat_map(|value| unify_all(&[(x.clone(), T::Int(value))])).collect())
+                        Ok((*lo..=*hi)
+                            .flat_map(|value| unify_all(&[(x.clone(), T::Int(value))]))
+                            .collect())
                     }
                 }
                 _ => Ok(Vec::new()),
             },
-            _ => Err(BuiltinError::Instantiation("between/3 needs integer bounds")),
+            _ => Err(BuiltinError::Instantiation(
+                "between/3 needs integer bounds",
+            )),
         },
         ("succ", [x, y]) => match (x, y) {
             (T::Int(a), _) if *a >= 0 => Ok(unify_all(&[(y.clone(), T::Int(a.saturating_add(1)))])),
@@ -248,19 +292,29 @@ pub fn call(interner: &mut Interner, name: &str, args: &[T], subst: &Subst) -> O
             _ => Err(BuiltinError::Instantiation("succ/2 needs a natural number")),
         },
         ("plus", [x, y, z]) => match (x, y, z) {
-            (T::Int(a), T::Int(b), _) => Ok(unify_all(&[(z.clone(), T::Int(a.saturating_add(*b)))])),
-            (T::Int(a), _, T::Int(c)) => Ok(unify_all(&[(y.clone(), T::Int(c.saturating_sub(*a)))])),
-            (_, T::Int(b), T::Int(c)) => Ok(unify_all(&[(x.clone(), T::Int(c.saturating_sub(*b)))])),
+            (T::Int(a), T::Int(b), _) => {
+                Ok(unify_all(&[(z.clone(), T::Int(a.saturating_add(*b)))]))
+            }
+            (T::Int(a), _, T::Int(c)) => {
+                Ok(unify_all(&[(y.clone(), T::Int(c.saturating_sub(*a)))]))
+            }
+            (_, T::Int(b), T::Int(c)) => {
+                Ok(unify_all(&[(x.clone(), T::Int(c.saturating_sub(*b)))]))
+            }
             _ => Err(BuiltinError::Instantiation("plus/3 needs two integers")),
         },
         ("member", [x, list]) => match list_items(interner, list) {
-            Some((items, _)) => Ok(items.iter().flat_map(|item| unify_all(&[(x.clone(), item.clone())])).collect()),
+            Some((items, _)) => Ok(items
+                .iter()
+                .flat_map(|item| unify_all(&[(x.clone(), item.clone())]))
+                .collect()),
             None => Ok(Vec::new()),
         },
         ("append", [a, b, c]) => match list_items(interner, a) {
-            Some((items, tail)) if is_nil(interner, &tail) => {
-                Ok(unify_all(&[(c.clone(), make_list(interner, &items, b.clone()))]))
-            }
+            Some((items, tail)) if is_nil(interner, &tail) => Ok(unify_all(&[(
+                c.clone(),
+                make_list(interner, &items, b.clone()),
+            )])),
             _ => match list_items(interner, c) {
                 Some((items, tail)) if is_nil(interner, &tail) => Ok((0..=items.len())
                     .flat_map(|split| {
@@ -269,13 +323,20 @@ pub fn call(interner: &mut Interner, name: &str, args: &[T], subst: &Subst) -> O
                         unify_all(&[(a.clone(), front), (b.clone(), back)])
                     })
                     .collect()),
-                _ => Err(BuiltinError::Instantiation("append/3 needs its first or third argument to be a list")),
+                _ => Err(BuiltinError::Instantiation(
+                    "append/3 needs its first or third argument to be a list",
+                )),
             },
         },
         ("length", [list, n]) => match list_items(interner, list) {
-            Some((items, tail)) if is_nil(interner, &tail) => Ok(unify_all(&[(n.clone(), T::Int(items.len() as i64))])),
+            Some((items, tail)) if is_nil(interner, &tail) => {
+                Ok(unify_all(&[(n.clone(), T::Int(items.len() as i64))]))
+            }
             Some((items, T::Var(_))) => match n {
-                T::Int(count) if *count >= items.len() as i64 && *count - (items.len() as i64) <= MAX_SOLUTIONS => {
+                T::Int(count)
+                    if *count >= items.len() as i64
+                        && *count - (items.len() as i64) <= MAX_SOLUTIONS =>
+                {
                     let mut next = subst.clone();
                     let missing = (*count as usize) - items.len();
                     let offset = next.fresh(missing as u32);
@@ -289,7 +350,9 @@ pub fn call(interner: &mut Interner, name: &str, args: &[T], subst: &Subst) -> O
                     }
                 }
                 T::Int(_) => Ok(Vec::new()),
-                _ => Err(BuiltinError::Instantiation("length/2 needs a list or a length")),
+                _ => Err(BuiltinError::Instantiation(
+                    "length/2 needs a list or a length",
+                )),
             },
             _ => Ok(Vec::new()),
         },

@@ -119,12 +119,22 @@ impl Lowerer<'_> {
         match &body.kind {
             BodyKind::Goal(term) => Goal::Call(self.term(term, scope), term.span),
             BodyKind::Not(inner) => Goal::Not(Box::new(self.goal(inner, scope)), body.span),
-            BodyKind::And(parts) => Goal::And(parts.iter().map(|part| self.goal(part, scope)).collect()),
-            BodyKind::Or(parts) => Goal::Or(parts.iter().map(|part| self.goal(part, scope)).collect()),
-            BodyKind::Compare(op, lhs, rhs) => Goal::Compare(*op, self.term(lhs, scope), self.term(rhs, scope), body.span),
-            BodyKind::Is(lhs, rhs) => Goal::Is(self.term(lhs, scope), self.term(rhs, scope), body.span),
+            BodyKind::And(parts) => {
+                Goal::And(parts.iter().map(|part| self.goal(part, scope)).collect())
+            }
+            BodyKind::Or(parts) => {
+                Goal::Or(parts.iter().map(|part| self.goal(part, scope)).collect())
+            }
+            BodyKind::Compare(op, lhs, rhs) => {
+                Goal::Compare(*op, self.term(lhs, scope), self.term(rhs, scope), body.span)
+            }
+            BodyKind::Is(lhs, rhs) => {
+                Goal::Is(self.term(lhs, scope), self.term(rhs, scope), body.span)
+            }
             BodyKind::Unify(lhs, rhs) => Goal::Unify(self.term(lhs, scope), self.term(rhs, scope)),
-            BodyKind::NotUnify(lhs, rhs) => Goal::NotUnify(self.term(lhs, scope), self.term(rhs, scope)),
+            BodyKind::NotUnify(lhs, rhs) => {
+                Goal::NotUnify(self.term(lhs, scope), self.term(rhs, scope))
+            }
         }
     }
 
@@ -138,15 +148,26 @@ impl Lowerer<'_> {
             ast::Head::Disjunction(choices) => ClauseHead::Disjunction(
                 choices
                     .iter()
-                    .map(|choice| (self.term(&choice.prob, &mut scope), self.term(&choice.atom, &mut scope)))
+                    .map(|choice| {
+                        (
+                            self.term(&choice.prob, &mut scope),
+                            self.term(&choice.atom, &mut scope),
+                        )
+                    })
                     .collect(),
             ),
-            ast::Head::Distribution { atom, dist } => {
-                ClauseHead::Distribution { atom: self.term(atom, &mut scope), dist: self.term(dist, &mut scope) }
-            }
+            ast::Head::Distribution { atom, dist } => ClauseHead::Distribution {
+                atom: self.term(atom, &mut scope),
+                dist: self.term(dist, &mut scope),
+            },
         };
         let body = clause.body.as_ref().map(|body| self.goal(body, &mut scope));
-        LoweredClause { head, body, n_vars: scope.n_vars(), span: clause.span }
+        LoweredClause {
+            head,
+            body,
+            n_vars: scope.n_vars(),
+            span: clause.span,
+        }
     }
 
     /// A query or evidence atom: its own variable scope; returns the term and its number of variables.

@@ -51,7 +51,11 @@ pub enum T {
 
 impl T {
     pub fn float(value: f64) -> T {
-        T::Float(if value == 0.0 { 0.0f64.to_bits() } else { value.to_bits() })
+        T::Float(if value == 0.0 {
+            0.0f64.to_bits()
+        } else {
+            value.to_bits()
+        })
     }
 
     pub fn as_number(&self) -> Option<f64> {
@@ -81,7 +85,9 @@ impl T {
     pub fn shift(&self, offset: u32) -> T {
         match self {
             T::Var(var) => T::Var(var + offset),
-            T::Compound(functor, args) => T::Compound(*functor, args.iter().map(|arg| arg.shift(offset)).collect()),
+            T::Compound(functor, args) => {
+                T::Compound(*functor, args.iter().map(|arg| arg.shift(offset)).collect())
+            }
             other => other.clone(),
         }
     }
@@ -106,7 +112,8 @@ impl Subst {
     /// Makes room for `n` fresh variables; returns the offset to shift a clause's variables by.
     pub fn fresh(&mut self, n: u32) -> u32 {
         let offset = self.bindings.len() as u32;
-        self.bindings.extend(std::iter::repeat(None).take(n as usize));
+        self.bindings
+            .extend(std::iter::repeat(None).take(n as usize));
         offset
     }
 
@@ -137,7 +144,9 @@ impl Subst {
     /// The term with every bound variable replaced by its value.
     pub fn resolve(&self, term: &T) -> T {
         match self.deref(term) {
-            T::Compound(functor, args) => T::Compound(*functor, args.iter().map(|arg| self.resolve(arg)).collect()),
+            T::Compound(functor, args) => {
+                T::Compound(*functor, args.iter().map(|arg| self.resolve(arg)).collect())
+            }
             other => other.clone(),
         }
     }
@@ -174,7 +183,12 @@ impl Subst {
                 true
             }
             (T::Compound(f, xs), T::Compound(g, ys)) => {
-                f == g && xs.len() == ys.len() && xs.iter().zip(ys.iter()).all(|(x, y)| self.unify_inner(x, y))
+                f == g
+                    && xs.len() == ys.len()
+                    && xs
+                        .iter()
+                        .zip(ys.iter())
+                        .all(|(x, y)| self.unify_inner(x, y))
             }
             _ => a == b,
         }
@@ -193,7 +207,9 @@ pub fn variant_key(term: &T) -> T {
                 });
                 T::Var(idx as u32)
             }
-            T::Compound(functor, args) => T::Compound(*functor, args.iter().map(|arg| walk(arg, names)).collect()),
+            T::Compound(functor, args) => {
+                T::Compound(*functor, args.iter().map(|arg| walk(arg, names)).collect())
+            }
             other => other.clone(),
         }
     }
@@ -214,7 +230,11 @@ pub fn term_text(interner: &Interner, term: &T) -> String {
                 return list_text(interner, term);
             }
             let args: Vec<String> = args.iter().map(|arg| term_text(interner, arg)).collect();
-            format!("{}({})", coco_grammar::print::atom_text(name), args.join(","))
+            format!(
+                "{}({})",
+                coco_grammar::print::atom_text(name),
+                args.join(",")
+            )
         }
     }
 }

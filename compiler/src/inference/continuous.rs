@@ -63,16 +63,29 @@ impl Linear {
     }
 }
 
-fn linearize(program: &GroundProgram, atom_ids: &HashMap<&T, AtomId>, term: &T) -> Result<Linear, String> {
+fn linearize(
+    program: &GroundProgram,
+    atom_ids: &HashMap<&T, AtomId>,
+    term: &T,
+) -> Result<Linear, String> {
     if let Some(&atom) = atom_ids.get(term) {
         if program.random_vars.contains_key(&atom) {
-            return Ok(Linear { constant: 0.0, coeffs: BTreeMap::from([(atom, 1.0)]) });
+            return Ok(Linear {
+                constant: 0.0,
+                coeffs: BTreeMap::from([(atom, 1.0)]),
+            });
         }
     }
     if let Some(value) = term.as_number() {
-        return Ok(Linear { constant: value, coeffs: BTreeMap::new() });
+        return Ok(Linear {
+            constant: value,
+            coeffs: BTreeMap::new(),
+        });
     }
-    let name = term.functor().map(|(sym, _)| program.interner.name(sym)).unwrap_or("");
+    let name = term
+        .functor()
+        .map(|(sym, _)| program.interner.name(sym))
+        .unwrap_or("");
     let args = term.args();
     let lin = |t: &T| linearize(program, atom_ids, t);
     match (name, args) {
@@ -98,7 +111,10 @@ fn linearize(program: &GroundProgram, atom_ids: &HashMap<&T, AtomId>, term: &T) 
                 Err("a division by a random variable is not linear".to_string())
             }
         }
-        _ => Err(format!("`{}` is not a linear function of random variables", crate::ground::term::term_text(&program.interner, term))),
+        _ => Err(format!(
+            "`{}` is not a linear function of random variables",
+            crate::ground::term::term_text(&program.interner, term)
+        )),
     }
 }
 
@@ -111,10 +127,21 @@ fn scalar(param: Param) -> Scalar {
 
 fn distribution(dist: &Dist) -> Distribution {
     match dist {
-        Dist::Normal(mu, sigma) => Distribution::Normal { mu: scalar(*mu), sigma: scalar(*sigma) },
-        Dist::Uniform(lo, hi) => Distribution::Uniform { lo: scalar(*lo), hi: scalar(*hi) },
-        Dist::Beta(a, b) => Distribution::Beta { a: scalar(*a), b: scalar(*b) },
-        Dist::Exponential(rate) => Distribution::Exponential { rate: scalar(*rate) },
+        Dist::Normal(mu, sigma) => Distribution::Normal {
+            mu: scalar(*mu),
+            sigma: scalar(*sigma),
+        },
+        Dist::Uniform(lo, hi) => Distribution::Uniform {
+            lo: scalar(*lo),
+            hi: scalar(*hi),
+        },
+        Dist::Beta(a, b) => Distribution::Beta {
+            a: scalar(*a),
+            b: scalar(*b),
+        },
+        Dist::Exponential(rate) => Distribution::Exponential {
+            rate: scalar(*rate),
+        },
     }
 }
 
@@ -138,8 +165,20 @@ fn threshold(op: CompareOp, coeff: f64, constant: f64) -> (CompareOp, f64) {
 /// Indices of the intervals (between sorted `cuts`) that satisfy `X op t` for a continuous X.
 fn satisfying(cuts: &[f64], op: CompareOp, t: f64) -> Vec<u32> {
     let n_intervals = cuts.len() + 1;
-    let lo = |i: usize| if i == 0 { f64::NEG_INFINITY } else { cuts[i - 1] };
-    let hi = |i: usize| if i == cuts.len() { f64::INFINITY } else { cuts[i] };
+    let lo = |i: usize| {
+        if i == 0 {
+            f64::NEG_INFINITY
+        } else {
+            cuts[i - 1]
+        }
+    };
+    let hi = |i: usize| {
+        if i == cuts.len() {
+            f64::INFINITY
+        } else {
+            cuts[i]
+        }
+    };
     (0..n_intervals)
         .filter(|&i| match op {
             CompareOp::Lt | CompareOp::Le => hi(i) <= t,
@@ -153,14 +192,20 @@ fn satisfying(cuts: &[f64], op: CompareOp, t: f64) -> Vec<u32> {
 
 /// Analyses every comparison, creates the interval variables in the arena.
 pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Continuous {
-    let atom_ids: HashMap<&T, AtomId> = program.atoms.iter().enumerate().map(|(i, t)| (t, i as AtomId)).collect();
+    let atom_ids: HashMap<&T, AtomId> = program
+        .atoms
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t, i as AtomId))
+        .collect();
     let mut continuous = Continuous::default();
     // First pass: linear forms, and how many comparisons use each random variable.
     let mut forms = Vec::new();
     let mut uses: BTreeMap<AtomId, usize> = BTreeMap::new();
     for (id, (comparison, _)) in program.comparisons.iter().enumerate() {
-        let form = linearize(program, &atom_ids, &comparison.lhs)
-            .and_then(|lhs| Ok(lhs.add(linearize(program, &atom_ids, &comparison.rhs)?.scale(-1.0))));
+        let form = linearize(program, &atom_ids, &comparison.lhs).and_then(|lhs| {
+            Ok(lhs.add(linearize(program, &atom_ids, &comparison.rhs)?.scale(-1.0)))
+        });
         if let Ok(form) = &form {
             for atom in form.coeffs.keys() {
                 *uses.entry(*atom).or_insert(0) += 1;
@@ -192,10 +237,18 @@ pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Contin
                     CompareOp::Eq => c == 0.0,
                     CompareOp::Ne => c != 0.0,
                 };
-                continuous.formulas.insert(id, ComparisonFormula { values: Vec::new(), conditions: if holds { Vec::new() } else { vec![Vec::new()] } });
+                continuous.formulas.insert(
+                    id,
+                    ComparisonFormula {
+                        values: Vec::new(),
+                        conditions: if holds { Vec::new() } else { vec![Vec::new()] },
+                    },
+                );
             }
             1 => {
-                let Some((&atom, &coeff)) = form.coeffs.iter().next() else { continue };
+                let Some((&atom, &coeff)) = form.coeffs.iter().next() else {
+                    continue;
+                };
                 let (op, t) = threshold(op, coeff, form.constant);
                 if t.is_finite() {
                     cuts.entry(atom).or_default().insert(t.to_bits());
@@ -205,13 +258,41 @@ pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Contin
             _ => match derived_normal(program, &form, &uses) {
                 Ok((mean, sigma)) => {
                     let weights = vec![
-                        Weight::Interval { dist: Distribution::Normal { mu: Scalar::Const(mean), sigma: Scalar::Const(sigma) }, lo: f64::NEG_INFINITY, hi: 0.0 },
-                        Weight::Interval { dist: Distribution::Normal { mu: Scalar::Const(mean), sigma: Scalar::Const(sigma) }, lo: 0.0, hi: f64::INFINITY },
+                        Weight::Interval {
+                            dist: Distribution::Normal {
+                                mu: Scalar::Const(mean),
+                                sigma: Scalar::Const(sigma),
+                            },
+                            lo: f64::NEG_INFINITY,
+                            hi: 0.0,
+                        },
+                        Weight::Interval {
+                            dist: Distribution::Normal {
+                                mu: Scalar::Const(mean),
+                                sigma: Scalar::Const(sigma),
+                            },
+                            lo: 0.0,
+                            hi: f64::INFINITY,
+                        },
                     ];
-                    let var = arena.add_var(RandomVar { weights, name: format!("combination#{id}") });
+                    let var = arena.add_var(RandomVar {
+                        weights,
+                        name: format!("combination#{id}"),
+                    });
                     let values = satisfying(&[0.0], op, 0.0);
-                    let conditions = form.coeffs.keys().filter_map(|atom| program.random_vars.get(atom)).map(|rv| rv.condition.clone()).collect();
-                    continuous.formulas.insert(id, ComparisonFormula { values: vec![(var, values)], conditions });
+                    let conditions = form
+                        .coeffs
+                        .keys()
+                        .filter_map(|atom| program.random_vars.get(atom))
+                        .map(|rv| rv.condition.clone())
+                        .collect();
+                    continuous.formulas.insert(
+                        id,
+                        ComparisonFormula {
+                            values: vec![(var, values)],
+                            conditions,
+                        },
+                    );
                 }
                 Err(reason) => continuous.inexact.push((id, reason)),
             },
@@ -220,7 +301,9 @@ pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Contin
     // Interval variables.
     let mut interval_vars: BTreeMap<AtomId, (VarId, Vec<f64>)> = BTreeMap::new();
     for (atom, bits) in &cuts {
-        let Some(rv) = program.random_vars.get(atom) else { continue };
+        let Some(rv) = program.random_vars.get(atom) else {
+            continue;
+        };
         let sorted: Vec<f64> = {
             let mut values: Vec<f64> = bits.iter().map(|b| f64::from_bits(*b)).collect();
             values.sort_by(f64::total_cmp);
@@ -229,29 +312,53 @@ pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Contin
         let dist = distribution(&rv.dist);
         let mut weights = Vec::with_capacity(sorted.len() + 1);
         for i in 0..=sorted.len() {
-            let lo = if i == 0 { f64::NEG_INFINITY } else { sorted[i - 1] };
-            let hi = if i == sorted.len() { f64::INFINITY } else { sorted[i] };
+            let lo = if i == 0 {
+                f64::NEG_INFINITY
+            } else {
+                sorted[i - 1]
+            };
+            let hi = if i == sorted.len() {
+                f64::INFINITY
+            } else {
+                sorted[i]
+            };
             weights.push(Weight::Interval { dist, lo, hi });
         }
-        let var = arena.add_var(RandomVar { weights, name: program.atom_text(*atom) });
+        let var = arena.add_var(RandomVar {
+            weights,
+            name: program.atom_text(*atom),
+        });
         interval_vars.insert(*atom, (var, sorted));
     }
     for (id, atom, op, t) in single {
-        let Some(rv) = program.random_vars.get(&atom) else { continue };
+        let Some(rv) = program.random_vars.get(&atom) else {
+            continue;
+        };
         let formula = match interval_vars.get(&atom) {
-            Some((var, sorted)) => {
-                ComparisonFormula { values: vec![(*var, satisfying(sorted, op, t))], conditions: vec![rv.condition.clone()] }
-            }
+            Some((var, sorted)) => ComparisonFormula {
+                values: vec![(*var, satisfying(sorted, op, t))],
+                conditions: vec![rv.condition.clone()],
+            },
             // Only an infinite threshold: the comparison is constant (true where defined, or never).
-            None if satisfying(&[], op, t).contains(&0) => ComparisonFormula { values: Vec::new(), conditions: vec![rv.condition.clone()] },
-            None => ComparisonFormula { values: Vec::new(), conditions: vec![Vec::new()] },
+            None if satisfying(&[], op, t).contains(&0) => ComparisonFormula {
+                values: Vec::new(),
+                conditions: vec![rv.condition.clone()],
+            },
+            None => ComparisonFormula {
+                values: Vec::new(),
+                conditions: vec![Vec::new()],
+            },
         };
         continuous.formulas.insert(id, formula);
     }
     continuous
 }
 
-fn derived_normal(program: &GroundProgram, form: &Linear, uses: &BTreeMap<AtomId, usize>) -> Result<(f64, f64), String> {
+fn derived_normal(
+    program: &GroundProgram,
+    form: &Linear,
+    uses: &BTreeMap<AtomId, usize>,
+) -> Result<(f64, f64), String> {
     let mut mean = form.constant;
     let mut variance = 0.0;
     for (atom, coeff) in &form.coeffs {
@@ -263,7 +370,12 @@ fn derived_normal(program: &GroundProgram, form: &Linear, uses: &BTreeMap<AtomId
                 mean += coeff * mu;
                 variance += coeff * coeff * sigma * sigma;
             }
-            _ => return Err(format!("`{}` is not a normal with constant parameters", program.atom_text(*atom))),
+            _ => {
+                return Err(format!(
+                    "`{}` is not a normal with constant parameters",
+                    program.atom_text(*atom)
+                ))
+            }
         }
     }
     if variance <= 0.0 {

@@ -24,7 +24,11 @@ pub(crate) struct FormulaBuilder<'a> {
 }
 
 impl<'a> FormulaBuilder<'a> {
-    pub fn new(program: &'a GroundProgram, arena: FormulaArena, continuous: Continuous) -> FormulaBuilder<'a> {
+    pub fn new(
+        program: &'a GroundProgram,
+        arena: FormulaArena,
+        continuous: Continuous,
+    ) -> FormulaBuilder<'a> {
         FormulaBuilder {
             program,
             arena,
@@ -57,7 +61,9 @@ impl<'a> FormulaBuilder<'a> {
                 Some(&var) => var,
                 None => {
                     let name = self.program.atom_text(atom);
-                    let var = self.arena.add_var(RandomVar::boolean_input(name, crate::logic::InputId(input)));
+                    let var = self
+                        .arena
+                        .add_var(RandomVar::boolean_input(name, crate::logic::InputId(input)));
                     self.input_vars.insert(atom, var);
                     var
                 }
@@ -114,12 +120,17 @@ impl<'a> FormulaBuilder<'a> {
                 (self.arena.not(any), usize::MAX)
             }
             Lit::Compare(id) => {
-                let Some(formula) = self.continuous.comparison(*id) else { return (self.arena.fls(), usize::MAX) };
+                let Some(formula) = self.continuous.comparison(*id) else {
+                    return (self.arena.fls(), usize::MAX);
+                };
                 let formula = formula.clone();
                 let saved = std::mem::take(&mut self.stack);
                 let mut parts = Vec::new();
                 for (var, values) in &formula.values {
-                    let options: Vec<FormulaId> = values.iter().map(|&value| self.arena.value(*var, value)).collect();
+                    let options: Vec<FormulaId> = values
+                        .iter()
+                        .map(|&value| self.arena.value(*var, value))
+                        .collect();
                     parts.push(self.arena.or(options));
                 }
                 for condition in &formula.conditions {
@@ -144,11 +155,10 @@ impl<'a> FormulaBuilder<'a> {
         if let Some(&var) = self.choice_vars.get(&choice) {
             return var;
         }
-        let (name, probs) = self
-            .program
-            .choices
-            .get(choice as usize)
-            .map_or_else(|| (String::new(), vec![1.0]), |c| (c.name.clone(), c.probs.clone()));
+        let (name, probs) = self.program.choices.get(choice as usize).map_or_else(
+            || (String::new(), vec![1.0]),
+            |c| (c.name.clone(), c.probs.clone()),
+        );
         let weights = probs.into_iter().map(crate::logic::Weight::Const).collect();
         let var = self.arena.add_var(RandomVar { weights, name });
         self.choice_vars.insert(choice, var);

@@ -1,0 +1,250 @@
+//! Differential test of exact inference: thousands of random small ProbLog programs (probabilistic facts,
+//! annotated disjunctions, rules with positive recursion and stratified negation, evidence) evaluated by the
+//! whole pipeline (parse, ground, compile, circuit) and by a brute-force oracle that enumerates every
+//! possible world of the choices and computes each world's stratified least model directly from the
+//! generated structure. The two must agree to 1e-9.
+
+use coco_compiler::inference::{self, InferenceConfig};
+use proptest::prelude::*;
+use std::collections::BTreeMap;
+
+const N_ATOMS: usize = 6;
+
+#[derive(Clone, Debug)]
+enum Source {
+    /// `p::a_i.`
+    Fact(usize, f64),
+    /// `p1::a_i; p2::a_j.`
+    Disjunction(Vec<(usize, f64)>),
+    /// `[p::] a_i :- body.` with literals (atom, positive).
+    Rule(usize, Option<f64>, Vec<(usize, bool)>),
+}
+
+#[derive(Clone, Debug)]
+struct Program {
+    sources: Vec<Source>,
+    query: usize,
+    evidence: Option<(usize, bool)>,
+}
+
+fn prob() -> impl Strategy<Value = f64> {
+    (1u32..10).prop_map(|k| k as f64 / 10.0)
+}
+
+/// Atom i lives in stratum i / 2: negation only refers to lower strata, positive literals to any atom of
+/// the same or a lower stratum (so positive cycles occur, negative ones cannot).
+fn source() -> impl Strategy<Value = Source> {
+    prop_oneof![
+        (0..N_ATOMS, prob()).prop_map(|(a, p)| Source::Fact(a, p)),
+        (0..N_ATOMS, 0..N_ATOMS, 1u32..5, 1u32..5).prop_map(|(a, b, x, y)| {
+            Source::Disjunction(vec![(a, x as f64 / 10.0), (b, y as f64 / 10.0)])
+        }),
+        (
+            0..N_ATOMS,
+            proptest::option::of(prob()),
+            proptest::collection::vec((0..N_ATOMS, any::<bool>()), 1..4)
+        )
+            .prop_map(|(head, p, body)| {
+                let stratum = head / 2;
+                let body = body
+                    .into_iter()
+                    .map(|(atom, positive)| {
+                        if positive {
+                            (atom.min(stratum * 2 + 1), true)
+                        } else if stratum == 0 {
+                            (atom % 2, true).min((head, true))
+                        } else {
+                            (atom % (stratum * 2), false)
+                        }
+                    })
+                    .collect();
+                Source::Rule(head, p, body)
+            }),
+    ]
+}
+
+fn program() -> impl Strategy<Value = Program> {
+    (
+        proptest::collection::vec(source(), 1..9),
+        0..N_ATOMS,
+        proptest::option::of((0..N_ATOMS, any::<bool>())),
+    )
+        .prop_map(|(sources, query, evidence)| Program {
+            sources,
+            query,
+            evidence,
+        })
+}
+
+fn text(program: &Program) -> String {
+    let mut out = String::new();
+    for source in &program.sources {
+        match source {
+            Source::Fact(a, p) => out.push_str(&format!("{p}::a{a}.\n")),
+            Source::Disjunction(choices) => {
+                let parts: Vec<String> =
+                    choices.iter().map(|(a, p)| format!("{p}::a{a}")).collect();
+                out.push_str(&format!("{}.\n", parts.join("; ")));
+            }
+            Source::Rule(head, p, body) => {
+                let lits: Vec<String> = body
+                    .iter()
+                    .map(|(a, positive)| {
+                        if *positive {
+                            format!("a{a}")
+                        } else {
+                            format!("\\+ a{a}")
+                        }
+                    })
+                    .collect();
+                let prefix = p.map(|p| format!("{p}::")).unwrap_or_default();
+                out.push_str(&format!("{prefix}a{head} :- {}.\n", lits.join(", ")));
+            }
+        }
+    }
+    out.push_str(&format!("query(a{}).\n", program.query));
+    if let Some((atom, value)) = program.evidence {
+        out.push_str(&format!("evidence(a{atom}, {value}).\n"));
+    }
+    out
+}
+
+/// The oracle: P(query | evidence) by enumerating the worlds of all choices.
+fn brute_force(program: &Program) -> Option<f64> {
+    // Each source with a probability is one choice with its options and their probabilities.
+    let mut options: Vec<Vec<f64>> = Vec::new();
+    for source in &program.sources {
+        match source {
+            Source::Fact(_, p) | Source::Rule(_, Some(p), _) => options.push(vec![1.0 - p, *p]),
+            Source::Disjunction(choices) => {
+                let mut probs: Vec<f64> = choices.iter().map(|(_, p)| *p).collect();
+                probs.push(1.0 - probs.iter().sum::<f64>());
+                options.push(probs);
+            }
+            Source::Rule(_, None, _) => {}
+        }
+    }
+    let mut joint = 0.0;
+    let mut evidence_mass = 0.0;
+    let mut world = vec![0usize; options.len()];
+    loop {
+        let weight: f64 = world
+            .iter()
+            .zip(&options)
+            .map(|(&v, probs)| probs[v])
+            .product();
+        let model = least_model(program, &world);
+        let evidence_ok = program
+            .evidence
+            .is_none_or(|(atom, value)| model[atom] == value);
+        if evidence_ok {
+            evidence_mass += weight;
+            if model[program.query] {
+                joint += weight;
+            }
+        }
+        // Next world.
+        let mut idx = 0;
+        loop {
+            if idx == world.len() {
+                return (evidence_mass > 1e-12).then(|| joint / evidence_mass);
+            }
+            world[idx] += 1;
+            if world[idx] < options[idx].len() {
+                break;
+            }
+            world[idx] = 0;
+            idx += 1;
+        }
+    }
+}
+
+fn least_model(program: &Program, world: &[usize]) -> Vec<bool> {
+    // The facts and rules that are "on" in this world.
+    let mut rules: Vec<(usize, Vec<(usize, bool)>)> = Vec::new();
+    let mut choice = 0;
+    for source in &program.sources {
+        match source {
+            Source::Fact(a, _) => {
+                if world[choice] == 1 {
+                    rules.push((*a, Vec::new()));
+                }
+                choice += 1;
+            }
+            Source::Disjunction(choices) => {
+                if let Some((a, _)) = choices.get(world[choice]) {
+                    rules.push((*a, Vec::new()));
+                }
+                choice += 1;
+            }
+            Source::Rule(head, Some(_), body) => {
+                if world[choice] == 1 {
+                    rules.push((*head, body.clone()));
+                }
+                choice += 1;
+            }
+            Source::Rule(head, None, body) => rules.push((*head, body.clone())),
+        }
+    }
+    let mut model = vec![false; N_ATOMS];
+    for stratum in 0..N_ATOMS.div_ceil(2) {
+        loop {
+            let mut changed = false;
+            for (head, body) in &rules {
+                if head / 2 != stratum || model[*head] {
+                    continue;
+                }
+                if body
+                    .iter()
+                    .all(|(atom, positive)| model[*atom] == *positive)
+                {
+                    model[*head] = true;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+    model
+}
+
+fn pipeline(source: &str) -> Result<Option<f64>, String> {
+    let (file, diagnostics) = coco_grammar::parse(source);
+    if !diagnostics.is_empty() {
+        return Err(format!("parse: {diagnostics:?}"));
+    }
+    let (compiled, diagnostics) =
+        inference::compile(&file, &BTreeMap::new(), &InferenceConfig::default());
+    let Some(compiled) = compiled else {
+        return Err(format!("compile: {diagnostics:?}"));
+    };
+    coco_compiler::circuit::Circuit::check_properties(&compiled.circuit)
+        .map_err(|e| format!("circuit: {e}"))?;
+    let values = compiled.circuit.evaluate(&[]);
+    if compiled.evidence_probability(&values) <= 0.0 {
+        return Ok(None);
+    }
+    let probabilities = compiled.probabilities(&values);
+    match probabilities.as_slice() {
+        [p] => Ok(Some(*p)),
+        other => Err(format!("expected one answer, got {other:?}")),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn circuit_equals_brute_force(program in program()) {
+        let source = text(&program);
+        let expected = brute_force(&program);
+        let actual = pipeline(&source).map_err(|e| TestCaseError::fail(format!("{e}\n{source}")))?;
+        match (expected, actual) {
+            (Some(e), Some(a)) => prop_assert!((e - a).abs() < 1e-9, "expected {e}, got {a} for\n{source}"),
+            (None, None) => {}
+            (e, a) => prop_assert!(false, "expected {e:?}, got {a:?} for\n{source}"),
+        }
+    }
+}
