@@ -1,0 +1,70 @@
+//! The checker: name resolution and type checking of a parsed constitution, before grounding.
+//!
+//! `check` first collects the symbol table (`symbols`): every predicate a clause head defines, with its kind
+//! (logical, probabilistic, distributional), then every place a body, query or evidence uses a predicate.
+//! The phases then run over the whole file and each adds diagnostics without stopping at the first problem:
+//! `resolve` (unknown, misspelled, unsupported and redefined predicates), `safety` (range restriction,
+//! bindings under negation and arithmetic, singletons), `numeric` (probabilities, distributions, arithmetic
+//! operands), `doubt` (doubt feature declarations) and `structure` (the entry clause, stratification through
+//! negation, unused predicates). The result is sorted by position, so output is the same on every run.
+
+mod arith;
+mod doubt;
+mod graph;
+mod numeric;
+mod resolve;
+mod safety;
+mod structure;
+mod symbols;
+#[cfg(test)]
+mod tests;
+
+pub use symbols::{
+    BuiltinSymbol, DoubtFeatureSymbol, PredicateKey, PredicateKind, PredicateSymbol, SymbolAt,
+    Symbols, Use, UseSite,
+};
+
+use crate::stdlib::{self, Builtins};
+use coco_grammar::{ast, Diagnostic};
+
+/// What the caller needs from the check.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckConfig {
+    /// A missing `constitution/2` entry clause is an error (for `coco eval`), not warning W0401.
+    pub require_constitution: bool,
+}
+
+/// Everything the checker found: the problems, and the symbol table for the language server.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CheckReport {
+    /// Sorted by span start, then code.
+    pub diagnostics: Vec<Diagnostic>,
+    pub symbols: Symbols,
+}
+
+/// Checks a file against the stdlib builtins.
+pub fn check(file: &ast::SourceFile, config: &CheckConfig) -> CheckReport {
+    check_with_builtins(file, config, &stdlib::builtins())
+}
+
+/// Checks a file against a given builtin table (the language server parses the stdlib once and reuses it).
+pub fn check_with_builtins(
+    file: &ast::SourceFile,
+    config: &CheckConfig,
+    builtins: &Builtins,
+) -> CheckReport {
+    let mut diagnostics = builtins.diagnostics.clone();
+    let symbols = symbols::collect(file, builtins, &mut diagnostics);
+    resolve::check(file, &symbols, &mut diagnostics);
+    safety::check(file, &mut diagnostics);
+    numeric::check(file, &symbols, &mut diagnostics);
+    doubt::check(file, &mut diagnostics);
+    structure::check(file, &symbols, config, &mut diagnostics);
+    diagnostics.sort_by(|a, b| {
+        (a.span.start, a.code, a.span.end).cmp(&(b.span.start, b.code, b.span.end))
+    });
+    CheckReport {
+        diagnostics,
+        symbols,
+    }
+}

@@ -1,0 +1,257 @@
+//! Name resolution: every call must name a predicate that a clause or a builtin defines, with an arity it
+//! has, and no clause may redefine a builtin.
+//!
+//! The symbol table already holds the uses nothing defines. For each, in order: a Prolog construct outside
+//! the ProbLog fragment (`findall/3`, cut, `assert`, ...) is E0103; a name defined with other arities is
+//! E0102; anything else is E0101, with a "did you mean" from the edit distance to every known predicate.
+//! Variables called as goals and directives other than `use_module` are outside the fragment too.
+
+use super::symbols::{head_atoms, name_span, PredicateKey, Symbols};
+use coco_grammar::{ast, Code, Diagnostic};
+
+/// Prolog builtins and control constructs that CoCo does not support, whatever their arity, with the label.
+const UNSUPPORTED: &[(&str, &str)] = &[
+    (
+        "findall",
+        "all-solutions predicates are outside the supported fragment",
+    ),
+    (
+        "bagof",
+        "all-solutions predicates are outside the supported fragment",
+    ),
+    (
+        "setof",
+        "all-solutions predicates are outside the supported fragment",
+    ),
+    (
+        "aggregate_all",
+        "all-solutions predicates are outside the supported fragment",
+    ),
+    (
+        "aggregate",
+        "all-solutions predicates are outside the supported fragment",
+    ),
+    ("forall", "`forall/2` is outside the supported fragment"),
+    (
+        "assert",
+        "changing the program while it runs is outside the supported fragment",
+    ),
+    (
+        "asserta",
+        "changing the program while it runs is outside the supported fragment",
+    ),
+    (
+        "assertz",
+        "changing the program while it runs is outside the supported fragment",
+    ),
+    (
+        "retract",
+        "changing the program while it runs is outside the supported fragment",
+    ),
+    (
+        "retractall",
+        "changing the program while it runs is outside the supported fragment",
+    ),
+    (
+        "abolish",
+        "changing the program while it runs is outside the supported fragment",
+    ),
+    ("call", "meta-calls are outside the supported fragment"),
+    ("once", "meta-calls are outside the supported fragment"),
+    ("ignore", "meta-calls are outside the supported fragment"),
+    ("apply", "meta-calls are outside the supported fragment"),
+    ("!", "the cut is outside the supported fragment"),
+    ("->", "if-then-else is outside the supported fragment"),
+    ("*->", "soft cut is outside the supported fragment"),
+    ("catch", "exceptions are outside the supported fragment"),
+    ("throw", "exceptions are outside the supported fragment"),
+    (
+        "nb_setval",
+        "global variables are outside the supported fragment",
+    ),
+    (
+        "nb_getval",
+        "global variables are outside the supported fragment",
+    ),
+    (
+        "b_setval",
+        "global variables are outside the supported fragment",
+    ),
+    (
+        "b_getval",
+        "global variables are outside the supported fragment",
+    ),
+    (
+        "write",
+        "input and output is outside the supported fragment",
+    ),
+    (
+        "writeln",
+        "input and output is outside the supported fragment",
+    ),
+    (
+        "print",
+        "input and output is outside the supported fragment",
+    ),
+    (
+        "format",
+        "input and output is outside the supported fragment",
+    ),
+    ("nl", "input and output is outside the supported fragment"),
+    ("read", "input and output is outside the supported fragment"),
+];
+
+const FRAGMENT_NOTE: &str =
+    "CoCo supports the ProbLog fragment: facts, rules, annotated disjunctions, negation as failure, arithmetic";
+
+pub(crate) fn check(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
+    for item in &file.items {
+        match item {
+            ast::Item::Clause(clause) => {
+                check_heads(clause, symbols, diagnostics);
+                if let Some(body) = &clause.body {
+                    check_variable_goals(body, diagnostics);
+                }
+            }
+            ast::Item::Directive(term) => check_directive(term, diagnostics),
+            _ => {}
+        }
+    }
+    for (key, used) in &symbols.unresolved {
+        diagnostics.push(unresolved(key, used.span, symbols));
+    }
+}
+
+fn check_heads(clause: &ast::Clause, symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
+    for atom in head_atoms(clause) {
+        let Some(key) = PredicateKey::of(atom) else {
+            continue;
+        };
+        let Some(builtin) = symbols.builtins.get(&key) else {
+            continue;
+        };
+        let place = if builtin.builtin.file.is_empty() {
+            "this file"
+        } else {
+            builtin.builtin.file.as_str()
+        };
+        let mut diagnostic = Diagnostic::new(
+            Code::BuiltinRedefined,
+            name_span(atom),
+            format!("`{key}` is a builtin"),
+        )
+        .with_label("a clause cannot define a builtin")
+        .with_note(format!(
+            "`{}` is declared as a {} builtin in {place}",
+            builtin.builtin.signature(),
+            builtin.builtin.kind.as_str()
+        ));
+        diagnostic = if builtin.builtin.kind == crate::stdlib::BuiltinKind::Deterministic {
+            diagnostic.with_help(format!(
+                "rename the predicate, or remove this clause and use `{key}`"
+            ))
+        } else {
+            diagnostic.with_help(format!(
+                "the map provides `{key}` for every location: remove this clause"
+            ))
+        };
+        diagnostics.push(diagnostic);
+    }
+}
+
+fn check_variable_goals(body: &ast::Body, diagnostics: &mut Vec<Diagnostic>) {
+    super::symbols::for_each_leaf(body, false, &mut |leaf, _| {
+        if let ast::BodyKind::Goal(term) = &leaf.kind {
+            if let ast::TermKind::Var(name) = &term.kind {
+                diagnostics.push(
+                    Diagnostic::new(
+                        Code::Unsupported,
+                        term.span,
+                        format!("variable `{name}` called as a goal"),
+                    )
+                    .with_label("meta-calls are not supported")
+                    .with_note(FRAGMENT_NOTE),
+                );
+            }
+        }
+    });
+}
+
+fn check_directive(term: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
+    // Libraries are builtin: `:- use_module(library(lists)).` from a ProbLog program is harmless.
+    if term.functor().is_some_and(|(name, _)| name == "use_module") {
+        return;
+    }
+    let shown = PredicateKey::of(term).map_or_else(
+        || "directive".to_string(),
+        |key| format!("directive `{key}`"),
+    );
+    diagnostics.push(
+        Diagnostic::new(
+            Code::Unsupported,
+            name_span(term),
+            format!("unsupported {shown}"),
+        )
+        .with_label("not a `query`, `evidence` or `doubt_feature` directive")
+        .with_note(FRAGMENT_NOTE),
+    );
+}
+
+fn unresolved(key: &PredicateKey, span: coco_grammar::Span, symbols: &Symbols) -> Diagnostic {
+    if let Some((_, what)) = UNSUPPORTED.iter().find(|(name, _)| *name == key.name) {
+        return Diagnostic::new(Code::Unsupported, span, format!("`{key}` is not supported"))
+            .with_label(*what)
+            .with_note(FRAGMENT_NOTE);
+    }
+    let arities: Vec<usize> = symbols
+        .known_keys()
+        .filter(|known| known.name == key.name)
+        .map(|known| known.arity)
+        .collect();
+    if !arities.is_empty() {
+        let listed: Vec<String> = arities
+            .iter()
+            .map(|arity| format!("`{}/{arity}`", key.name))
+            .collect();
+        let arguments = if key.arity == 1 {
+            "argument"
+        } else {
+            "arguments"
+        };
+        return Diagnostic::new(
+            Code::ArityMismatch,
+            span,
+            format!("`{}` called with {} {arguments}", key.name, key.arity),
+        )
+        .with_label(format!("`{key}` is not defined"))
+        .with_help(format!("defined as {}", listed.join(" and ")));
+    }
+    let diagnostic = Diagnostic::new(
+        Code::UnknownPredicate,
+        span,
+        format!("unknown predicate `{key}`"),
+    )
+    .with_label("no clause or builtin defines it");
+    match suggest(key, symbols) {
+        Some(candidate) => diagnostic.with_help(format!("did you mean `{candidate}`?")),
+        None => diagnostic,
+    }
+}
+
+/// The known predicate closest in name: edit distance at most a third of the name (at least 1); among
+/// equally close names the same arity wins, then the first in order.
+fn suggest<'a>(key: &PredicateKey, symbols: &'a Symbols) -> Option<&'a PredicateKey> {
+    let limit = (key.name.chars().count() / 3).max(1);
+    symbols
+        .known_keys()
+        .map(|known| {
+            (
+                strsim::levenshtein(&key.name, &known.name),
+                known.arity != key.arity,
+                known,
+            )
+        })
+        .filter(|(distance, _, _)| *distance <= limit)
+        .min_by(|a, b| (a.0, a.1, a.2).cmp(&(b.0, b.1, b.2)))
+        .map(|(_, _, known)| known)
+}

@@ -1,0 +1,292 @@
+//! Variable safety: every clause must be range-restricted, so that grounding can enumerate it, and every
+//! goal that needs ground arguments (a negation, `\=`, a comparison, the right side of `is`) must get them.
+//!
+//! The body is walked left to right, as Prolog runs it, with the set of variables bound so far. A positive
+//! goal binds all its variables; `X is E` binds X; `L = R` binds one side once the other is ground (pending
+//! unifications are retried after every new binding, so `X = Y, p(Y)` binds X too); a disjunction binds what
+//! every branch binds. A variable that a goal needs but that is not bound at that point is reported once,
+//! where it is first needed, and then counts as reported, so one mistake gives one diagnostic. After the
+//! body, head variables (including a probability variable and distribution parameters) must be bound.
+//! Last, a named variable that occurs once in the clause is a likely typo: a singleton warning.
+
+use coco_grammar::ast::{self, Body, BodyKind, Term};
+use coco_grammar::{Code, Diagnostic, Span};
+use std::collections::{BTreeMap, BTreeSet};
+
+pub(crate) fn check(file: &ast::SourceFile, diagnostics: &mut Vec<Diagnostic>) {
+    for item in &file.items {
+        if let ast::Item::Clause(clause) = item {
+            check_clause(clause, diagnostics);
+        }
+    }
+}
+
+#[derive(Clone, Default)]
+struct Bindings<'a> {
+    bound: BTreeSet<&'a str>,
+    /// Variables already reported in this clause.
+    reported: BTreeSet<&'a str>,
+    /// Unifications with neither side ground yet.
+    pending: Vec<(&'a Term, &'a Term)>,
+}
+
+impl<'a> Bindings<'a> {
+    fn is_ground(&self, term: &'a Term) -> bool {
+        let mut ground = true;
+        term.for_each_var(&mut |name, _| ground &= name != "_" && self.bound.contains(name));
+        ground
+    }
+
+    fn bind(&mut self, term: &'a Term) {
+        term.for_each_var(&mut |name, _| {
+            if name != "_" {
+                self.bound.insert(name);
+            }
+        });
+        self.retry_pending();
+    }
+
+    fn retry_pending(&mut self) {
+        loop {
+            let Some(idx) = self
+                .pending
+                .iter()
+                .position(|(lhs, rhs)| self.is_ground(lhs) || self.is_ground(rhs))
+            else {
+                return;
+            };
+            let (lhs, rhs) = self.pending.swap_remove(idx);
+            for side in [lhs, rhs] {
+                side.for_each_var(&mut |name, _| {
+                    if name != "_" {
+                        self.bound.insert(name);
+                    }
+                });
+            }
+        }
+    }
+
+    /// Reports each variable of `term` that is not bound yet, once per clause.
+    fn require(&mut self, term: &'a Term, report: &mut impl FnMut(&'a str, Span)) {
+        term.for_each_var(&mut |name, span| {
+            if name.starts_with('_') || self.bound.contains(name) || self.reported.contains(name) {
+                return;
+            }
+            self.reported.insert(name);
+            report(name, span);
+        });
+    }
+}
+
+fn check_clause(clause: &ast::Clause, diagnostics: &mut Vec<Diagnostic>) {
+    let mut bindings = Bindings::default();
+    if let Some(body) = &clause.body {
+        walk(body, &mut bindings, diagnostics);
+    }
+    check_head(clause, &mut bindings, diagnostics);
+    check_singletons(clause, &bindings.reported, diagnostics);
+}
+
+fn walk<'a>(body: &'a Body, bindings: &mut Bindings<'a>, diagnostics: &mut Vec<Diagnostic>) {
+    match &body.kind {
+        BodyKind::Goal(term) => bindings.bind(term),
+        BodyKind::Not(inner) => {
+            for_each_body_term(inner, &mut |term| {
+                bindings.require(term, &mut |name, span| {
+                    diagnostics.push(
+                        Diagnostic::new(
+                            Code::UnsafeNegatedVariable,
+                            span,
+                            format!("variable `{name}` under negation is not bound"),
+                        )
+                        .with_label(format!("no earlier positive goal binds `{name}`"))
+                        .with_help(format!(
+                            "bind `{name}` with a positive goal before the negation, or write `_`"
+                        )),
+                    )
+                })
+            });
+        }
+        BodyKind::And(goals) => goals
+            .iter()
+            .for_each(|goal| walk(goal, bindings, diagnostics)),
+        BodyKind::Or(branches) => {
+            let before = bindings.clone();
+            let mut bound: Option<BTreeSet<&'a str>> = None;
+            for branch in branches {
+                let mut branch_bindings = before.clone();
+                branch_bindings
+                    .reported
+                    .extend(bindings.reported.iter().copied());
+                walk(branch, &mut branch_bindings, diagnostics);
+                bindings
+                    .reported
+                    .extend(branch_bindings.reported.iter().copied());
+                bound = Some(match bound {
+                    None => branch_bindings.bound,
+                    Some(so_far) => so_far
+                        .intersection(&branch_bindings.bound)
+                        .copied()
+                        .collect(),
+                });
+            }
+            bindings.bound = bound.unwrap_or(before.bound);
+            bindings.retry_pending();
+        }
+        BodyKind::Compare(op, lhs, rhs) => {
+            for side in [lhs, rhs] {
+                bindings.require(side, &mut |name, span| {
+                    diagnostics.push(not_ground(
+                        name,
+                        span,
+                        &format!("the comparison `{}`", op.as_str()),
+                    ))
+                });
+            }
+        }
+        BodyKind::Is(lhs, rhs) => {
+            bindings.require(rhs, &mut |name, span| {
+                diagnostics.push(not_ground(name, span, "the right side of `is`"))
+            });
+            bindings.bind(lhs);
+        }
+        BodyKind::Unify(lhs, rhs) => {
+            if bindings.is_ground(rhs) {
+                bindings.bind(lhs);
+            } else if bindings.is_ground(lhs) {
+                bindings.bind(rhs);
+            } else {
+                bindings.pending.push((lhs, rhs));
+            }
+        }
+        BodyKind::NotUnify(lhs, rhs) => {
+            for side in [lhs, rhs] {
+                bindings.require(side, &mut |name, span| {
+                    diagnostics.push(
+                        Diagnostic::new(Code::UnsafeNegatedVariable, span, format!("variable `{name}` in `\\=` is not bound"))
+                            .with_label(format!("no earlier positive goal binds `{name}`"))
+                            .with_help("`\\=` is the negation of `=`: bind both sides with a positive goal before it"),
+                    )
+                });
+            }
+        }
+    }
+}
+
+fn not_ground(name: &str, span: Span, place: &str) -> Diagnostic {
+    Diagnostic::new(
+        Code::NonGroundQuery,
+        span,
+        format!("variable `{name}` is not bound in {place}"),
+    )
+    .with_label(format!("no earlier positive goal binds `{name}`"))
+    .with_help("arithmetic needs numbers: bind the variable with a positive goal before this one")
+}
+
+/// The head's terms with what they are, for messages.
+fn head_terms(clause: &ast::Clause) -> Vec<(&Term, &'static str)> {
+    match &clause.head {
+        ast::Head::Atom { prob, atom } => {
+            let mut terms: Vec<(&Term, &'static str)> =
+                prob.iter().map(|prob| (prob, "probability")).collect();
+            terms.push((atom, "head"));
+            terms
+        }
+        ast::Head::Disjunction(choices) => choices
+            .iter()
+            .flat_map(|choice| [(&choice.prob, "probability"), (&choice.atom, "head")])
+            .collect(),
+        ast::Head::Distribution { atom, dist } => {
+            let mut terms = vec![(atom, "head")];
+            terms.extend(
+                dist.args()
+                    .iter()
+                    .map(|param| (param, "distribution parameter")),
+            );
+            terms
+        }
+    }
+}
+
+fn check_head<'a>(
+    clause: &'a ast::Clause,
+    bindings: &mut Bindings<'a>,
+    diagnostics: &mut Vec<Diagnostic>,
+) {
+    let is_fact = clause.body.is_none();
+    for (term, role) in head_terms(clause) {
+        bindings.require(term, &mut |name, span| {
+            let diagnostic = if is_fact && role == "head" {
+                Diagnostic::new(
+                    Code::UnsafeHeadVariable,
+                    span,
+                    format!("variable `{name}` in a fact"),
+                )
+                .with_label("a fact must be ground")
+                .with_help("write `_` if any value is meant, or add a body goal that binds it")
+            } else {
+                Diagnostic::new(
+                    Code::UnsafeHeadVariable,
+                    span,
+                    format!("{role} variable `{name}` is not bound by the body"),
+                )
+                .with_label(format!("no positive body goal binds `{name}`"))
+                .with_help(format!("add a body goal that binds `{name}`"))
+            };
+            diagnostics.push(diagnostic);
+        });
+    }
+}
+
+fn check_singletons<'a>(
+    clause: &'a ast::Clause,
+    reported: &BTreeSet<&str>,
+    diagnostics: &mut Vec<Diagnostic>,
+) {
+    let mut occurrences: BTreeMap<&'a str, (usize, Span)> = BTreeMap::new();
+    let mut count = |term: &'a Term| {
+        term.for_each_var(&mut |name, span| {
+            let entry = occurrences.entry(name).or_insert((0, span));
+            entry.0 += 1;
+        })
+    };
+    for (term, _) in head_terms(clause) {
+        count(term);
+    }
+    if let Some(body) = &clause.body {
+        for_each_body_term(body, &mut count);
+    }
+    for (name, (n_occurrences, span)) in occurrences {
+        if n_occurrences == 1 && !name.starts_with('_') && !reported.contains(name) {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::SingletonVariable,
+                    span,
+                    format!("singleton variable `{name}`"),
+                )
+                .with_label("occurs only once in the clause")
+                .with_help(format!(
+                    "write `_` or `_{name}` if it is meant to match anything"
+                )),
+            );
+        }
+    }
+}
+
+/// Calls `visit` on every term of a body, left to right.
+fn for_each_body_term<'a>(body: &'a Body, visit: &mut impl FnMut(&'a Term)) {
+    match &body.kind {
+        BodyKind::Goal(term) => visit(term),
+        BodyKind::Not(inner) => for_each_body_term(inner, visit),
+        BodyKind::And(goals) | BodyKind::Or(goals) => goals
+            .iter()
+            .for_each(|goal| for_each_body_term(goal, visit)),
+        BodyKind::Compare(_, lhs, rhs)
+        | BodyKind::Is(lhs, rhs)
+        | BodyKind::Unify(lhs, rhs)
+        | BodyKind::NotUnify(lhs, rhs) => {
+            visit(lhs);
+            visit(rhs);
+        }
+    }
+}

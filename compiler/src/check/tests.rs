@@ -1,0 +1,187 @@
+//! Data-driven tests of the checker: every `tests/diagnostics/*.coco` file carries its expected diagnostics
+//! as trailing comments (`% error[E0101]`, `% warning[W0502]`), and each must match exactly what the parser
+//! and the checker report, by line and code. Also: the stdlib checks clean, and every code is documented.
+
+use super::{check, CheckConfig};
+use crate::stdlib;
+use coco_grammar::{Code, LineIndex};
+use std::path::{Path, PathBuf};
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// (line, "error"/"warning", code) of every expectation, sorted.
+fn expectations(text: &str) -> Vec<(usize, String, String)> {
+    let mut expected = Vec::new();
+    for (line_idx, line) in text.lines().enumerate() {
+        let Some(comment_start) = line.find('%') else {
+            continue;
+        };
+        for word in line[comment_start..].split_whitespace() {
+            for severity in ["error", "warning"] {
+                if let Some(code) = word
+                    .strip_prefix(severity)
+                    .and_then(|rest| rest.strip_prefix('['))
+                {
+                    if let Some(code) = code.split(']').next() {
+                        expected.push((line_idx + 1, severity.to_string(), code.to_string()));
+                    }
+                }
+            }
+        }
+    }
+    expected.sort();
+    expected
+}
+
+/// (line, severity, code) of what the toolchain reports, sorted, each with its message for failures.
+fn actual(text: &str) -> Vec<(usize, String, String, String)> {
+    let (file, mut diagnostics) = coco_grammar::parse(text);
+    diagnostics.extend(check(&file, &CheckConfig::default()).diagnostics);
+    let line_index = LineIndex::new(text);
+    let mut found: Vec<_> = diagnostics
+        .iter()
+        .map(|diagnostic| {
+            let (line, _) = line_index.line_col(diagnostic.span.start);
+            (
+                line,
+                diagnostic.severity.as_str().to_string(),
+                diagnostic.code.to_string(),
+                diagnostic.message.clone(),
+            )
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+#[test]
+fn diagnostics_files_match_their_expectations() {
+    let dir = repo_root().join("tests/diagnostics");
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|entries| {
+            entries
+                .filter_map(|entry| entry.ok().map(|entry| entry.path()))
+                .collect()
+        })
+        .unwrap_or_default();
+    paths.retain(|path| path.extension().is_some_and(|ext| ext == "coco"));
+    paths.sort();
+    assert!(
+        paths.len() >= 10,
+        "expected the diagnostics test files in {}",
+        dir.display()
+    );
+    let mut failures = Vec::new();
+    for path in &paths {
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        let expected = expectations(&text);
+        let found = actual(&text);
+        let found_keys: Vec<(usize, String, String)> = found
+            .iter()
+            .map(|(line, severity, code, _)| (*line, severity.clone(), code.clone()))
+            .collect();
+        if expected != found_keys {
+            let shown: Vec<String> = found
+                .iter()
+                .map(|(line, severity, code, message)| {
+                    format!("  {line}: {severity}[{code}] {message}")
+                })
+                .collect();
+            let wanted: Vec<String> = expected
+                .iter()
+                .map(|(line, severity, code)| format!("  {line}: {severity}[{code}]"))
+                .collect();
+            failures.push(format!(
+                "{}\nexpected:\n{}\nfound:\n{}",
+                path.display(),
+                wanted.join("\n"),
+                shown.join("\n")
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+#[test]
+fn every_code_from_the_brief_has_a_test_file() {
+    let dir = repo_root().join("tests/diagnostics");
+    let mut all_text = String::new();
+    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        all_text.push_str(&std::fs::read_to_string(entry.path()).unwrap_or_default());
+    }
+    let checker_codes = [
+        "E0101", "E0102", "E0103", "E0104", "E0201", "E0202", "E0203", "E0204", "E0205", "E0206",
+        "E0207", "E0208", "E0209", "E0301", "E0302", "E0303", "W0401", "E0402", "E0407", "W0501",
+        "W0502",
+    ];
+    for code in checker_codes {
+        assert!(
+            all_text.contains(&format!("[{code}]")),
+            "no test expects {code}"
+        );
+    }
+}
+
+#[test]
+fn stdlib_parses_and_checks_clean() {
+    let builtins = stdlib::builtins();
+    assert_eq!(builtins.diagnostics, Vec::new());
+    for name in [
+        "true", "fail", "false", "between", "succ", "plus", "member", "append", "length", "over",
+        "distance", "depth",
+    ] {
+        assert!(
+            builtins.decls.keys().any(|key| key.name == name),
+            "stdlib lacks `{name}`"
+        );
+    }
+    for (path, text) in stdlib::FILES {
+        let (file, parse_diagnostics) = coco_grammar::parse(text);
+        assert_eq!(parse_diagnostics, Vec::new(), "{path} does not parse");
+        let report = check(
+            &file,
+            &CheckConfig {
+                require_constitution: true,
+            },
+        );
+        assert_eq!(report.diagnostics, Vec::new(), "{path} does not check");
+        for item in &file.items {
+            if let coco_grammar::ast::Item::Builtin(decl) = item {
+                assert!(
+                    decl.doc
+                        .as_deref()
+                        .is_some_and(|doc| !doc.trim().is_empty()),
+                    "{path}: `{}` has no doc",
+                    decl.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_code_is_documented() {
+    let docs = std::fs::read_to_string(repo_root().join("docs/diagnostics.md")).unwrap_or_default();
+    for code in Code::ALL {
+        assert!(
+            docs.contains(&format!("## {code}")),
+            "docs/diagnostics.md has no section `## {code}`"
+        );
+    }
+}
+
+#[test]
+fn expectation_comments_are_read() {
+    let text = "p(X).  % error[E0201] warning[W0502]\nq.\n% a comment error[E0101]\n";
+    let expected = expectations(text);
+    assert_eq!(
+        expected,
+        vec![
+            (1, "error".to_string(), "E0201".to_string()),
+            (1, "warning".to_string(), "W0502".to_string()),
+            (3, "error".to_string(), "E0101".to_string()),
+        ]
+    );
+}
