@@ -4,4 +4,5 @@
 //! its own result beside the diagnostics it found.
 
 pub mod check;
+pub mod logic;
 pub mod stdlib;
