@@ -56,7 +56,7 @@ pub fn check_with_builtins(
     let mut diagnostics = builtins.diagnostics.clone();
     let symbols = symbols::collect(file, builtins, &mut diagnostics);
     resolve::check(file, &symbols, &mut diagnostics);
-    safety::check(file, &mut diagnostics);
+    safety::check(file, &symbols, &mut diagnostics);
     numeric::check(file, &symbols, &mut diagnostics);
     doubt::check(file, &mut diagnostics);
     structure::check(file, &symbols, config, &mut diagnostics);

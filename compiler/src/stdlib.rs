@@ -44,7 +44,7 @@ impl BuiltinKind {
         }
     }
 
-    pub fn from_str(text: &str) -> Option<BuiltinKind> {
+    pub fn parse(text: &str) -> Option<BuiltinKind> {
         Some(match text {
             "deterministic" => BuiltinKind::Deterministic,
             "probability" => BuiltinKind::Probability,
@@ -98,7 +98,7 @@ impl ParamType {
         }
     }
 
-    pub fn from_str(text: &str) -> Option<ParamType> {
+    pub fn parse(text: &str) -> Option<ParamType> {
         ParamType::ALL
             .iter()
             .copied()
@@ -200,7 +200,7 @@ pub(crate) fn builtin_from_decl(
     decl: &ast::BuiltinDecl,
     file: &str,
 ) -> Result<Builtin, DeclProblem> {
-    let Some(kind) = BuiltinKind::from_str(&decl.kind) else {
+    let Some(kind) = BuiltinKind::parse(&decl.kind) else {
         return Err(DeclProblem {
             span: decl.kind_span,
             message: format!(
@@ -211,7 +211,7 @@ pub(crate) fn builtin_from_decl(
     };
     let mut params = Vec::with_capacity(decl.params.len());
     for (name, span) in &decl.params {
-        let Some(param_type) = ParamType::from_str(name) else {
+        let Some(param_type) = ParamType::parse(name) else {
             let known: Vec<&str> = ParamType::ALL.iter().map(|param| param.as_str()).collect();
             return Err(DeclProblem {
                 span: *span,
@@ -254,13 +254,13 @@ mod tests {
             BuiltinKind::Probability,
             BuiltinKind::Normal,
         ] {
-            assert_eq!(BuiltinKind::from_str(kind.as_str()), Some(kind));
+            assert_eq!(BuiltinKind::parse(kind.as_str()), Some(kind));
         }
         for param_type in ParamType::ALL {
-            assert_eq!(ParamType::from_str(param_type.as_str()), Some(*param_type));
+            assert_eq!(ParamType::parse(param_type.as_str()), Some(*param_type));
         }
-        assert_eq!(BuiltinKind::from_str("gaussian"), None);
-        assert_eq!(ParamType::from_str("float"), None);
+        assert_eq!(BuiltinKind::parse("gaussian"), None);
+        assert_eq!(ParamType::parse("float"), None);
     }
 
     #[test]

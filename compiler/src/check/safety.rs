@@ -8,17 +8,93 @@
 //! where it is first needed, and then counts as reported, so one mistake gives one diagnostic. After the
 //! body, head variables (including a probability variable and distribution parameters) must be bound.
 //! Last, a named variable that occurs once in the clause is a likely typo: a singleton warning.
+//!
+//! Grounding runs top-down from the queries, as in ProbLog, so a head argument that every caller passes
+//! ground is bound when the body runs: `rule_1(X) :- \+ over(X, red).` is safe when it is only called as
+//! `rule_1(x)` or from a body that has bound X. These *input* arguments come from a greatest fixpoint: start
+//! with every argument of every called predicate as input (and both of `constitution/2`, which the
+//! evaluator calls with a state and a measurement), walk every clause with its input head variables bound,
+//! and drop each argument that some call site passes unbound, until nothing changes. Facts and annotated
+//! disjunctions get no input arguments: a fact must be ground by itself.
 
+use super::arith::{self, Leaf};
+use super::symbols::{PredicateKey, Symbols};
 use coco_grammar::ast::{self, Body, BodyKind, Term};
 use coco_grammar::{Code, Diagnostic, Span};
 use std::collections::{BTreeMap, BTreeSet};
 
-pub(crate) fn check(file: &ast::SourceFile, diagnostics: &mut Vec<Diagnostic>) {
+pub(crate) fn check(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
+    let modes = infer_input_arguments(file, symbols);
     for item in &file.items {
         if let ast::Item::Clause(clause) = item {
-            check_clause(clause, diagnostics);
+            let mut calls = Vec::new();
+            check_clause(clause, &modes, diagnostics, &mut calls);
         }
     }
+}
+
+/// Per predicate, which head arguments every call site passes ground.
+type Modes = BTreeMap<PredicateKey, Vec<bool>>;
+
+/// A call of a predicate and, per argument, whether it is ground at that point.
+type Call<'a> = (&'a Term, Vec<bool>);
+
+fn infer_input_arguments(file: &ast::SourceFile, symbols: &Symbols) -> Modes {
+    let entry = PredicateKey::new("constitution", 2);
+    let mut modes: Modes = symbols
+        .predicates
+        .iter()
+        .map(|(key, symbol)| {
+            (
+                key.clone(),
+                vec![*key == entry || !symbol.uses.is_empty(); key.arity],
+            )
+        })
+        .collect();
+    let top_level = file.items.iter().filter_map(|item| match item {
+        ast::Item::Query(query) => Some(&query.atom),
+        ast::Item::Evidence(evidence) => Some(&evidence.atom),
+        _ => None,
+    });
+    for atom in top_level {
+        let ground: Vec<bool> = atom
+            .args()
+            .iter()
+            .map(|arg| Bindings::default().is_ground(arg))
+            .collect();
+        drop_unbound(&mut modes, atom, &ground);
+    }
+    loop {
+        let mut changed = false;
+        for item in &file.items {
+            let ast::Item::Clause(clause) = item else {
+                continue;
+            };
+            let mut calls = Vec::new();
+            check_clause(clause, &modes, &mut Vec::new(), &mut calls);
+            for (atom, ground) in calls {
+                changed |= drop_unbound(&mut modes, atom, &ground);
+            }
+        }
+        if !changed {
+            return modes;
+        }
+    }
+}
+
+/// Marks the arguments a call passes unbound as not input; true when that changed anything.
+fn drop_unbound(modes: &mut Modes, atom: &Term, ground: &[bool]) -> bool {
+    let Some(inputs) = PredicateKey::of(atom).and_then(|key| modes.get_mut(&key)) else {
+        return false;
+    };
+    let mut changed = false;
+    for (input, ground) in inputs.iter_mut().zip(ground) {
+        if *input && !*ground {
+            *input = false;
+            changed = true;
+        }
+    }
+    changed
 }
 
 #[derive(Clone, Default)]
@@ -78,19 +154,45 @@ impl<'a> Bindings<'a> {
     }
 }
 
-fn check_clause(clause: &ast::Clause, diagnostics: &mut Vec<Diagnostic>) {
+fn check_clause<'a>(
+    clause: &'a ast::Clause,
+    modes: &Modes,
+    diagnostics: &mut Vec<Diagnostic>,
+    calls: &mut Vec<Call<'a>>,
+) {
     let mut bindings = Bindings::default();
+    if let (Some(_), ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. }) =
+        (&clause.body, &clause.head)
+    {
+        let inputs = PredicateKey::of(atom).and_then(|key| modes.get(&key));
+        for (arg, input) in atom.args().iter().zip(inputs.into_iter().flatten()) {
+            if *input {
+                bindings.bind(arg);
+            }
+        }
+    }
     if let Some(body) = &clause.body {
-        walk(body, &mut bindings, diagnostics);
+        walk(body, &mut bindings, diagnostics, calls);
     }
     check_head(clause, &mut bindings, diagnostics);
     check_singletons(clause, &bindings.reported, diagnostics);
 }
 
-fn walk<'a>(body: &'a Body, bindings: &mut Bindings<'a>, diagnostics: &mut Vec<Diagnostic>) {
+fn walk<'a>(
+    body: &'a Body,
+    bindings: &mut Bindings<'a>,
+    diagnostics: &mut Vec<Diagnostic>,
+    calls: &mut Vec<Call<'a>>,
+) {
     match &body.kind {
-        BodyKind::Goal(term) => bindings.bind(term),
+        BodyKind::Goal(term) => {
+            record_call(term, bindings, calls);
+            bindings.bind(term);
+        }
         BodyKind::Not(inner) => {
+            super::symbols::for_each_leaf(inner, true, &mut |leaf, _| {
+                record_leaf_calls(leaf, bindings, calls)
+            });
             for_each_body_term(inner, &mut |term| {
                 bindings.require(term, &mut |name, span| {
                     diagnostics.push(
@@ -109,7 +211,7 @@ fn walk<'a>(body: &'a Body, bindings: &mut Bindings<'a>, diagnostics: &mut Vec<D
         }
         BodyKind::And(goals) => goals
             .iter()
-            .for_each(|goal| walk(goal, bindings, diagnostics)),
+            .for_each(|goal| walk(goal, bindings, diagnostics, calls)),
         BodyKind::Or(branches) => {
             let before = bindings.clone();
             let mut bound: Option<BTreeSet<&'a str>> = None;
@@ -118,7 +220,7 @@ fn walk<'a>(body: &'a Body, bindings: &mut Bindings<'a>, diagnostics: &mut Vec<D
                 branch_bindings
                     .reported
                     .extend(bindings.reported.iter().copied());
-                walk(branch, &mut branch_bindings, diagnostics);
+                walk(branch, &mut branch_bindings, diagnostics, calls);
                 bindings
                     .reported
                     .extend(branch_bindings.reported.iter().copied());
@@ -134,6 +236,7 @@ fn walk<'a>(body: &'a Body, bindings: &mut Bindings<'a>, diagnostics: &mut Vec<D
             bindings.retry_pending();
         }
         BodyKind::Compare(op, lhs, rhs) => {
+            record_leaf_calls(body, bindings, calls);
             for side in [lhs, rhs] {
                 bindings.require(side, &mut |name, span| {
                     diagnostics.push(not_ground(
@@ -170,6 +273,35 @@ fn walk<'a>(body: &'a Body, bindings: &mut Bindings<'a>, diagnostics: &mut Vec<D
                 });
             }
         }
+    }
+}
+
+fn record_call<'a>(term: &'a Term, bindings: &Bindings<'a>, calls: &mut Vec<Call<'a>>) {
+    calls.push((
+        term,
+        term.args()
+            .iter()
+            .map(|arg| bindings.is_ground(arg))
+            .collect(),
+    ));
+}
+
+/// Records the calls of a goal, or of the random variables of a comparison (any callable operand: only
+/// the predicates in the mode table count, and a non-numeric one is reported elsewhere).
+fn record_leaf_calls<'a>(leaf: &'a Body, bindings: &Bindings<'a>, calls: &mut Vec<Call<'a>>) {
+    match &leaf.kind {
+        BodyKind::Goal(term) => record_call(term, bindings, calls),
+        BodyKind::Compare(_, lhs, rhs) => {
+            let mut leaves = Vec::new();
+            arith::non_numeric_leaves(lhs, &mut leaves);
+            arith::non_numeric_leaves(rhs, &mut leaves);
+            for leaf in leaves {
+                if let Leaf::Callable(term) = leaf {
+                    record_call(term, bindings, calls);
+                }
+            }
+        }
+        _ => {}
     }
 }
 

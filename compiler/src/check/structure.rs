@@ -135,7 +135,9 @@ fn check_stratification(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
 fn check_unused(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
     let entry = PredicateKey::new(ENTRY_NAME, ENTRY_ARITY);
     for (key, symbol) in &symbols.predicates {
+        // A clause redefining a builtin is reported as E0104 already.
         if *key == entry
+            || symbols.builtins.contains_key(key)
             || symbol
                 .uses
                 .iter()
