@@ -9,7 +9,7 @@
 //! builtin) counts as a number; `is` computes with numbers only.
 
 use super::arith::{self, Leaf};
-use super::symbols::{name_span, PredicateKey, Symbols};
+use super::symbols::{name_span, suggest, PredicateKey, Symbols};
 use coco_grammar::ast::{self, Body, BodyKind, Term};
 use coco_grammar::{Code, Diagnostic};
 
@@ -65,7 +65,7 @@ fn check_probability(prob: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option<f
         return None;
     }
     let value = arith::eval_const(prob)?;
-    if !(value >= -TOLERANCE && value <= 1.0 + TOLERANCE) {
+    if !(-TOLERANCE..=1.0 + TOLERANCE).contains(&value) {
         let shown = arith::format_number(value);
         diagnostics.push(
             Diagnostic::new(
@@ -213,7 +213,10 @@ fn check_distribution(dist: &Term, diagnostics: &mut Vec<Diagnostic>) {
 /// (index of the offending parameter, what is wrong) for the constant parameters.
 fn parameter_problems(name: &str, values: &[Option<f64>]) -> Vec<(usize, &'static str)> {
     let positive = |idx: usize, problem: &'static str| match values.get(idx).copied().flatten() {
-        Some(value) if !(value > 0.0) => vec![(idx, problem)],
+        // NaN is not positive either.
+        Some(value) if value.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) => {
+            vec![(idx, problem)]
+        }
         _ => vec![],
     };
     match name {
@@ -228,7 +231,7 @@ fn parameter_problems(name: &str, values: &[Option<f64>]) -> Vec<(usize, &'stati
             values.first().copied().flatten(),
             values.get(1).copied().flatten(),
         ) {
-            (Some(lo), Some(hi)) if !(lo < hi) => {
+            (Some(lo), Some(hi)) if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) => {
                 vec![(1, "the upper bound must be greater than the lower bound")]
             }
             _ => vec![],
@@ -304,7 +307,15 @@ fn check_operand(
                         "`{key}` is true or false, not a number: call it as a goal, or define it with `~` to make it a random variable"
                     ))
                 } else {
-                    diagnostic
+                    let random_keys = symbols
+                        .known_keys()
+                        .filter(|known| symbols.is_random_variable(known));
+                    match suggest(&key, random_keys) {
+                        Some(candidate) => {
+                            diagnostic.with_help(format!("did you mean `{candidate}`?"))
+                        }
+                        None => diagnostic,
+                    }
                 }
             }
         };

@@ -6,7 +6,7 @@
 //! E0102; anything else is E0101, with a "did you mean" from the edit distance to every known predicate.
 //! Variables called as goals and directives other than `use_module` are outside the fragment too.
 
-use super::symbols::{head_atoms, name_span, PredicateKey, Symbols};
+use super::symbols::{head_atoms, name_span, suggest, PredicateKey, Symbols};
 use coco_grammar::{ast, Code, Diagnostic};
 
 /// Prolog builtins and control constructs that CoCo does not support, whatever their arity, with the label.
@@ -232,26 +232,8 @@ fn unresolved(key: &PredicateKey, span: coco_grammar::Span, symbols: &Symbols) -
         format!("unknown predicate `{key}`"),
     )
     .with_label("no clause or builtin defines it");
-    match suggest(key, symbols) {
+    match suggest(key, symbols.known_keys()) {
         Some(candidate) => diagnostic.with_help(format!("did you mean `{candidate}`?")),
         None => diagnostic,
     }
-}
-
-/// The known predicate closest in name: edit distance at most a third of the name (at least 1); among
-/// equally close names the same arity wins, then the first in order.
-fn suggest<'a>(key: &PredicateKey, symbols: &'a Symbols) -> Option<&'a PredicateKey> {
-    let limit = (key.name.chars().count() / 3).max(1);
-    symbols
-        .known_keys()
-        .map(|known| {
-            (
-                strsim::levenshtein(&key.name, &known.name),
-                known.arity != key.arity,
-                known,
-            )
-        })
-        .filter(|(distance, _, _)| *distance <= limit)
-        .min_by(|a, b| (a.0, a.1, a.2).cmp(&(b.0, b.1, b.2)))
-        .map(|(_, _, known)| known)
 }

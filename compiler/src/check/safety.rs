@@ -70,6 +70,23 @@ fn infer_input_arguments(file: &ast::SourceFile, symbols: &Symbols) -> Modes {
             let ast::Item::Clause(clause) = item else {
                 continue;
             };
+            // The calls in a predicate that nothing calls never run: they constrain nobody.
+            let head_key = match &clause.head {
+                ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. } => {
+                    PredicateKey::of(atom)
+                }
+                ast::Head::Disjunction(_) => None,
+            };
+            let uncalled = head_key.is_some_and(|key| {
+                key != entry
+                    && symbols
+                        .predicates
+                        .get(&key)
+                        .is_some_and(|symbol| symbol.uses.is_empty())
+            });
+            if uncalled {
+                continue;
+            }
             let mut calls = Vec::new();
             check_clause(clause, &modes, &mut Vec::new(), &mut calls);
             for (atom, ground) in calls {

@@ -365,3 +365,23 @@ fn describe_domain(domain: &ast::DoubtDomain) -> String {
         }
     }
 }
+
+/// The candidate closest in name: edit distance at most a third of the name (at least 1); among equally
+/// close names the same arity wins, then the first in order.
+pub(crate) fn suggest<'a>(
+    key: &PredicateKey,
+    candidates: impl Iterator<Item = &'a PredicateKey>,
+) -> Option<&'a PredicateKey> {
+    let limit = (key.name.chars().count() / 3).max(1);
+    candidates
+        .map(|known| {
+            (
+                strsim::levenshtein(&key.name, &known.name),
+                known.arity != key.arity,
+                known,
+            )
+        })
+        .filter(|(distance, _, _)| *distance <= limit)
+        .min_by(|a, b| (a.0, a.1, a.2).cmp(&(b.0, b.1, b.2)))
+        .map(|(_, _, known)| known)
+}
