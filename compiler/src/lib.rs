@@ -4,8 +4,10 @@
 //! previous phase's output (AST -> checked program -> ground program -> formulas -> circuit); problems are
 //! returned as `Diagnostic`s with spans into the source.
 
+pub mod check;
 pub mod circuit;
 pub mod ground;
 pub mod inference;
 pub mod knowledge;
 pub mod logic;
+pub mod stdlib;
