@@ -14,12 +14,18 @@ pub struct Span {
 
 impl Span {
     pub fn new(start: usize, end: usize) -> Span {
-        Span { start: start as u32, end: end as u32 }
+        Span {
+            start: start as u32,
+            end: end as u32,
+        }
     }
 
     /// The smallest span covering both.
     pub fn to(self, other: Span) -> Span {
-        Span { start: self.start.min(other.start), end: self.end.max(other.end) }
+        Span {
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
     }
 
     pub fn range(self) -> std::ops::Range<usize> {
@@ -42,7 +48,10 @@ impl LineIndex {
                 line_starts.push(offset + 1);
             }
         }
-        LineIndex { line_starts, text: text.to_string() }
+        LineIndex {
+            line_starts,
+            text: text.to_string(),
+        }
     }
 
     /// 1-based (line, column) of a byte offset; offsets past the end clamp to the end.
@@ -53,7 +62,10 @@ impl LineIndex {
             Err(idx) => idx - 1,
         };
         let line_start = self.line_starts[line_idx];
-        let column = self.text.get(line_start..offset).map_or(offset - line_start, |s| s.chars().count());
+        let column = self
+            .text
+            .get(line_start..offset)
+            .map_or(offset - line_start, |s| s.chars().count());
         (line_idx + 1, column + 1)
     }
 }

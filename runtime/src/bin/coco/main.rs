@@ -1,1 +1,33 @@
-fn main() {}
+//! The `coco` command: a thin dispatcher from the command line (clap derive) to one module per subcommand.
+//!
+//! Exit codes are the same for every subcommand: 0 when the job succeeded, 1 when the input has errors (or
+//! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2).
+//! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
+
+mod check;
+mod output;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// CoCo: check, compile and evaluate constitutions (probabilistic logic programs for agents under doubt).
+#[derive(Debug, Parser)]
+#[command(name = "coco", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Parse and check constitution files, reporting every problem with its source location.
+    Check(check::CheckArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        Command::Check(args) => check::run(&args),
+    };
+    outcome.exit_code()
+}
