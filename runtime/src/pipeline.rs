@@ -52,8 +52,12 @@ impl Counts {
             warnings: diagnostics.len() - errors,
         }
     }
+}
 
-    pub fn add(self, other: Counts) -> Counts {
+impl std::ops::Add for Counts {
+    type Output = Counts;
+
+    fn add(self, other: Counts) -> Counts {
         Counts {
             errors: self.errors + other.errors,
             warnings: self.warnings + other.warnings,

@@ -54,7 +54,7 @@ pub fn run(args: &CheckArgs) -> Outcome {
         };
         let diagnostics = check_source(&name, &text, &config);
         n_checked += 1;
-        counts = counts.add(Counts::of(&diagnostics));
+        counts = counts + Counts::of(&diagnostics);
         match args.format {
             Format::Text => {
                 if !diagnostics.is_empty() {
