@@ -1,1 +1,111 @@
-fn main() {}
+//! The data-driven test suite: one trial per data file, run by libtest-mimic (`harness = false`).
+//!
+//! - `tests/parse/ok/*.coco`: parse without diagnostics; the tree dump (`coco_grammar::print::dump`) equals
+//!   the sibling `.tree` file; and the canonical re-printing (`print::program`) parses back to the same dump.
+//! - `tests/parse/err/*.coco`: the syntax diagnostics equal the file's inline expectations
+//!   (`% error[E0010]`, see `expectations.rs`).
+//! - `tests/diagnostics/*.coco`: the same, for all diagnostics of the check pipeline.
+//! - `examples/**/*.coco` and `stdlib/*.coco`: the check pipeline reports nothing, not even a warning.
+//! - `harness/...`: checks of the expectation matcher itself.
+//!
+//! The trial list comes from the file system, so a new data file joins the suite by existing. Expected files
+//! are blessed with `UPDATE_EXPECT=1 cargo test -p coco-tests` (the expect-test convention). The CLI runs
+//! (`tests/cli/*.case`) live in `runtime/tests/cli.rs`, where Cargo builds the `coco` binary for them.
+
+mod expectations;
+mod files;
+
+use coco_runtime::pipeline::{check_source, CheckConfig};
+use coco_runtime::render::render_text;
+use libtest_mimic::{Arguments, Failed, Trial};
+use std::path::{Path, PathBuf};
+
+fn main() {
+    let arguments = Arguments::from_args();
+    let root = files::workspace_root();
+    let mut trials = Vec::new();
+    for path in files::coco_files(&root.join("tests/parse/ok"), false) {
+        trials.push(trial(&path, parse_ok));
+    }
+    for path in files::coco_files(&root.join("tests/parse/err"), false) {
+        trials.push(trial(&path, parse_err));
+    }
+    for path in files::coco_files(&root.join("tests/diagnostics"), false) {
+        trials.push(trial(&path, diagnostics));
+    }
+    let programs = files::coco_files(&root.join("examples"), true)
+        .into_iter()
+        .chain(files::coco_files(&root.join("stdlib"), false));
+    for path in programs {
+        trials.push(trial(&path, checks_clean));
+    }
+    for (name, check) in expectations::self_checks() {
+        trials.push(Trial::test(format!("harness/expectations/{name}"), move || check().map_err(Failed::from)));
+    }
+    libtest_mimic::run(&arguments, trials).exit();
+}
+
+fn trial(path: &Path, run: fn(&Path) -> Result<(), String>) -> Trial {
+    let path: PathBuf = path.to_path_buf();
+    Trial::test(files::trial_name(&path), move || run(&path).map_err(Failed::from))
+}
+
+fn display_name(path: &Path) -> String {
+    let root = files::workspace_root();
+    path.strip_prefix(&root).unwrap_or(path).display().to_string()
+}
+
+/// A well-formed file: no syntax diagnostics, the expected tree, and a re-printing that parses back to it.
+fn parse_ok(path: &Path) -> Result<(), String> {
+    let source = files::read(path)?;
+    let (source_file, diagnostics) = coco_grammar::parse(&source);
+    if !diagnostics.is_empty() {
+        return Err(render_text(&diagnostics, &display_name(path), &source, false));
+    }
+    let tree = coco_grammar::print::dump(&source_file);
+    let tree_path = path.with_extension("tree");
+    let tree_file = expect_test::ExpectFile { path: tree_path, position: file!() };
+    tree_file.assert_eq(&tree);
+
+    let printed = coco_grammar::print::program(&source_file);
+    let (reparsed, diagnostics) = coco_grammar::parse(&printed);
+    if !diagnostics.is_empty() {
+        let report = render_text(&diagnostics, "(re-printed)", &printed, false);
+        return Err(format!("the re-printed program does not parse:\n{printed}\n{report}"));
+    }
+    let reprinted = coco_grammar::print::program(&reparsed);
+    if reprinted != printed {
+        return Err(format!("printing is not stable:\nfirst:\n{printed}\nsecond:\n{reprinted}"));
+    }
+    Ok(())
+}
+
+/// A file with syntax errors: exactly the expected syntax diagnostics.
+fn parse_err(path: &Path) -> Result<(), String> {
+    let source = files::read(path)?;
+    let (_, diagnostics) = coco_grammar::parse(&source);
+    if diagnostics.is_empty() {
+        return Err("the parser reported nothing for a file meant to have syntax errors".to_string());
+    }
+    expectations::match_expectations(&display_name(path), &source, &diagnostics)
+}
+
+/// A file with inline expectations for the whole check pipeline.
+fn diagnostics(path: &Path) -> Result<(), String> {
+    let source = files::read(path)?;
+    let name = display_name(path);
+    let diagnostics = check_source(&name, &source, &CheckConfig::default());
+    expectations::match_expectations(&name, &source, &diagnostics)
+}
+
+/// An example or stdlib file: checks without any diagnostic.
+fn checks_clean(path: &Path) -> Result<(), String> {
+    let source = files::read(path)?;
+    let name = display_name(path);
+    let diagnostics = check_source(&name, &source, &CheckConfig::default());
+    if diagnostics.is_empty() {
+        Ok(())
+    } else {
+        Err(render_text(&diagnostics, &name, &source, false))
+    }
+}
