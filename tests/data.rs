@@ -40,19 +40,27 @@ fn main() {
         trials.push(trial(&path, checks_clean));
     }
     for (name, check) in expectations::self_checks() {
-        trials.push(Trial::test(format!("harness/expectations/{name}"), move || check().map_err(Failed::from)));
+        trials.push(Trial::test(
+            format!("harness/expectations/{name}"),
+            move || check().map_err(Failed::from),
+        ));
     }
     libtest_mimic::run(&arguments, trials).exit();
 }
 
 fn trial(path: &Path, run: fn(&Path) -> Result<(), String>) -> Trial {
     let path: PathBuf = path.to_path_buf();
-    Trial::test(files::trial_name(&path), move || run(&path).map_err(Failed::from))
+    Trial::test(files::trial_name(&path), move || {
+        run(&path).map_err(Failed::from)
+    })
 }
 
 fn display_name(path: &Path) -> String {
     let root = files::workspace_root();
-    path.strip_prefix(&root).unwrap_or(path).display().to_string()
+    path.strip_prefix(&root)
+        .unwrap_or(path)
+        .display()
+        .to_string()
 }
 
 /// A well-formed file: no syntax diagnostics, the expected tree, and a re-printing that parses back to it.
@@ -60,22 +68,34 @@ fn parse_ok(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
     let (source_file, diagnostics) = coco_grammar::parse(&source);
     if !diagnostics.is_empty() {
-        return Err(render_text(&diagnostics, &display_name(path), &source, false));
+        return Err(render_text(
+            &diagnostics,
+            &display_name(path),
+            &source,
+            false,
+        ));
     }
     let tree = coco_grammar::print::dump(&source_file);
     let tree_path = path.with_extension("tree");
-    let tree_file = expect_test::ExpectFile { path: tree_path, position: file!() };
+    let tree_file = expect_test::ExpectFile {
+        path: tree_path,
+        position: file!(),
+    };
     tree_file.assert_eq(&tree);
 
     let printed = coco_grammar::print::program(&source_file);
     let (reparsed, diagnostics) = coco_grammar::parse(&printed);
     if !diagnostics.is_empty() {
         let report = render_text(&diagnostics, "(re-printed)", &printed, false);
-        return Err(format!("the re-printed program does not parse:\n{printed}\n{report}"));
+        return Err(format!(
+            "the re-printed program does not parse:\n{printed}\n{report}"
+        ));
     }
     let reprinted = coco_grammar::print::program(&reparsed);
     if reprinted != printed {
-        return Err(format!("printing is not stable:\nfirst:\n{printed}\nsecond:\n{reprinted}"));
+        return Err(format!(
+            "printing is not stable:\nfirst:\n{printed}\nsecond:\n{reprinted}"
+        ));
     }
     Ok(())
 }
@@ -85,7 +105,9 @@ fn parse_err(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
     let (_, diagnostics) = coco_grammar::parse(&source);
     if diagnostics.is_empty() {
-        return Err("the parser reported nothing for a file meant to have syntax errors".to_string());
+        return Err(
+            "the parser reported nothing for a file meant to have syntax errors".to_string(),
+        );
     }
     expectations::match_expectations(&display_name(path), &source, &diagnostics)
 }

@@ -32,10 +32,16 @@ impl std::fmt::Display for Expectation {
 pub fn parse_expectations(source: &str) -> Vec<Expectation> {
     let mut expectations = Vec::new();
     for (line_idx, line) in source.lines().enumerate() {
-        let Some(comment) = trailing_comment(line) else { continue };
+        let Some(comment) = trailing_comment(line) else {
+            continue;
+        };
         for word in comment.split_whitespace() {
             if let Some((severity, code)) = expectation_word(word) {
-                expectations.push(Expectation { line: line_idx + 1, severity, code });
+                expectations.push(Expectation {
+                    line: line_idx + 1,
+                    severity,
+                    code,
+                });
             }
         }
     }
@@ -99,37 +105,62 @@ fn expectation_word(word: &str) -> Option<(String, String)> {
     let severity_ok = severity == "error" || severity == "warning";
     let code_ok = code.len() == 5
         && code.starts_with(['E', 'W'])
-        && code.chars().skip(1).all(|character| character.is_ascii_digit());
+        && code
+            .chars()
+            .skip(1)
+            .all(|character| character.is_ascii_digit());
     (severity_ok && code_ok).then(|| (severity.to_string(), code.to_string()))
 }
 
-/// The text after the first `%` outside quotes, if the line has a comment.
+/// The text after the first `%` outside quotes, if the line has a comment. A quote still open at the end
+/// of the line is an unterminated one (itself a test subject), and the comment starts at the first `%`
+/// inside it.
 fn trailing_comment(line: &str) -> Option<&str> {
     let mut quote: Option<char> = None;
+    let mut first_quoted_percent: Option<usize> = None;
     for (offset, character) in line.char_indices() {
         match (quote, character) {
             (None, '%') => return line.get(offset + 1..),
-            (None, '\'' | '"') => quote = Some(character),
+            (None, '\'' | '"') => {
+                quote = Some(character);
+                first_quoted_percent = None;
+            }
             (Some(open), _) if character == open => quote = None,
+            (Some(_), '%') if first_quoted_percent.is_none() => first_quoted_percent = Some(offset),
             _ => {}
         }
     }
-    None
+    let offset = first_quoted_percent.filter(|_| quote.is_some())?;
+    line.get(offset + 1..)
 }
 
 /// Checks of the matcher itself, run as trials by the harness (a `harness = false` crate runs no
 /// `#[test]` functions).
 pub fn self_checks() -> Vec<(&'static str, fn() -> Result<(), String>)> {
     vec![
-        ("finds_codes_after_the_comment_sign_only", finds_codes_after_the_comment_sign_only),
-        ("reports_missing_and_unexpected", reports_missing_and_unexpected),
+        (
+            "finds_codes_after_the_comment_sign_only",
+            finds_codes_after_the_comment_sign_only,
+        ),
+        (
+            "reports_missing_and_unexpected",
+            reports_missing_and_unexpected,
+        ),
     ]
 }
 
 fn finds_codes_after_the_comment_sign_only() -> Result<(), String> {
-    let source = "a :- b.  % error[E0101] warning[W0502]: text\n'x % error[E0001]'.\nc. % error[E0010],\n";
-    let lines: Vec<String> = parse_expectations(source).iter().map(ToString::to_string).collect();
-    let expected = ["line 1: error[E0101]", "line 1: warning[W0502]", "line 3: error[E0010]"];
+    let source = "a :- b.  % error[E0101] warning[W0502]: text\n'x % error[E0001]'.\nc. % error[E0010],\nd('e.  % error[E0003]\n";
+    let lines: Vec<String> = parse_expectations(source)
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    let expected = [
+        "line 1: error[E0101]",
+        "line 1: warning[W0502]",
+        "line 3: error[E0010]",
+        "line 4: error[E0003]",
+    ];
     if lines == expected {
         Ok(())
     } else {
@@ -140,8 +171,14 @@ fn finds_codes_after_the_comment_sign_only() -> Result<(), String> {
 fn reports_missing_and_unexpected() -> Result<(), String> {
     use coco_grammar::{Code, Span};
     let source = "a :- b.  % error[E0101]\nc :- d.\n";
-    let on_line_two = Diagnostic::new(Code::UnknownPredicate, Span::new(13, 14), "unknown predicate");
-    let report = match_expectations("t.coco", source, &[on_line_two]).err().unwrap_or_default();
+    let on_line_two = Diagnostic::new(
+        Code::UnknownPredicate,
+        Span::new(26, 27),
+        "unknown predicate",
+    );
+    let report = match_expectations("t.coco", source, &[on_line_two])
+        .err()
+        .unwrap_or_default();
     if !report.contains("expected but not produced:\n  line 1: error[E0101]")
         || !report.contains("produced but not expected:\nerror[E0101]")
     {

@@ -19,14 +19,19 @@ pub fn coco_files(dir: &Path, recursive: bool) -> Vec<PathBuf> {
 }
 
 fn collect(dir: &Path, recursive: bool, found: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
     for entry in entries.flatten() {
         let path = entry.path();
         if path.is_dir() {
             if recursive {
                 collect(&path, recursive, found);
             }
-        } else if path.extension().is_some_and(|extension| extension == "coco") {
+        } else if path
+            .extension()
+            .is_some_and(|extension| extension == "coco")
+        {
             found.push(path);
         }
     }
@@ -45,5 +50,6 @@ pub fn trial_name(path: &Path) -> String {
 
 /// The file's text, or a failure message naming it.
 pub fn read(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))
+    std::fs::read_to_string(path)
+        .map_err(|error| format!("cannot read {}: {error}", path.display()))
 }
