@@ -73,7 +73,7 @@ pub fn match_expectations(
     }
     let missing: Vec<String> = open
         .iter()
-        .flat_map(|(expectation, count)| std::iter::repeat(expectation.to_string()).take(*count))
+        .flat_map(|(expectation, count)| (0..*count).map(move |_| expectation.to_string()))
         .collect();
     if unexpected.is_empty() && missing.is_empty() {
         return Ok(());
@@ -134,9 +134,12 @@ fn trailing_comment(line: &str) -> Option<&str> {
     line.get(offset + 1..)
 }
 
+/// A check of the matcher: `Err` says what went wrong.
+pub type SelfCheck = fn() -> Result<(), String>;
+
 /// Checks of the matcher itself, run as trials by the harness (a `harness = false` crate runs no
 /// `#[test]` functions).
-pub fn self_checks() -> Vec<(&'static str, fn() -> Result<(), String>)> {
+pub fn self_checks() -> Vec<(&'static str, SelfCheck)> {
     vec![
         (
             "finds_codes_after_the_comment_sign_only",
