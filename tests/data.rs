@@ -6,7 +6,8 @@
 //!   (`% error[E0010]`, see `expectations.rs`).
 //! - `tests/diagnostics/*.coco`: the same, for all diagnostics of the check pipeline.
 //! - `examples/**/*.coco` and `stdlib/*.coco`: the check pipeline reports nothing, not even a warning.
-//! - `harness/...`: checks of the expectation matcher itself.
+//! - `harness/...`: checks of the expectation matcher itself, and a property trial that checking and
+//!   rendering never panic (`render_fuzz.rs`).
 //!
 //! The trial list comes from the file system, so a new data file joins the suite by existing. Expected files
 //! are blessed with `UPDATE_EXPECT=1 cargo test -p coco-tests` (the expect-test convention). The CLI runs
@@ -14,6 +15,7 @@
 
 mod expectations;
 mod files;
+mod render_fuzz;
 
 use coco_runtime::pipeline::{check_source, CheckConfig};
 use coco_runtime::render::render_text;
@@ -45,6 +47,9 @@ fn main() {
             move || check().map_err(Failed::from),
         ));
     }
+    trials.push(Trial::test("harness/render_never_panics", || {
+        render_fuzz::render_never_panics().map_err(Failed::from)
+    }));
     libtest_mimic::run(&arguments, trials).exit();
 }
 
