@@ -1,0 +1,145 @@
+; Highlight queries for CoCo constitutions.
+;
+; When several patterns capture the same node, the LAST one wins (tree-sitter-highlight, as used by the
+; tree-sitter CLI, and Neovim agree on this), so the general patterns (atoms, calls) come first and the
+; specific ones (clause heads, builtins, directives) after them.
+
+; Data.
+
+(atom) @constant
+(variable) @variable
+
+((variable) @variable.builtin
+  (#eq? @variable.builtin "_"))
+
+(quoted_atom) @string.special.symbol
+(string) @string
+(integer) @number
+(float) @number.float
+
+((atom) @constant.builtin
+  (#any-of? @constant.builtin "true" "fail" "false"))
+
+; Operators and punctuation.
+
+[
+  "<"
+  ">"
+  "=<"
+  ">="
+  "=:="
+  "=\\="
+  "="
+  "\\="
+  "=="
+  "\\=="
+  "+"
+  "-"
+  "*"
+  "/"
+  "//"
+  "**"
+  "^"
+] @operator
+
+[
+  "::"
+  "~"
+  ":-"
+  "\\+"
+  "is"
+  "mod"
+] @keyword.operator
+
+[
+  ","
+  ";"
+  "|"
+  "."
+] @punctuation.delimiter
+
+[
+  "("
+  ")"
+  "["
+  "]"
+  "{"
+  "}"
+] @punctuation.bracket
+
+; Calls.
+
+(compound functor: (_) @function.call)
+
+; The predicate a clause defines.
+
+(clause head: (compound functor: (_) @function))
+(clause head: (atom) @function)
+(probabilistic_head atom: (compound functor: (_) @function))
+(probabilistic_head atom: (atom) @function)
+(distributional_head atom: (compound functor: (_) @function))
+(distributional_head atom: (atom) @function)
+
+; `not(Goal)` is negation as failure.
+
+((compound
+  functor: (atom) @keyword.operator)
+  (#eq? @keyword.operator "not"))
+
+; The stdlib builtins the runtime implements.
+
+((compound
+  functor: (atom) @function.builtin)
+  (#any-of? @function.builtin "over" "distance" "depth"))
+
+; The distribution of a distributional clause; any other name is not a distribution.
+
+(distributional_head
+  distribution: (compound
+    functor: (atom) @error))
+
+(distributional_head
+  distribution: (compound
+    functor: (atom) @function.builtin)
+  (#any-of? @function.builtin "normal" "uniform" "beta" "exponential"))
+
+; `:- builtin(name(type, ...), kind).` in stdlib files. tree-sitter-highlight drops a whole match when a
+; later match claims one of its nodes, so no two of these patterns capture the same node: the argument types
+; and the kind are recognised by their names, and the keyword and the builtin's name share one pattern.
+
+(directive
+  body: (compound
+    argument: (compound
+      argument: (atom) @type))
+  (#any-of? @type "location" "tag" "number" "integer" "atom" "list" "term"))
+
+(directive
+  body: (compound
+    argument: (atom) @type.qualifier .)
+  (#any-of? @type.qualifier "probability" "normal" "deterministic"))
+
+(directive
+  body: (compound
+    functor: (atom) @keyword.directive)
+  (#eq? @keyword.directive "builtin"))
+
+(directive
+  body: (compound
+    functor: (atom) @keyword.directive
+    .
+    argument: (compound
+      functor: (atom) @function.builtin))
+  (#eq? @keyword.directive "builtin"))
+
+; Directives written as facts: query/1, evidence/1,2, doubt_feature/2.
+
+(clause
+  head: (compound
+    functor: (atom) @keyword.directive)
+  (#any-of? @keyword.directive "query" "evidence" "doubt_feature"))
+
+; Comments.
+
+(line_comment) @comment
+(block_comment) @comment
+(doc_comment) @comment.documentation
