@@ -14,14 +14,15 @@
 // Binding strength, loosest first. Prolog priority 1100 (`;`) is the loosest in a body.
 const PREC = {
   disjunction: 1,
-  conjunction: 2,
-  negation: 3,
-  comparison: 4,
-  additive: 5,
-  multiplicative: 6,
+  if_then: 2,
+  conjunction: 3,
+  negation: 4,
+  comparison: 5,
+  additive: 6,
+  multiplicative: 7,
   // Unary minus is looser than power, as in Prolog: `-X ** 2` is `-(X ** 2)`.
-  unary: 7,
-  power: 8,
+  unary: 8,
+  power: 9,
 };
 
 const commaSep1 = (rule) => seq(rule, repeat(seq(',', rule)));
@@ -80,7 +81,7 @@ module.exports = grammar({
       field('distribution', $._term),
     ),
 
-    _body: $ => choice($._term, $.conjunction, $.disjunction),
+    _body: $ => choice($._term, $.conjunction, $.disjunction, $.if_then),
 
     conjunction: $ => prec.right(PREC.conjunction, seq(
       field('left', $._body), ',', field('right', $._body),
@@ -88,6 +89,11 @@ module.exports = grammar({
 
     disjunction: $ => prec.right(PREC.disjunction, seq(
       field('left', $._body), ';', field('right', $._body),
+    )),
+
+    // `C -> T` and `C *-> T` are parsed so that editors show them; the compiler rejects them (E0103).
+    if_then: $ => prec.right(PREC.if_then, seq(
+      field('condition', $._body), field('operator', choice('->', '*->')), field('then', $._body),
     )),
 
     // Everything that can stand as an argument (Prolog priority 999 and below).
@@ -102,6 +108,7 @@ module.exports = grammar({
       $.list,
       $.set,
       $.parenthesized,
+      $.cut,
       $.negation,
       $.comparison,
       $.binary_expression,
@@ -109,6 +116,9 @@ module.exports = grammar({
     ),
 
     parenthesized: $ => seq('(', $._body, ')'),
+
+    // The cut is parsed so that editors show it; the compiler rejects it (E0103).
+    cut: _ => '!',
 
     negation: $ => prec.right(PREC.negation, seq('\\+', field('goal', $._term))),
 

@@ -58,6 +58,14 @@
   "."
 ] @punctuation.delimiter
 
+; Parsed but not supported: the compiler rejects them.
+
+[
+  (cut)
+  "->"
+  "*->"
+] @error
+
 [
   "("
   ")"
