@@ -198,6 +198,9 @@ impl Default for Limits {
     }
 }
 
+/// A recorded rule: body, choice, and the clause's span (start, end); a set of them dedupes instances.
+type RuleKey = (Vec<Lit>, Option<(u32, u32)>, u32, u32);
+
 struct Table {
     call: T,
     n_vars: u32,
@@ -221,7 +224,7 @@ struct Grounder<'a> {
     atom_index: HashMap<T, AtomId>,
     tables: Vec<Table>,
     table_index: HashMap<T, usize>,
-    rules: BTreeMap<AtomId, BTreeSet<(Vec<Lit>, Option<(u32, u32)>, u32, u32)>>,
+    rules: BTreeMap<AtomId, BTreeSet<RuleKey>>,
     choice_index: HashMap<(usize, Vec<T>), u32>,
     choices: Vec<Choice>,
     input_facts: BTreeMap<AtomId, u32>,
@@ -968,7 +971,7 @@ impl Grounder<'_> {
                     })
                     .collect(),
                 Some(Err(BuiltinError::Instantiation(what))) => {
-                    self.error(Code::NonGroundQuery, span, format!("{what}"), None);
+                    self.error(Code::NonGroundQuery, span, what.to_string(), None);
                     Vec::new()
                 }
                 Some(Err(BuiltinError::TooMany)) => {

@@ -1,8 +1,8 @@
 //! The front of the toolchain as one call: source text in, every diagnostic of the file out.
 //!
 //! `coco check`, the test harness and (later) the REPL and the language server go through
-//! [`check_source`], so they all report the same problems in the same order. Today it parses; when the
-//! compiler's checker lands, the checker runs on the parsed file here and nowhere else. The checker runs
+//! [`check_source`], so they all report the same problems in the same order. The checker runs on the
+//! parsed file here and nowhere else. The checker runs
 //! only on a file without syntax errors: a tolerant parse drops the clauses it could not read, and checking
 //! the rest would report their absence as a second, misleading problem (an "unknown predicate" for a
 //! predicate whose only clause had a typo).
@@ -24,11 +24,13 @@ pub struct CheckConfig {
 /// Parses and checks one file. `file_name` names the file for phases that mention it in a message; the
 /// spans of the diagnostics are byte offsets into `text`.
 pub fn check_source(file_name: &str, text: &str, config: &CheckConfig) -> Vec<Diagnostic> {
-    let _ = (file_name, config);
+    let _ = file_name;
     let (source_file, mut diagnostics) = coco_grammar::parse(text);
     if !has_errors(&diagnostics) {
-        // The checker joins here: diagnostics.extend(check(&source_file, config).diagnostics).
-        let _ = &source_file;
+        let check_config = coco_compiler::check::CheckConfig {
+            require_constitution: config.require_constitution,
+        };
+        diagnostics.extend(coco_compiler::check::check(&source_file, &check_config).diagnostics);
     }
     sort_diagnostics(&mut diagnostics);
     diagnostics

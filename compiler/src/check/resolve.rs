@@ -130,6 +130,11 @@ fn check_heads(clause: &ast::Clause, symbols: &Symbols, diagnostics: &mut Vec<Di
         let Some(builtin) = symbols.builtins.get(&key) else {
             continue;
         };
+        // A program may define a spatial relation itself (the paper's example facts `0.2::over(x, red).`):
+        // its own clauses then replace the map's values. Only the logical builtins are reserved.
+        if builtin.builtin.kind != crate::stdlib::BuiltinKind::Deterministic {
+            continue;
+        }
         let place = if builtin.builtin.file.is_empty() {
             "this file"
         } else {
@@ -146,15 +151,9 @@ fn check_heads(clause: &ast::Clause, symbols: &Symbols, diagnostics: &mut Vec<Di
             builtin.builtin.signature(),
             builtin.builtin.kind.as_str()
         ));
-        diagnostic = if builtin.builtin.kind == crate::stdlib::BuiltinKind::Deterministic {
-            diagnostic.with_help(format!(
-                "rename the predicate, or remove this clause and use `{key}`"
-            ))
-        } else {
-            diagnostic.with_help(format!(
-                "the map provides `{key}` for every location: remove this clause"
-            ))
-        };
+        diagnostic = diagnostic.with_help(format!(
+            "rename the predicate, or remove this clause and use `{key}`"
+        ));
         diagnostics.push(diagnostic);
     }
 }

@@ -37,8 +37,17 @@ fn check_entry(
         .items
         .iter()
         .any(|item| matches!(item, ast::Item::Builtin(_)));
+    // A plain ProbLog program names its entry points with `query/1`; `coco check` asks for the
+    // constitution only of a file that has neither (it would evaluate nothing). `coco eval` always does.
+    let has_queries = file
+        .items
+        .iter()
+        .any(|item| matches!(item, ast::Item::Query(_)));
     let entry = PredicateKey::new(ENTRY_NAME, ENTRY_ARITY);
-    if is_library || symbols.predicates.contains_key(&entry) {
+    if is_library
+        || symbols.predicates.contains_key(&entry)
+        || (has_queries && !config.require_constitution)
+    {
         return;
     }
     let mut diagnostic = Diagnostic::new(Code::MissingConstitution, Span::new(0, 0), "no `constitution/2` entry clause")

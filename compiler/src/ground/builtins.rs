@@ -100,12 +100,6 @@ pub fn eval(
     }
 }
 
-/// Whether `name/arity` is an arithmetic function that `eval` knows.
-pub fn is_arith_function(name: &str, arity: usize) -> bool {
-    let probe = vec![Num::Float(1.0); arity];
-    apply(name, &probe).is_some()
-}
-
 fn apply(name: &str, args: &[Num]) -> Option<Result<Num, EvalError>> {
     use Num::{Float, Int};
     let float = |f: fn(f64) -> f64, x: Num| Ok(Float(f(x.as_f64())));

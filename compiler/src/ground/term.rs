@@ -112,8 +112,7 @@ impl Subst {
     /// Makes room for `n` fresh variables; returns the offset to shift a clause's variables by.
     pub fn fresh(&mut self, n: u32) -> u32 {
         let offset = self.bindings.len() as u32;
-        self.bindings
-            .extend(std::iter::repeat(None).take(n as usize));
+        self.bindings.extend(std::iter::repeat_n(None, n as usize));
         offset
     }
 
