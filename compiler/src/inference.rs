@@ -6,6 +6,7 @@
 //! come from spatial builtins read per-cell inputs ([`InputSpec`]); the same compiled program serves one
 //! point (`coco query`) and a whole grid (`coco eval`).
 
+mod artifact;
 mod continuous;
 mod formula;
 

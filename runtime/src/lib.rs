@@ -6,4 +6,5 @@
 
 pub mod batch;
 pub mod pipeline;
+pub mod query;
 pub mod render;

@@ -25,6 +25,15 @@ pub struct CheckConfig {
 /// spans of the diagnostics are byte offsets into `text`.
 pub fn check_source(file_name: &str, text: &str, config: &CheckConfig) -> Vec<Diagnostic> {
     let _ = file_name;
+    parse_and_check(text, config).1
+}
+
+/// Parses and checks one file, returning the AST too (for the phases after checking). The checker runs
+/// only on a file without syntax errors.
+pub fn parse_and_check(
+    text: &str,
+    config: &CheckConfig,
+) -> (coco_grammar::ast::SourceFile, Vec<Diagnostic>) {
     let (source_file, mut diagnostics) = coco_grammar::parse(text);
     if !has_errors(&diagnostics) {
         let check_config = coco_compiler::check::CheckConfig {
@@ -33,7 +42,7 @@ pub fn check_source(file_name: &str, text: &str, config: &CheckConfig) -> Vec<Di
         diagnostics.extend(coco_compiler::check::check(&source_file, &check_config).diagnostics);
     }
     sort_diagnostics(&mut diagnostics);
-    diagnostics
+    (source_file, diagnostics)
 }
 
 /// Counts of a set of diagnostics, for summaries and exit codes.

@@ -21,6 +21,13 @@ pub const DETERMINISTIC: &[(&str, usize)] = &[
     ("member", 2),
     ("append", 3),
     ("length", 2),
+    ("memberchk", 2),
+    ("nth0", 3),
+    ("nth1", 3),
+    ("reverse", 2),
+    ("sum_list", 2),
+    ("max_list", 2),
+    ("min_list", 2),
 ];
 
 /// Largest number of solutions one builtin call may enumerate (`between(1, 1000000000, X)` is refused).
@@ -201,6 +208,35 @@ fn apply(name: &str, args: &[Num]) -> Option<Result<Num, EvalError>> {
     })
 }
 
+#[cfg(test)]
+mod tests {
+    use super::DETERMINISTIC;
+
+    /// The stdlib declares exactly the deterministic builtins the grounder implements.
+    #[test]
+    fn stdlib_declarations_match_the_implementation() {
+        let builtins = crate::stdlib::builtins();
+        assert!(
+            builtins.diagnostics.is_empty(),
+            "{:?}",
+            builtins.diagnostics
+        );
+        let mut declared: Vec<(String, usize)> = builtins
+            .decls
+            .values()
+            .filter(|decl| decl.kind == crate::stdlib::BuiltinKind::Deterministic)
+            .map(|decl| (decl.key.name.clone(), decl.key.arity))
+            .collect();
+        let mut implemented: Vec<(String, usize)> = DETERMINISTIC
+            .iter()
+            .map(|(n, a)| (n.to_string(), *a))
+            .collect();
+        declared.sort();
+        implemented.sort();
+        assert_eq!(declared, implemented);
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum BuiltinError {
     /// An argument must be bound (to a number, a list) in this mode.
@@ -350,6 +386,89 @@ pub fn call(
             },
             _ => Ok(Vec::new()),
         },
+        ("memberchk", [x, list]) => match list_items(interner, list) {
+            Some((items, _)) => Ok(items
+                .iter()
+                .find_map(|item| {
+                    let found = unify_all(&[(x.clone(), item.clone())]);
+                    (!found.is_empty()).then_some(found)
+                })
+                .unwrap_or_default()),
+            None => Ok(Vec::new()),
+        },
+        ("nth0" | "nth1", [index, list, elem]) => {
+            let base = if name == "nth0" { 0 } else { 1 };
+            match (index, list_items(interner, list)) {
+                (T::Int(i), Some((items, _))) => Ok(usize::try_from(*i - base)
+                    .ok()
+                    .and_then(|i| items.get(i))
+                    .map(|item| unify_all(&[(elem.clone(), item.clone())]))
+                    .unwrap_or_default()),
+                (T::Var(_), Some((items, _))) => Ok(items
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(i, item)| {
+                        unify_all(&[
+                            (index.clone(), T::Int(i as i64 + base)),
+                            (elem.clone(), item.clone()),
+                        ])
+                    })
+                    .collect()),
+                _ => Err(BuiltinError::Instantiation("nth0/3 and nth1/3 need a list")),
+            }
+        }
+        ("reverse", [list, reversed]) => match list_items(interner, list) {
+            Some((mut items, tail)) if is_nil(interner, &tail) => {
+                items.reverse();
+                Ok(unify_all(&[(
+                    reversed.clone(),
+                    make_list(interner, &items, nil.clone()),
+                )]))
+            }
+            _ => Err(BuiltinError::Instantiation("reverse/2 needs a list")),
+        },
+        ("sum_list" | "max_list" | "min_list", [list, result]) => {
+            match list_items(interner, list) {
+                Some((items, tail)) if is_nil(interner, &tail) => {
+                    let mut values = Vec::with_capacity(items.len());
+                    for item in &items {
+                        match eval(interner, item, &|_| false) {
+                            Ok(value) => values.push(value),
+                            Err(_) => {
+                                return Some(Err(BuiltinError::Instantiation(
+                                    "the list must hold numbers",
+                                )))
+                            }
+                        }
+                    }
+                    let folded = match name {
+                        "sum_list" => values.iter().try_fold(Num::Int(0), |acc, v| {
+                            apply("+", &[acc, *v]).and_then(Result::ok)
+                        }),
+                        "max_list" => values.iter().copied().reduce(|a, b| {
+                            if b.as_f64() > a.as_f64() {
+                                b
+                            } else {
+                                a
+                            }
+                        }),
+                        _ => values.iter().copied().reduce(|a, b| {
+                            if b.as_f64() < a.as_f64() {
+                                b
+                            } else {
+                                a
+                            }
+                        }),
+                    };
+                    Ok(folded
+                        .map(|value| unify_all(&[(result.clone(), value.to_term())]))
+                        .unwrap_or_default())
+                }
+                _ => Err(BuiltinError::Instantiation(
+                    "the list must be a proper list",
+                )),
+            }
+        }
         _ => return None,
     })
 }

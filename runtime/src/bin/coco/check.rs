@@ -93,7 +93,7 @@ fn summary(n_checked: usize, counts: Counts) -> String {
 }
 
 /// Reads a file as UTF-8 text, or says in a few words why it cannot be read.
-fn read_source(path: &Path) -> Result<String, String> {
+pub(crate) fn read_source(path: &Path) -> Result<String, String> {
     if path.is_dir() {
         return Err("is a directory".to_string());
     }

@@ -5,7 +5,9 @@
 //! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
 
 mod check;
+mod compile;
 mod output;
+mod query;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -22,12 +24,21 @@ struct Cli {
 enum Command {
     /// Parse and check constitution files, reporting every problem with its source location.
     Check(check::CheckArgs),
+    /// Exact probabilities of the queries at one point (ProbLog `.pl` files run unchanged).
+    Query(query::QueryArgs),
+    /// Compile a program into an arithmetic circuit file (`coco-program 1`).
+    Compile(compile::CompileArgs),
+    /// Print a compiler stage as stable text: the relevant ground program or the circuit.
+    Emit(compile::EmitArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
         Command::Check(args) => check::run(&args),
+        Command::Query(args) => query::run(&args),
+        Command::Compile(args) => compile::run_compile(&args),
+        Command::Emit(args) => compile::run_emit(&args),
     };
     outcome.exit_code()
 }

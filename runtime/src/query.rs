@@ -1,0 +1,138 @@
+//! Answering queries at one point: `coco query` and the REPL.
+//!
+//! The file is parsed and checked (as `coco check` does), then grounded and compiled for its queries (or
+//! the ones given), and the circuit is evaluated once through the batch kernel. A program whose builtins
+//! read a map (`over/2`, `distance/2`) has per-cell inputs and no value at a single point without one: that
+//! is a diagnostic pointing at the query, and `coco eval --map` is the way to evaluate it.
+
+use crate::batch;
+use crate::pipeline::{self, CheckConfig};
+use coco_compiler::circuit::Tape;
+use coco_compiler::ground::BuiltinKind;
+use coco_compiler::inference::{self, CompiledProgram, InferenceConfig};
+use coco_grammar::ast::{self, Head, Item};
+use coco_grammar::diagnostic::has_errors;
+use coco_grammar::{Code, Diagnostic, Span};
+use std::collections::BTreeMap;
+
+/// What to answer: extra queries and evidence as source text (`burglary`, `calls(john)`).
+#[derive(Clone, Debug, Default)]
+pub struct QueryRequest {
+    pub queries: Vec<String>,
+    pub evidence: Vec<(String, bool)>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Answer {
+    pub atom: String,
+    pub probability: f64,
+}
+
+/// The builtin kinds the grounder needs, from the stdlib declarations.
+pub fn builtin_kinds() -> BTreeMap<(String, usize), BuiltinKind> {
+    coco_compiler::stdlib::builtins()
+        .decls
+        .values()
+        .map(|decl| {
+            let kind = match decl.kind {
+                coco_compiler::stdlib::BuiltinKind::Probability => BuiltinKind::Probability,
+                coco_compiler::stdlib::BuiltinKind::Normal => BuiltinKind::Normal,
+                coco_compiler::stdlib::BuiltinKind::Deterministic => BuiltinKind::Deterministic,
+            };
+            ((decl.key.name.clone(), decl.key.arity), kind)
+        })
+        .collect()
+}
+
+/// Parses `text` as one atom (a query or evidence given on the command line).
+pub fn parse_atom(text: &str) -> Result<ast::Term, String> {
+    let (file, diagnostics) = coco_grammar::parse(&format!("{text}."));
+    if let Some(diagnostic) = diagnostics.first() {
+        return Err(format!(
+            "cannot read `{text}` as an atom: {}",
+            diagnostic.message
+        ));
+    }
+    match file.items.as_slice() {
+        [Item::Clause(ast::Clause {
+            head: Head::Atom { prob: None, atom },
+            body: None,
+            ..
+        })] => Ok(atom.clone()),
+        _ => Err(format!("`{text}` is not an atom")),
+    }
+}
+
+/// Parses, checks and compiles a file for the request. Diagnostics are in the file's coordinates; `Err`
+/// is a problem with the request itself (an unreadable query).
+pub fn compile(
+    text: &str,
+    request: &QueryRequest,
+) -> Result<(Option<CompiledProgram>, Vec<Diagnostic>), String> {
+    let queries = request
+        .queries
+        .iter()
+        .map(|q| parse_atom(q))
+        .collect::<Result<Vec<_>, _>>()?;
+    let evidence = request
+        .evidence
+        .iter()
+        .map(|(atom, value)| parse_atom(atom).map(|atom| (atom, *value)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (file, mut diagnostics) = pipeline::parse_and_check(text, &CheckConfig::default());
+    if has_errors(&diagnostics) {
+        return Ok((None, diagnostics));
+    }
+    let config = InferenceConfig {
+        queries,
+        evidence,
+        limits: None,
+    };
+    let (compiled, inference_diagnostics) = inference::compile(&file, &builtin_kinds(), &config);
+    diagnostics.extend(inference_diagnostics);
+    pipeline::sort_diagnostics(&mut diagnostics);
+    Ok((compiled, diagnostics))
+}
+
+/// Evaluates a compiled program at one point; a program that needs map inputs or has impossible
+/// evidence gets a diagnostic instead.
+pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Diagnostic> {
+    if let Some(input) = compiled.inputs.first() {
+        let span = compiled.queries.first().map_or(Span::default(), |q| q.span);
+        return Err(Diagnostic::new(
+            Code::NonGroundQuery,
+            span,
+            format!("`{}({})` is read from a map", input.relation, input.args.join(",")),
+        )
+        .with_label("this query needs a map to be evaluated")
+        .with_help("evaluate it over a map with `coco eval FILE --map MAP`, or define the relation in the program"));
+    }
+    let tape = Tape::new(&compiled.circuit);
+    let values = batch::eval_one(&tape, &[]).map_err(|error| {
+        Diagnostic::new(
+            Code::Internal,
+            Span::default(),
+            format!("internal error: {error:?}, please report"),
+        )
+    })?;
+    if compiled.evidence_root.is_some() && compiled.evidence_probability(&values) <= 0.0 {
+        return Err(Diagnostic::new(
+            Code::ImpossibleEvidence,
+            Span::default(),
+            "the evidence has probability 0",
+        )
+        .with_help(
+            "no possible world agrees with all evidence; check the evidence atoms and their values",
+        ));
+    }
+    let probabilities = compiled.probabilities(&values);
+    Ok(compiled
+        .queries
+        .iter()
+        .zip(probabilities)
+        .map(|(query, probability)| Answer {
+            atom: query.text.clone(),
+            probability,
+        })
+        .collect())
+}
