@@ -7,7 +7,8 @@
 //!   a negated `and`/`or` is rewritten by De Morgan one level down;
 //! - a conjunction whose children fall into variable-disjoint groups (union-find over the variables) is the
 //!   product of the groups' compilations: decomposable by construction;
-//! - anything else branches on the variable with the most occurrences in `f` (ties: the smallest id):
+//! - anything else branches on a variable of a top-level atom, else the one mentioned by the most top-level
+//!   children (ties: the smallest id):
 //!   `sum_k [var = k] * compile(f | var = k)`, deterministic by construction since the children carry
 //!   distinct values of one variable, and made smooth by padding each child with "sum over all values"
 //!   nodes for the variables the other children mention.
@@ -116,7 +117,8 @@ impl Compiler {
 
     /// `sum_k [var = k] * compile(f | var = k)` on the most frequent variable, smoothed.
     fn branch(&mut self, formula: FormulaId) -> NodeId {
-        let Some(var) = condition::most_frequent_var(&self.arena, formula) else {
+        let Some(var) = condition::most_frequent_var(&self.arena, &mut self.var_sets, formula)
+        else {
             // No variable left: the formula is constant, but the constructors did not fold it.
             return self.builder.constant(0.0);
         };

@@ -13,7 +13,7 @@
 //! `cover` uses it for each maximal sibling subcircuit whose variables are all missing. Single variables
 //! left over get their own "sum over all values" node.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::rc::Rc;
 
 use super::{Circuit, Node, NodeId};
@@ -126,7 +126,7 @@ impl CircuitBuilder {
         let mut padded = Vec::with_capacity(children.len());
         for (idx, child) in children.iter().enumerate() {
             let own = self.vars_of(*child);
-            let mut need: HashSet<u32> = all
+            let mut need: Vec<u32> = all
                 .iter()
                 .copied()
                 .filter(|var| own.binary_search(var).is_err())
@@ -144,9 +144,7 @@ impl CircuitBuilder {
                     self.cover(*other, &mut need, &mut factors);
                 }
             }
-            let mut rest: Vec<u32> = need.into_iter().collect();
-            rest.sort_unstable();
-            factors.extend(rest.into_iter().map(|var| self.all_values(VarId(var))));
+            factors.extend(need.into_iter().map(|var| self.all_values(VarId(var))));
             padded.push(self.product(factors));
         }
         self.sum(padded)
@@ -154,16 +152,19 @@ impl CircuitBuilder {
 
     /// Pushes padding factors for the variables of `node` that are in `need` (and removes them from it),
     /// reusing `padding(sub)` for every maximal subcircuit whose variables are all needed.
-    fn cover(&mut self, node: NodeId, need: &mut HashSet<u32>, factors: &mut Vec<NodeId>) {
+    fn cover(&mut self, node: NodeId, need: &mut Vec<u32>, factors: &mut Vec<NodeId>) {
         let vars = self.vars_of(node);
-        if vars.is_empty() || vars.iter().all(|var| !need.contains(var)) {
+        // `need` and `vars` are sorted, so both tests are one merge-like pass.
+        let n_needed = vars
+            .iter()
+            .filter(|var| need.binary_search(var).is_ok())
+            .count();
+        if n_needed == 0 {
             return;
         }
-        if vars.iter().all(|var| need.contains(var)) {
+        if n_needed == vars.len() {
             factors.push(self.padding(node));
-            for var in vars.iter() {
-                need.remove(var);
-            }
+            need.retain(|var| vars.binary_search(var).is_err());
             return;
         }
         match self.node(node).clone() {

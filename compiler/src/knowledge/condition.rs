@@ -5,10 +5,10 @@
 //! as they are, so the work is proportional to the part of the formula that mentions `var`. Variable sets
 //! are computed on demand and cached per formula id (the arena grows during compilation, so the cache
 //! grows with it). `most_frequent_var` prefers a variable with an atom directly under the top node (settling
-//! that child at once), then the variable whose atoms are referenced most often in the distinct nodes of
-//! the formula DAG, then the smallest id.
+//! that child at once), then the variable mentioned by the most children of the top node, then the
+//! smallest id.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::rc::Rc;
 
 use crate::logic::{Formula, FormulaArena, FormulaId, VarId};
@@ -109,9 +109,14 @@ fn condition_rec(
 }
 
 /// The branching variable: a variable with an atom directly under the formula's top node (branching on it
-/// settles that child at once, like unit propagation) if there is one, then the most referenced atoms in the
-/// formula DAG, then the smallest id. `None` for a constant.
-pub(super) fn most_frequent_var(arena: &FormulaArena, formula: FormulaId) -> Option<VarId> {
+/// settles that child at once, like unit propagation) if there is one, then the variable mentioned by the
+/// most children of the top node (by their cached variable sets, so no traversal), then the smallest id.
+/// `None` for a constant.
+pub(super) fn most_frequent_var(
+    arena: &FormulaArena,
+    var_sets: &mut VarSets,
+    formula: FormulaId,
+) -> Option<VarId> {
     let atom_var = |id: &FormulaId| match arena.formula(*id) {
         Formula::Value(var, _) => Some(*var),
         Formula::Not(inner) => match arena.formula(*inner) {
@@ -120,38 +125,36 @@ pub(super) fn most_frequent_var(arena: &FormulaArena, formula: FormulaId) -> Opt
         },
         _ => None,
     };
-    let direct: HashSet<VarId> = match arena.formula(formula) {
-        Formula::And(children) | Formula::Or(children) => {
-            children.iter().filter_map(atom_var).collect()
-        }
-        _ => atom_var(&formula).into_iter().collect(),
+    let children: &[FormulaId] = match arena.formula(formula) {
+        Formula::And(children) | Formula::Or(children) => children,
+        _ => std::slice::from_ref(&formula),
     };
-    let mut counts: HashMap<VarId, usize> = HashMap::new();
-    let mut visited: HashSet<FormulaId> = HashSet::new();
-    let mut stack = vec![formula];
-    if let Formula::Value(var, _) = arena.formula(formula) {
-        counts.insert(*var, 1);
+    let mut direct: Vec<VarId> = children.iter().filter_map(atom_var).collect();
+    direct.sort_unstable();
+    direct.dedup();
+    // Occurrences per variable: one per child that mentions it.
+    let mut counts: Vec<(u32, u32)> = Vec::new();
+    for child in children {
+        counts.extend(var_sets.of(arena, *child).iter().map(|var| (*var, 1)));
     }
-    while let Some(node) = stack.pop() {
-        if !visited.insert(node) {
-            continue;
+    counts.sort_unstable_by_key(|(var, _)| *var);
+    counts.dedup_by(|next, kept| {
+        let same = next.0 == kept.0;
+        if same {
+            kept.1 += next.1;
         }
-        let children: &[FormulaId] = match arena.formula(node) {
-            Formula::Not(child) => std::slice::from_ref(child),
-            Formula::And(children) | Formula::Or(children) => children,
-            Formula::True | Formula::False | Formula::Value(..) => &[],
-        };
-        for child in children {
-            match arena.formula(*child) {
-                Formula::Value(var, _) => *counts.entry(*var).or_insert(0) += 1,
-                _ => stack.push(*child),
-            }
-        }
-    }
-    // A total order on (direct, count, smaller id), so the map's iteration order cannot matter.
-    let key = |var: &VarId, count: &usize| (direct.contains(var), *count, std::cmp::Reverse(*var));
+        same
+    });
+    // A total order on (direct, count, smaller id), independent of any iteration order.
+    let key = |(var, count): &(u32, u32)| {
+        (
+            direct.binary_search(&VarId(*var)).is_ok(),
+            *count,
+            std::cmp::Reverse(*var),
+        )
+    };
     counts
-        .into_iter()
-        .max_by_key(|(var, count)| key(var, count))
-        .map(|(var, _)| var)
+        .iter()
+        .max_by_key(|entry| key(entry))
+        .map(|(var, _)| VarId(*var))
 }
