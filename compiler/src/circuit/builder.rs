@@ -273,7 +273,8 @@ impl CircuitBuilder {
             .iter()
             .flat_map(|child| self.vars_of(*child).to_vec())
             .collect();
-        all.sort_unstable();
+        // Stable sort: the children's sorted runs usually come in order, which it merges in linear time.
+        all.sort();
         all.dedup();
         Rc::from(all)
     }

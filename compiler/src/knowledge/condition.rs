@@ -33,7 +33,8 @@ impl VarSets {
                 for child in children {
                     all.extend_from_slice(&self.of(arena, *child));
                 }
-                all.sort_unstable();
+                // Stable sort: the children's sorted runs usually come in order, which it merges in linear time.
+                all.sort();
                 all.dedup();
                 Rc::from(all)
             }
@@ -137,7 +138,7 @@ pub(super) fn most_frequent_var(
     for child in children {
         counts.extend(var_sets.of(arena, *child).iter().map(|var| (*var, 1)));
     }
-    counts.sort_unstable_by_key(|(var, _)| *var);
+    counts.sort_by_key(|(var, _)| *var);
     counts.dedup_by(|next, kept| {
         let same = next.0 == kept.0;
         if same {
