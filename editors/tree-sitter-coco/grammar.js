@@ -142,10 +142,11 @@ module.exports = grammar({
 
     unary_expression: $ => prec(PREC.unary, seq(field('operator', '-'), field('argument', $._term))),
 
-    // `f(a, B)`: the functor touches its `(`.
+    // `f(a, B)`. Like the real parser (and unlike standard Prolog) it accepts a space before the `(`; no
+    // other reading of an atom followed by `(` exists, so this is not ambiguous.
     compound: $ => seq(
       field('functor', choice($.atom, $.quoted_atom)),
-      token.immediate('('),
+      '(',
       commaSep1(field('argument', $._term)),
       ')',
     ),

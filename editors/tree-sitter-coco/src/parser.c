@@ -9,9 +9,9 @@
 #define LANGUAGE_VERSION 15
 #define STATE_COUNT 115
 #define LARGE_STATE_COUNT 2
-#define SYMBOL_COUNT 72
+#define SYMBOL_COUNT 71
 #define ALIAS_COUNT 0
-#define TOKEN_COUNT 47
+#define TOKEN_COUNT 46
 #define EXTERNAL_TOKEN_COUNT 0
 #define FIELD_COUNT 15
 #define MAX_ALIAS_SEQUENCE_LENGTH 6
@@ -55,42 +55,41 @@ enum ts_symbol_identifiers {
   anon_sym_mod = 33,
   anon_sym_STAR_STAR = 34,
   anon_sym_CARET = 35,
-  anon_sym_LPAREN2 = 36,
-  anon_sym_LBRACK = 37,
-  anon_sym_PIPE = 38,
-  anon_sym_RBRACK = 39,
-  anon_sym_LBRACE = 40,
-  anon_sym_RBRACE = 41,
-  sym_variable = 42,
-  sym_quoted_atom = 43,
-  sym_string = 44,
-  sym_integer = 45,
-  sym_float = 46,
-  sym_source_file = 47,
-  sym_clause = 48,
-  sym_directive = 49,
-  sym__end = 50,
-  sym__head = 51,
-  sym_probabilistic_head = 52,
-  sym_annotated_disjunction = 53,
-  sym_distributional_head = 54,
-  sym__body = 55,
-  sym_conjunction = 56,
-  sym_disjunction = 57,
-  sym_if_then = 58,
-  sym__term = 59,
-  sym_parenthesized = 60,
-  sym_negation = 61,
-  sym_comparison = 62,
-  sym_binary_expression = 63,
-  sym_unary_expression = 64,
-  sym_compound = 65,
-  sym_list = 66,
-  sym_set = 67,
-  aux_sym_source_file_repeat1 = 68,
-  aux_sym_annotated_disjunction_repeat1 = 69,
-  aux_sym_compound_repeat1 = 70,
-  aux_sym_list_repeat1 = 71,
+  anon_sym_LBRACK = 36,
+  anon_sym_PIPE = 37,
+  anon_sym_RBRACK = 38,
+  anon_sym_LBRACE = 39,
+  anon_sym_RBRACE = 40,
+  sym_variable = 41,
+  sym_quoted_atom = 42,
+  sym_string = 43,
+  sym_integer = 44,
+  sym_float = 45,
+  sym_source_file = 46,
+  sym_clause = 47,
+  sym_directive = 48,
+  sym__end = 49,
+  sym__head = 50,
+  sym_probabilistic_head = 51,
+  sym_annotated_disjunction = 52,
+  sym_distributional_head = 53,
+  sym__body = 54,
+  sym_conjunction = 55,
+  sym_disjunction = 56,
+  sym_if_then = 57,
+  sym__term = 58,
+  sym_parenthesized = 59,
+  sym_negation = 60,
+  sym_comparison = 61,
+  sym_binary_expression = 62,
+  sym_unary_expression = 63,
+  sym_compound = 64,
+  sym_list = 65,
+  sym_set = 66,
+  aux_sym_source_file_repeat1 = 67,
+  aux_sym_annotated_disjunction_repeat1 = 68,
+  aux_sym_compound_repeat1 = 69,
+  aux_sym_list_repeat1 = 70,
 };
 
 static const char * const ts_symbol_names[] = {
@@ -130,7 +129,6 @@ static const char * const ts_symbol_names[] = {
   [anon_sym_mod] = "mod",
   [anon_sym_STAR_STAR] = "**",
   [anon_sym_CARET] = "^",
-  [anon_sym_LPAREN2] = "(",
   [anon_sym_LBRACK] = "[",
   [anon_sym_PIPE] = "|",
   [anon_sym_RBRACK] = "]",
@@ -205,7 +203,6 @@ static const TSSymbol ts_symbol_map[] = {
   [anon_sym_mod] = anon_sym_mod,
   [anon_sym_STAR_STAR] = anon_sym_STAR_STAR,
   [anon_sym_CARET] = anon_sym_CARET,
-  [anon_sym_LPAREN2] = anon_sym_LPAREN,
   [anon_sym_LBRACK] = anon_sym_LBRACK,
   [anon_sym_PIPE] = anon_sym_PIPE,
   [anon_sym_RBRACK] = anon_sym_RBRACK,
@@ -385,10 +382,6 @@ static const TSSymbolMetadata ts_symbol_metadata[] = {
     .named = false,
   },
   [anon_sym_CARET] = {
-    .visible = true,
-    .named = false,
-  },
-  [anon_sym_LPAREN2] = {
     .visible = true,
     .named = false,
   },
@@ -783,449 +776,307 @@ static bool ts_lex(TSLexer *lexer, TSStateId state) {
   eof = lexer->eof(lexer);
   switch (state) {
     case 0:
-      if (eof) ADVANCE(22);
+      if (eof) ADVANCE(17);
       ADVANCE_MAP(
-        '!', 37,
+        '!', 32,
         '"', 1,
-        '%', 24,
-        '\'', 6,
-        '(', 58,
-        ')', 36,
-        '*', 53,
-        '+', 49,
-        ',', 32,
-        '-', 51,
-        '.', 28,
-        '/', 54,
-        ':', 10,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '[', 59,
-        '\\', 9,
-        ']', 61,
-        '^', 57,
-        '{', 62,
-        '|', 60,
-        '}', 63,
-        '~', 31,
+        '%', 19,
+        '\'', 3,
+        '(', 30,
+        ')', 31,
+        '*', 48,
+        '+', 44,
+        ',', 27,
+        '-', 46,
+        '.', 23,
+        '/', 49,
+        ':', 7,
+        ';', 25,
+        '<', 34,
+        '=', 40,
+        '>', 35,
+        '[', 53,
+        '\\', 6,
+        ']', 55,
+        '^', 52,
+        '{', 56,
+        '|', 54,
+        '}', 57,
+        '~', 26,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(20);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(68);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
-      if (('A' <= lookahead && lookahead <= '_')) ADVANCE(64);
+          lookahead == ' ') SKIP(0);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(62);
+      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(59);
+      if (('A' <= lookahead && lookahead <= '_')) ADVANCE(58);
       END_STATE();
     case 1:
-      if (lookahead == '"') ADVANCE(67);
-      if (lookahead == '\\') ADVANCE(18);
+      if (lookahead == '"') ADVANCE(61);
+      if (lookahead == '\\') ADVANCE(15);
       if (lookahead != 0 &&
           lookahead != '\n') ADVANCE(1);
       END_STATE();
     case 2:
       ADVANCE_MAP(
-        '%', 24,
-        '(', 58,
-        ')', 36,
-        '*', 53,
-        '+', 49,
-        ',', 32,
-        '-', 51,
-        '.', 28,
-        '/', 54,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '\\', 11,
-        '^', 57,
+        '%', 19,
+        '(', 30,
+        ')', 31,
+        '*', 47,
+        '+', 44,
+        ',', 27,
+        '-', 45,
+        '.', 23,
+        '/', 49,
+        ':', 7,
+        ';', 25,
+        '<', 34,
+        '=', 40,
+        '>', 35,
+        '\\', 8,
+        ']', 55,
+        '^', 52,
+        '|', 54,
+        '}', 57,
+        '~', 26,
       );
       if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(4);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
+          lookahead == ' ') SKIP(2);
+      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(59);
       END_STATE();
     case 3:
-      ADVANCE_MAP(
-        '%', 24,
-        '(', 58,
-        ')', 36,
-        '*', 52,
-        '+', 49,
-        ',', 32,
-        '-', 50,
-        '.', 28,
-        '/', 54,
-        ':', 10,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '\\', 11,
-        ']', 61,
-        '^', 57,
-        '|', 60,
-        '}', 63,
-        '~', 31,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(5);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
+      if (lookahead == '\'') ADVANCE(60);
+      if (lookahead == '\\') ADVANCE(16);
+      if (lookahead != 0 &&
+          lookahead != '\n') ADVANCE(3);
       END_STATE();
     case 4:
-      ADVANCE_MAP(
-        '%', 24,
-        ')', 36,
-        '*', 53,
-        '+', 49,
-        ',', 32,
-        '-', 51,
-        '.', 28,
-        '/', 54,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '\\', 11,
-        '^', 57,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(4);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
+      if (lookahead == '*') ADVANCE(4);
+      if (lookahead == '/') ADVANCE(21);
+      if (lookahead != 0) ADVANCE(5);
       END_STATE();
     case 5:
-      ADVANCE_MAP(
-        '%', 24,
-        ')', 36,
-        '*', 52,
-        '+', 49,
-        ',', 32,
-        '-', 50,
-        '.', 28,
-        '/', 54,
-        ':', 10,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '\\', 11,
-        ']', 61,
-        '^', 57,
-        '|', 60,
-        '}', 63,
-        '~', 31,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(5);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
+      if (lookahead == '*') ADVANCE(4);
+      if (lookahead != 0) ADVANCE(5);
       END_STATE();
     case 6:
-      if (lookahead == '\'') ADVANCE(66);
-      if (lookahead == '\\') ADVANCE(19);
-      if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(6);
+      if (lookahead == '+') ADVANCE(33);
+      if (lookahead == '=') ADVANCE(41);
       END_STATE();
     case 7:
-      if (lookahead == '*') ADVANCE(7);
-      if (lookahead == '/') ADVANCE(26);
-      if (lookahead != 0) ADVANCE(8);
+      if (lookahead == '-') ADVANCE(22);
+      if (lookahead == ':') ADVANCE(24);
       END_STATE();
     case 8:
-      if (lookahead == '*') ADVANCE(7);
-      if (lookahead != 0) ADVANCE(8);
+      if (lookahead == '=') ADVANCE(41);
       END_STATE();
     case 9:
-      if (lookahead == '+') ADVANCE(38);
-      if (lookahead == '=') ADVANCE(46);
+      if (lookahead == '=') ADVANCE(38);
       END_STATE();
     case 10:
-      if (lookahead == '-') ADVANCE(27);
-      if (lookahead == ':') ADVANCE(29);
+      if (lookahead == '=') ADVANCE(39);
       END_STATE();
     case 11:
-      if (lookahead == '=') ADVANCE(46);
+      if (lookahead == '>') ADVANCE(29);
       END_STATE();
     case 12:
-      if (lookahead == '=') ADVANCE(43);
+      if (lookahead == '+' ||
+          lookahead == '-') ADVANCE(14);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(64);
       END_STATE();
     case 13:
-      if (lookahead == '=') ADVANCE(44);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(63);
       END_STATE();
     case 14:
-      if (lookahead == '>') ADVANCE(34);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(64);
       END_STATE();
     case 15:
-      if (lookahead == '+' ||
-          lookahead == '-') ADVANCE(17);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(70);
-      END_STATE();
-    case 16:
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(69);
-      END_STATE();
-    case 17:
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(70);
-      END_STATE();
-    case 18:
       if (lookahead != 0 &&
           lookahead != '\n') ADVANCE(1);
       END_STATE();
-    case 19:
+    case 16:
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(6);
+          lookahead != '\n') ADVANCE(3);
       END_STATE();
-    case 20:
-      if (eof) ADVANCE(22);
-      ADVANCE_MAP(
-        '!', 37,
-        '"', 1,
-        '%', 24,
-        '\'', 6,
-        '(', 35,
-        ')', 36,
-        '*', 53,
-        '+', 49,
-        ',', 32,
-        '-', 51,
-        '.', 28,
-        '/', 54,
-        ':', 10,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '[', 59,
-        '\\', 9,
-        ']', 61,
-        '^', 57,
-        '{', 62,
-        '|', 60,
-        '}', 63,
-        '~', 31,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(20);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(68);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
-      if (('A' <= lookahead && lookahead <= '_')) ADVANCE(64);
-      END_STATE();
-    case 21:
-      if (eof) ADVANCE(22);
-      ADVANCE_MAP(
-        '!', 37,
-        '"', 1,
-        '%', 24,
-        '\'', 6,
-        '(', 35,
-        ')', 36,
-        '*', 52,
-        '+', 49,
-        ',', 32,
-        '-', 50,
-        '.', 28,
-        '/', 54,
-        ':', 10,
-        ';', 30,
-        '<', 39,
-        '=', 45,
-        '>', 40,
-        '[', 59,
-        '\\', 9,
-        ']', 61,
-        '^', 57,
-        '{', 62,
-        '|', 60,
-        '}', 63,
-        '~', 31,
-      );
-      if (('\t' <= lookahead && lookahead <= '\r') ||
-          lookahead == ' ') SKIP(21);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(68);
-      if (('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
-      if (('A' <= lookahead && lookahead <= '_')) ADVANCE(64);
-      END_STATE();
-    case 22:
+    case 17:
       ACCEPT_TOKEN(ts_builtin_sym_end);
       END_STATE();
-    case 23:
+    case 18:
       ACCEPT_TOKEN(sym_doc_comment);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(23);
+          lookahead != '\n') ADVANCE(18);
       END_STATE();
-    case 24:
+    case 19:
       ACCEPT_TOKEN(sym_line_comment);
-      if (lookahead == '!') ADVANCE(23);
+      if (lookahead == '!') ADVANCE(18);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(25);
+          lookahead != '\n') ADVANCE(20);
       END_STATE();
-    case 25:
+    case 20:
       ACCEPT_TOKEN(sym_line_comment);
       if (lookahead != 0 &&
-          lookahead != '\n') ADVANCE(25);
+          lookahead != '\n') ADVANCE(20);
       END_STATE();
-    case 26:
+    case 21:
       ACCEPT_TOKEN(sym_block_comment);
       END_STATE();
-    case 27:
+    case 22:
       ACCEPT_TOKEN(anon_sym_COLON_DASH);
       END_STATE();
-    case 28:
+    case 23:
       ACCEPT_TOKEN(anon_sym_DOT);
       END_STATE();
-    case 29:
+    case 24:
       ACCEPT_TOKEN(anon_sym_COLON_COLON);
       END_STATE();
-    case 30:
+    case 25:
       ACCEPT_TOKEN(anon_sym_SEMI);
       END_STATE();
-    case 31:
+    case 26:
       ACCEPT_TOKEN(anon_sym_TILDE);
       END_STATE();
-    case 32:
+    case 27:
       ACCEPT_TOKEN(anon_sym_COMMA);
       END_STATE();
-    case 33:
+    case 28:
       ACCEPT_TOKEN(anon_sym_DASH_GT);
       END_STATE();
-    case 34:
+    case 29:
       ACCEPT_TOKEN(anon_sym_STAR_DASH_GT);
       END_STATE();
-    case 35:
+    case 30:
       ACCEPT_TOKEN(anon_sym_LPAREN);
       END_STATE();
-    case 36:
+    case 31:
       ACCEPT_TOKEN(anon_sym_RPAREN);
       END_STATE();
-    case 37:
+    case 32:
       ACCEPT_TOKEN(sym_cut);
       END_STATE();
-    case 38:
+    case 33:
       ACCEPT_TOKEN(anon_sym_BSLASH_PLUS);
       END_STATE();
-    case 39:
+    case 34:
       ACCEPT_TOKEN(anon_sym_LT);
       END_STATE();
-    case 40:
+    case 35:
       ACCEPT_TOKEN(anon_sym_GT);
-      if (lookahead == '=') ADVANCE(42);
+      if (lookahead == '=') ADVANCE(37);
       END_STATE();
-    case 41:
+    case 36:
       ACCEPT_TOKEN(anon_sym_EQ_LT);
       END_STATE();
-    case 42:
+    case 37:
       ACCEPT_TOKEN(anon_sym_GT_EQ);
       END_STATE();
-    case 43:
+    case 38:
       ACCEPT_TOKEN(anon_sym_EQ_COLON_EQ);
       END_STATE();
-    case 44:
+    case 39:
       ACCEPT_TOKEN(anon_sym_EQ_BSLASH_EQ);
       END_STATE();
-    case 45:
+    case 40:
       ACCEPT_TOKEN(anon_sym_EQ);
-      if (lookahead == ':') ADVANCE(12);
-      if (lookahead == '<') ADVANCE(41);
-      if (lookahead == '=') ADVANCE(47);
-      if (lookahead == '\\') ADVANCE(13);
+      if (lookahead == ':') ADVANCE(9);
+      if (lookahead == '<') ADVANCE(36);
+      if (lookahead == '=') ADVANCE(42);
+      if (lookahead == '\\') ADVANCE(10);
       END_STATE();
-    case 46:
+    case 41:
       ACCEPT_TOKEN(anon_sym_BSLASH_EQ);
-      if (lookahead == '=') ADVANCE(48);
+      if (lookahead == '=') ADVANCE(43);
       END_STATE();
-    case 47:
+    case 42:
       ACCEPT_TOKEN(anon_sym_EQ_EQ);
       END_STATE();
-    case 48:
+    case 43:
       ACCEPT_TOKEN(anon_sym_BSLASH_EQ_EQ);
       END_STATE();
-    case 49:
+    case 44:
       ACCEPT_TOKEN(anon_sym_PLUS);
       END_STATE();
-    case 50:
+    case 45:
       ACCEPT_TOKEN(anon_sym_DASH);
       END_STATE();
-    case 51:
+    case 46:
       ACCEPT_TOKEN(anon_sym_DASH);
-      if (lookahead == '>') ADVANCE(33);
+      if (lookahead == '>') ADVANCE(28);
       END_STATE();
-    case 52:
+    case 47:
       ACCEPT_TOKEN(anon_sym_STAR);
-      if (lookahead == '*') ADVANCE(56);
+      if (lookahead == '*') ADVANCE(51);
       END_STATE();
-    case 53:
+    case 48:
       ACCEPT_TOKEN(anon_sym_STAR);
-      if (lookahead == '*') ADVANCE(56);
-      if (lookahead == '-') ADVANCE(14);
+      if (lookahead == '*') ADVANCE(51);
+      if (lookahead == '-') ADVANCE(11);
       END_STATE();
-    case 54:
+    case 49:
       ACCEPT_TOKEN(anon_sym_SLASH);
-      if (lookahead == '*') ADVANCE(8);
-      if (lookahead == '/') ADVANCE(55);
+      if (lookahead == '*') ADVANCE(5);
+      if (lookahead == '/') ADVANCE(50);
       END_STATE();
-    case 55:
+    case 50:
       ACCEPT_TOKEN(anon_sym_SLASH_SLASH);
       END_STATE();
-    case 56:
+    case 51:
       ACCEPT_TOKEN(anon_sym_STAR_STAR);
       END_STATE();
-    case 57:
+    case 52:
       ACCEPT_TOKEN(anon_sym_CARET);
       END_STATE();
-    case 58:
-      ACCEPT_TOKEN(anon_sym_LPAREN2);
-      END_STATE();
-    case 59:
+    case 53:
       ACCEPT_TOKEN(anon_sym_LBRACK);
       END_STATE();
-    case 60:
+    case 54:
       ACCEPT_TOKEN(anon_sym_PIPE);
       END_STATE();
-    case 61:
+    case 55:
       ACCEPT_TOKEN(anon_sym_RBRACK);
       END_STATE();
-    case 62:
+    case 56:
       ACCEPT_TOKEN(anon_sym_LBRACE);
       END_STATE();
-    case 63:
+    case 57:
       ACCEPT_TOKEN(anon_sym_RBRACE);
       END_STATE();
-    case 64:
+    case 58:
       ACCEPT_TOKEN(sym_variable);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(64);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(58);
       END_STATE();
-    case 65:
+    case 59:
       ACCEPT_TOKEN(sym_atom);
       if (('0' <= lookahead && lookahead <= '9') ||
           ('A' <= lookahead && lookahead <= 'Z') ||
           lookahead == '_' ||
-          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(65);
+          ('a' <= lookahead && lookahead <= 'z')) ADVANCE(59);
       END_STATE();
-    case 66:
+    case 60:
       ACCEPT_TOKEN(sym_quoted_atom);
-      if (lookahead == '\'') ADVANCE(6);
+      if (lookahead == '\'') ADVANCE(3);
       END_STATE();
-    case 67:
+    case 61:
       ACCEPT_TOKEN(sym_string);
       if (lookahead == '"') ADVANCE(1);
       END_STATE();
-    case 68:
+    case 62:
       ACCEPT_TOKEN(sym_integer);
-      if (lookahead == '.') ADVANCE(16);
+      if (lookahead == '.') ADVANCE(13);
       if (lookahead == 'E' ||
-          lookahead == 'e') ADVANCE(15);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(68);
+          lookahead == 'e') ADVANCE(12);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(62);
       END_STATE();
-    case 69:
+    case 63:
       ACCEPT_TOKEN(sym_float);
       if (lookahead == 'E' ||
-          lookahead == 'e') ADVANCE(15);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(69);
+          lookahead == 'e') ADVANCE(12);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(63);
       END_STATE();
-    case 70:
+    case 64:
       ACCEPT_TOKEN(sym_float);
-      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(70);
+      if (('0' <= lookahead && lookahead <= '9')) ADVANCE(64);
       END_STATE();
     default:
       return false;
@@ -1264,44 +1115,44 @@ static bool ts_lex_keywords(TSLexer *lexer, TSStateId state) {
 
 static const TSLexerMode ts_lex_modes[STATE_COUNT] = {
   [0] = {.lex_state = 0},
-  [1] = {.lex_state = 21},
-  [2] = {.lex_state = 3},
-  [3] = {.lex_state = 21},
-  [4] = {.lex_state = 21},
-  [5] = {.lex_state = 21},
-  [6] = {.lex_state = 21},
-  [7] = {.lex_state = 21},
-  [8] = {.lex_state = 21},
-  [9] = {.lex_state = 21},
-  [10] = {.lex_state = 21},
-  [11] = {.lex_state = 21},
-  [12] = {.lex_state = 21},
-  [13] = {.lex_state = 21},
-  [14] = {.lex_state = 21},
-  [15] = {.lex_state = 21},
-  [16] = {.lex_state = 21},
-  [17] = {.lex_state = 21},
-  [18] = {.lex_state = 21},
-  [19] = {.lex_state = 21},
-  [20] = {.lex_state = 21},
-  [21] = {.lex_state = 21},
-  [22] = {.lex_state = 2},
+  [1] = {.lex_state = 0},
+  [2] = {.lex_state = 2},
+  [3] = {.lex_state = 0},
+  [4] = {.lex_state = 0},
+  [5] = {.lex_state = 2},
+  [6] = {.lex_state = 2},
+  [7] = {.lex_state = 2},
+  [8] = {.lex_state = 2},
+  [9] = {.lex_state = 2},
+  [10] = {.lex_state = 2},
+  [11] = {.lex_state = 2},
+  [12] = {.lex_state = 2},
+  [13] = {.lex_state = 2},
+  [14] = {.lex_state = 2},
+  [15] = {.lex_state = 2},
+  [16] = {.lex_state = 2},
+  [17] = {.lex_state = 2},
+  [18] = {.lex_state = 2},
+  [19] = {.lex_state = 2},
+  [20] = {.lex_state = 2},
+  [21] = {.lex_state = 2},
+  [22] = {.lex_state = 0},
   [23] = {.lex_state = 0},
   [24] = {.lex_state = 0},
   [25] = {.lex_state = 0},
   [26] = {.lex_state = 0},
-  [27] = {.lex_state = 21},
+  [27] = {.lex_state = 0},
   [28] = {.lex_state = 0},
-  [29] = {.lex_state = 21},
-  [30] = {.lex_state = 21},
-  [31] = {.lex_state = 21},
-  [32] = {.lex_state = 21},
+  [29] = {.lex_state = 0},
+  [30] = {.lex_state = 0},
+  [31] = {.lex_state = 0},
+  [32] = {.lex_state = 0},
   [33] = {.lex_state = 0},
   [34] = {.lex_state = 0},
   [35] = {.lex_state = 0},
   [36] = {.lex_state = 0},
   [37] = {.lex_state = 0},
-  [38] = {.lex_state = 21},
+  [38] = {.lex_state = 0},
   [39] = {.lex_state = 0},
   [40] = {.lex_state = 0},
   [41] = {.lex_state = 0},
@@ -1310,53 +1161,53 @@ static const TSLexerMode ts_lex_modes[STATE_COUNT] = {
   [44] = {.lex_state = 0},
   [45] = {.lex_state = 0},
   [46] = {.lex_state = 0},
-  [47] = {.lex_state = 21},
-  [48] = {.lex_state = 21},
-  [49] = {.lex_state = 21},
-  [50] = {.lex_state = 21},
-  [51] = {.lex_state = 21},
-  [52] = {.lex_state = 21},
-  [53] = {.lex_state = 21},
-  [54] = {.lex_state = 21},
-  [55] = {.lex_state = 21},
-  [56] = {.lex_state = 21},
-  [57] = {.lex_state = 21},
-  [58] = {.lex_state = 21},
-  [59] = {.lex_state = 21},
-  [60] = {.lex_state = 21},
-  [61] = {.lex_state = 21},
-  [62] = {.lex_state = 21},
-  [63] = {.lex_state = 21},
-  [64] = {.lex_state = 21},
-  [65] = {.lex_state = 21},
-  [66] = {.lex_state = 21},
-  [67] = {.lex_state = 21},
-  [68] = {.lex_state = 21},
-  [69] = {.lex_state = 21},
-  [70] = {.lex_state = 21},
-  [71] = {.lex_state = 21},
-  [72] = {.lex_state = 21},
-  [73] = {.lex_state = 21},
-  [74] = {.lex_state = 21},
-  [75] = {.lex_state = 21},
-  [76] = {.lex_state = 21},
-  [77] = {.lex_state = 21},
-  [78] = {.lex_state = 21},
-  [79] = {.lex_state = 21},
-  [80] = {.lex_state = 21},
-  [81] = {.lex_state = 21},
-  [82] = {.lex_state = 21},
-  [83] = {.lex_state = 21},
-  [84] = {.lex_state = 21},
-  [85] = {.lex_state = 21},
-  [86] = {.lex_state = 21},
-  [87] = {.lex_state = 21},
-  [88] = {.lex_state = 21},
-  [89] = {.lex_state = 21},
-  [90] = {.lex_state = 21},
-  [91] = {.lex_state = 21},
-  [92] = {.lex_state = 21},
-  [93] = {.lex_state = 21},
+  [47] = {.lex_state = 0},
+  [48] = {.lex_state = 2},
+  [49] = {.lex_state = 2},
+  [50] = {.lex_state = 2},
+  [51] = {.lex_state = 2},
+  [52] = {.lex_state = 0},
+  [53] = {.lex_state = 2},
+  [54] = {.lex_state = 0},
+  [55] = {.lex_state = 0},
+  [56] = {.lex_state = 2},
+  [57] = {.lex_state = 0},
+  [58] = {.lex_state = 0},
+  [59] = {.lex_state = 2},
+  [60] = {.lex_state = 2},
+  [61] = {.lex_state = 2},
+  [62] = {.lex_state = 0},
+  [63] = {.lex_state = 0},
+  [64] = {.lex_state = 0},
+  [65] = {.lex_state = 0},
+  [66] = {.lex_state = 2},
+  [67] = {.lex_state = 0},
+  [68] = {.lex_state = 0},
+  [69] = {.lex_state = 0},
+  [70] = {.lex_state = 0},
+  [71] = {.lex_state = 0},
+  [72] = {.lex_state = 0},
+  [73] = {.lex_state = 0},
+  [74] = {.lex_state = 0},
+  [75] = {.lex_state = 0},
+  [76] = {.lex_state = 0},
+  [77] = {.lex_state = 0},
+  [78] = {.lex_state = 0},
+  [79] = {.lex_state = 0},
+  [80] = {.lex_state = 0},
+  [81] = {.lex_state = 0},
+  [82] = {.lex_state = 0},
+  [83] = {.lex_state = 2},
+  [84] = {.lex_state = 0},
+  [85] = {.lex_state = 0},
+  [86] = {.lex_state = 2},
+  [87] = {.lex_state = 2},
+  [88] = {.lex_state = 2},
+  [89] = {.lex_state = 2},
+  [90] = {.lex_state = 2},
+  [91] = {.lex_state = 0},
+  [92] = {.lex_state = 0},
+  [93] = {.lex_state = 0},
   [94] = {.lex_state = 0},
   [95] = {.lex_state = 0},
   [96] = {.lex_state = 0},
@@ -1418,7 +1269,6 @@ static const uint16_t ts_parse_table[LARGE_STATE_COUNT][SYMBOL_COUNT] = {
     [anon_sym_mod] = ACTIONS(1),
     [anon_sym_STAR_STAR] = ACTIONS(1),
     [anon_sym_CARET] = ACTIONS(1),
-    [anon_sym_LPAREN2] = ACTIONS(1),
     [anon_sym_LBRACK] = ACTIONS(1),
     [anon_sym_PIPE] = ACTIONS(1),
     [anon_sym_RBRACK] = ACTIONS(1),
@@ -1472,12 +1322,12 @@ static const uint16_t ts_small_parse_table[] = {
   [0] = 5,
     ACTIONS(5), 1,
       sym_line_comment,
-    ACTIONS(31), 1,
-      anon_sym_LPAREN2,
+    ACTIONS(29), 1,
+      anon_sym_LPAREN,
     ACTIONS(3), 2,
       sym_doc_comment,
       sym_block_comment,
-    ACTIONS(29), 5,
+    ACTIONS(31), 5,
       anon_sym_GT,
       anon_sym_EQ,
       anon_sym_BSLASH_EQ,
@@ -2256,11 +2106,11 @@ static const uint16_t ts_small_parse_table[] = {
     ACTIONS(5), 1,
       sym_line_comment,
     ACTIONS(134), 1,
-      anon_sym_LPAREN2,
+      anon_sym_LPAREN,
     ACTIONS(3), 2,
       sym_doc_comment,
       sym_block_comment,
-    ACTIONS(29), 6,
+    ACTIONS(31), 6,
       anon_sym_GT,
       anon_sym_EQ,
       anon_sym_BSLASH_EQ,
@@ -5221,8 +5071,8 @@ static const TSParseActionEntry ts_parse_actions[] = {
   [23] = {.entry = {.count = 1, .reusable = true}}, SHIFT(52),
   [25] = {.entry = {.count = 1, .reusable = false}}, SHIFT(50),
   [27] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym__term, 1, 0, 0),
-  [29] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__term, 1, 0, 0),
-  [31] = {.entry = {.count = 1, .reusable = true}}, SHIFT(71),
+  [29] = {.entry = {.count = 1, .reusable = true}}, SHIFT(71),
+  [31] = {.entry = {.count = 1, .reusable = false}}, REDUCE(sym__term, 1, 0, 0),
   [33] = {.entry = {.count = 1, .reusable = true}}, REDUCE(sym_source_file, 1, 0, 0),
   [35] = {.entry = {.count = 1, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0),
   [37] = {.entry = {.count = 2, .reusable = true}}, REDUCE(aux_sym_source_file_repeat1, 2, 0, 0), SHIFT_REPEAT(2),

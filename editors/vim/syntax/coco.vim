@@ -42,9 +42,9 @@ syn match   cocoFloat   "\<\d\+[eE][-+]\=\d\+\>"
 syn match   cocoVariable  "\<[A-Z_][A-Za-z0-9_]*\>"
 syn match   cocoAnonymous "\<_\>"
 
-" Atoms, and functors (an atom directly followed by `(`).
+" Atoms, and functors (an atom followed by `(`; the parser allows a space between them).
 syn match   cocoAtom      "\<[a-z][A-Za-z0-9_]*\>"
-syn match   cocoFunctor   "\<[a-z][A-Za-z0-9_]*\ze("
+syn match   cocoFunctor   "\<[a-z][A-Za-z0-9_]*\ze\s*("
 " The predicate a clause defines: the atom that starts a line, or follows a probability annotation.
 syn match   cocoHead      "^[a-z][A-Za-z0-9_]*\ze\((\|\s*\(:-\|\.\(\s\|%\|$\)\|\~\)\)"
 syn match   cocoHead      "\%(::\s*\)\@<=[a-z][A-Za-z0-9_]*\ze\((\|\s*\(:-\|[.;]\)\)"
@@ -52,12 +52,12 @@ syn match   cocoHead      "\%(::\s*\)\@<=[a-z][A-Za-z0-9_]*\ze\((\|\s*\(:-\|[.;]
 " Language constants, negation, the stdlib builtins and the distributions.
 syn keyword cocoConstant  true fail false
 syn match   cocoNegation  "\<not\ze("
-syn match   cocoBuiltin   "\<\(over\|distance\|depth\)\ze("
+syn match   cocoBuiltin   "\<\(over\|distance\|depth\)\ze\s*("
 syn match   cocoBadDistribution "\%(\~\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
 syn match   cocoDistribution "\%(\~\s*\)\@<=\(normal\|uniform\|beta\|exponential\)\ze("
 
 " Directives: query/1, evidence/1,2, doubt_feature/2, and the stdlib's `:- builtin(...)` declarations.
-syn match   cocoDirective "\<\(query\|evidence\|doubt_feature\)\ze("
+syn match   cocoDirective "\<\(query\|evidence\|doubt_feature\)\ze\s*("
 syn region  cocoBuiltinDecl matchgroup=cocoDirective start="\%(:-\s*\)\@<=builtin\ze(" end="\ze)\s*\.\|\ze\.\(\s\|%\|$\)" contains=TOP,cocoHead
 syn match   cocoBuiltinDeclName contained containedin=cocoBuiltinDecl "\%(builtin(\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
 syn keyword cocoBuiltinType contained containedin=cocoBuiltinDecl location tag number integer atom list term
