@@ -94,11 +94,14 @@
   functor: (atom) @keyword.operator)
   (#eq? @keyword.operator "not"))
 
-; The stdlib builtins the runtime implements.
+; The stdlib builtins the runtime implements: stdlib/spatial.coco, then stdlib/prelude.coco.
 
 ((compound
   functor: (atom) @function.builtin)
-  (#any-of? @function.builtin "over" "distance" "depth"))
+  (#any-of? @function.builtin
+    "over" "distance" "depth"
+    "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
+    "sum_list" "max_list" "min_list"))
 
 ; The distribution of a distributional clause; any other name is not a distribution.
 

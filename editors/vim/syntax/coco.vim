@@ -52,7 +52,9 @@ syn match   cocoHead      "\%(::\s*\)\@<=[a-z][A-Za-z0-9_]*\ze\((\|\s*\(:-\|[.;]
 " Language constants, negation, the stdlib builtins and the distributions.
 syn keyword cocoConstant  true fail false
 syn match   cocoNegation  "\<not\ze("
+" The stdlib builtins: stdlib/spatial.coco, then stdlib/prelude.coco.
 syn match   cocoBuiltin   "\<\(over\|distance\|depth\)\ze\s*("
+syn match   cocoBuiltin   "\<\(between\|succ\|plus\|member\|memberchk\|append\|length\|nth0\|nth1\|reverse\|sum_list\|max_list\|min_list\)\ze\s*("
 syn match   cocoBadDistribution "\%(\~\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
 syn match   cocoDistribution "\%(\~\s*\)\@<=\(normal\|uniform\|beta\|exponential\)\ze("
 
