@@ -142,9 +142,9 @@ fn check_distribution(dist: &Term, diagnostics: &mut Vec<Diagnostic>) {
         .with_label("not a distribution the runtime knows");
         let closest = known
             .iter()
-            .min_by_key(|candidate| strsim::levenshtein(name, candidate));
+            .min_by_key(|candidate| strsim::osa_distance(name, candidate));
         diagnostic = match closest {
-            Some(candidate) if strsim::levenshtein(name, candidate) <= (name.len() / 3).max(1) => {
+            Some(candidate) if strsim::osa_distance(name, candidate) <= (name.len() / 3).max(1) => {
                 diagnostic.with_help(format!("did you mean `{candidate}`?"))
             }
             _ => diagnostic.with_help(format!("use one of {}", quoted(&known))),

@@ -366,7 +366,7 @@ fn describe_domain(domain: &ast::DoubtDomain) -> String {
     }
 }
 
-/// The candidate closest in name: edit distance at most a third of the name (at least 1); among equally
+/// The candidate closest in name: edit distance (adjacent transpositions count one) at most a third of the name (at least 1); among equally
 /// close names the same arity wins, then the first in order.
 pub(crate) fn suggest<'a>(
     key: &PredicateKey,
@@ -376,7 +376,7 @@ pub(crate) fn suggest<'a>(
     candidates
         .map(|known| {
             (
-                strsim::levenshtein(&key.name, &known.name),
+                strsim::osa_distance(&key.name, &known.name),
                 known.arity != key.arity,
                 known,
             )

@@ -185,3 +185,153 @@ fn expectation_comments_are_read() {
         ]
     );
 }
+
+fn check_text(text: &str, config: &CheckConfig) -> super::CheckReport {
+    let (file, parse_diagnostics) = coco_grammar::parse(text);
+    assert_eq!(parse_diagnostics, Vec::new(), "test source does not parse");
+    check(&file, config)
+}
+
+fn find(report: &super::CheckReport, code: Code) -> Option<&coco_grammar::Diagnostic> {
+    report
+        .diagnostics
+        .iter()
+        .find(|diagnostic| diagnostic.code == code)
+}
+
+#[test]
+fn unknown_predicate_suggests_the_closest_name() {
+    let text = "safe(x).\nconstitution(X, Z) :- saef(X), safe(Z).\n";
+    let report = check_text(text, &CheckConfig::default());
+    let diagnostic = find(&report, Code::UnknownPredicate);
+    assert_eq!(
+        diagnostic.and_then(|d| d.help.clone()),
+        Some("did you mean `safe/1`?".to_string())
+    );
+    // The primary span is the name token only.
+    let span = diagnostic.map(|d| d.span.range()).unwrap_or_default();
+    assert_eq!(text.get(span), Some("saef"));
+}
+
+#[test]
+fn arity_mismatch_lists_the_defined_arities() {
+    let text = "p(x).\np(x, y).\nconstitution(X, Z) :- p(X, Z, Z).\n";
+    let report = check_text(text, &CheckConfig::default());
+    let help = find(&report, Code::ArityMismatch).and_then(|d| d.help.clone());
+    assert_eq!(help, Some("defined as `p/1` and `p/2`".to_string()));
+}
+
+#[test]
+fn redeclared_feature_points_at_the_first() {
+    let text = "doubt_feature(mode, {a}).\ndoubt_feature(mode, {b}).\nconstitution(x, z).\n";
+    let report = check_text(text, &CheckConfig::default());
+    let diagnostic = find(&report, Code::DoubtFeatureRedeclared);
+    let secondary = diagnostic
+        .and_then(|d| d.secondary.first())
+        .map(|label| label.span.range());
+    assert_eq!(secondary, Some(14..18));
+}
+
+#[test]
+fn missing_constitution_is_an_error_when_required() {
+    let text = "a.\nquery(a).\n";
+    let warned = check_text(
+        text,
+        &CheckConfig {
+            require_constitution: false,
+        },
+    );
+    let required = check_text(
+        text,
+        &CheckConfig {
+            require_constitution: true,
+        },
+    );
+    assert_eq!(
+        find(&warned, Code::MissingConstitution).map(|d| d.severity),
+        Some(coco_grammar::Severity::Warning)
+    );
+    assert_eq!(
+        find(&required, Code::MissingConstitution).map(|d| d.severity),
+        Some(coco_grammar::Severity::Error)
+    );
+}
+
+#[test]
+fn negative_cycle_notes_the_cycle() {
+    let text = "s(x).\np(X) :- s(X), \\+ q(X).\nq(X) :- s(X), p(X).\nconstitution(X, X) :- p(X).\n";
+    let report = check_text(text, &CheckConfig::default());
+    let notes = find(&report, Code::NegativeCycle).map(|d| d.notes.clone());
+    assert_eq!(
+        notes,
+        Some(vec!["cycle: p/1 -> \\+ q/1 -> p/1".to_string()])
+    );
+}
+
+#[test]
+fn diagnostics_are_sorted_and_all_collected() {
+    let text = "2::a.\nconstitution(X, Z) :- nope(X), a, X > Y, Z = 1.\n";
+    let report = check_text(text, &CheckConfig::default());
+    let codes: Vec<Code> = report.diagnostics.iter().map(|d| d.code).collect();
+    assert_eq!(
+        codes,
+        vec![
+            Code::ProbabilityOutOfRange,
+            Code::UnknownPredicate,
+            Code::NonGroundQuery
+        ]
+    );
+    let starts: Vec<u32> = report.diagnostics.iter().map(|d| d.span.start).collect();
+    assert!(starts.windows(2).all(|pair| pair[0] <= pair[1]));
+}
+
+#[test]
+fn symbols_record_definitions_uses_docs_and_builtins() {
+    let text = "%! Red cells.\nbad(X) :- over(X, red).\nconstitution(X, _Z) :- \\+ bad(X).\nquery(bad(x)).\n";
+    let report = check_text(text, &CheckConfig::default());
+    assert_eq!(report.diagnostics, Vec::new());
+    let symbols = &report.symbols;
+    let bad = symbols.predicates.get(&super::PredicateKey::new("bad", 1));
+    assert_eq!(
+        bad.and_then(|symbol| symbol.doc.clone()),
+        Some("Red cells.".to_string())
+    );
+    assert_eq!(bad.map(|symbol| symbol.heads.len()), Some(1));
+    let sites: Vec<(super::UseSite, bool)> = bad
+        .map(|symbol| {
+            symbol
+                .uses
+                .iter()
+                .map(|used| (used.site.clone(), used.negated))
+                .collect()
+        })
+        .unwrap_or_default();
+    assert_eq!(
+        sites,
+        vec![
+            (
+                super::UseSite::Clause(super::PredicateKey::new("constitution", 2)),
+                true
+            ),
+            (super::UseSite::Query, false)
+        ]
+    );
+    let over = symbols.builtins.get(&super::PredicateKey::new("over", 2));
+    assert_eq!(
+        over.map(|symbol| symbol.builtin.kind),
+        Some(stdlib::BuiltinKind::Probability)
+    );
+    assert_eq!(over.map(|symbol| symbol.uses.len()), Some(1));
+    assert!(over
+        .and_then(|symbol| symbol.builtin.doc.as_deref())
+        .is_some_and(|doc| doc.contains("fraction of")));
+    let use_offset = text.find(", red)").map_or(0, |offset| offset as u32);
+    assert_eq!(symbols.symbol_at(use_offset + 2), None);
+    let negated_use = text.find("\\+ bad").map_or(0, |offset| offset as u32 + 3);
+    assert_eq!(
+        symbols.symbol_at(negated_use),
+        Some(super::SymbolAt::Predicate(&super::PredicateKey::new(
+            "bad", 1
+        )))
+    );
+}
