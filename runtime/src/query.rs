@@ -96,34 +96,33 @@ pub fn compile(
 
 /// Evaluates a compiled program at one point; a program that needs map inputs or has impossible
 /// evidence gets a diagnostic instead.
-pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Diagnostic> {
+pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>> {
     if let Some(input) = compiled.inputs.first() {
         let span = compiled.queries.first().map_or(Span::default(), |q| q.span);
-        return Err(Diagnostic::new(
+        let diagnostic = Diagnostic::new(
             Code::NonGroundQuery,
             span,
             format!("`{}({})` is read from a map", input.relation, input.args.join(",")),
         )
         .with_label("this query needs a map to be evaluated")
-        .with_help("evaluate it over a map with `coco eval FILE --map MAP`, or define the relation in the program"));
+        .with_help("evaluate it over a map with `coco eval FILE --map MAP`, or define the relation in the program");
+        return Err(Box::new(diagnostic));
     }
     let tape = Tape::new(&compiled.circuit);
     let values = batch::eval_one(&tape, &[]).map_err(|error| {
-        Diagnostic::new(
-            Code::Internal,
-            Span::default(),
-            format!("internal error: {error:?}, please report"),
-        )
+        let message = format!("internal error: {error}, please report");
+        Box::new(Diagnostic::new(Code::Internal, Span::default(), message))
     })?;
     if compiled.evidence_root.is_some() && compiled.evidence_probability(&values) <= 0.0 {
-        return Err(Diagnostic::new(
+        let diagnostic = Diagnostic::new(
             Code::ImpossibleEvidence,
             Span::default(),
             "the evidence has probability 0",
         )
         .with_help(
             "no possible world agrees with all evidence; check the evidence atoms and their values",
-        ));
+        );
+        return Err(Box::new(diagnostic));
     }
     let probabilities = compiled.probabilities(&values);
     Ok(compiled

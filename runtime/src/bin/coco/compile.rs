@@ -46,7 +46,7 @@ enum Stage {
 
 /// Reads, checks and compiles; renders diagnostics; `None` when it could not.
 fn compile(
-    file: &PathBuf,
+    file: &std::path::Path,
     queries: &[String],
     evidence: &[String],
 ) -> Result<CompiledProgram, Outcome> {

@@ -95,7 +95,7 @@ pub fn run(args: &QueryArgs) -> Outcome {
         Err(diagnostic) => {
             write(
                 Stream::Stderr,
-                &render_text(&[diagnostic], &name, &text, color),
+                &render_text(&[*diagnostic], &name, &text, color),
             );
             Outcome::InputErrors
         }
