@@ -10,7 +10,7 @@
 //! Deterministic builtins and arithmetic run during grounding; random variables stay symbolic. Only what the
 //! queries and evidence reach is grounded.
 
-mod builtins;
+pub(crate) mod builtins;
 pub(crate) mod lower;
 pub(crate) mod term;
 

@@ -9,6 +9,9 @@
 mod artifact;
 mod continuous;
 mod formula;
+mod montecarlo;
+
+pub use montecarlo::SampleTable;
 
 use crate::circuit::Circuit;
 use crate::ground::lower::{LoweredClause, Lowerer};
@@ -40,6 +43,9 @@ pub struct CompiledProgram {
     pub inputs: Vec<InputSpec>,
     /// Text dump of the relevant ground program (`coco emit --stage ground`).
     pub ground_text: String,
+    /// The draws of the Monte Carlo fallback, when some comparison has no exact form: their 0/1 columns
+    /// follow the map inputs, and the answer is the mean over draws (an estimate).
+    pub samples: Option<SampleTable>,
 }
 
 /// Extra queries and evidence (from the command line), and limits.
@@ -50,6 +56,9 @@ pub struct InferenceConfig {
     /// Added to (and overriding, per atom) the file's evidence.
     pub evidence: Vec<(ast::Term, bool)>,
     pub limits: Option<Limits>,
+    /// Draws of the Monte Carlo fallback (default 10,000) and its seed (default 0).
+    pub samples: Option<usize>,
+    pub seed: Option<u64>,
 }
 
 impl CompiledProgram {
@@ -163,31 +172,67 @@ pub fn compile(
     if coco_grammar::diagnostic::has_errors(&diagnostics) {
         return (None, diagnostics);
     }
-    let compiled = compile_ground(&program, &mut diagnostics);
+    let sampling = continuous::SamplingConfig {
+        n_samples: config.samples.unwrap_or(DEFAULT_SAMPLES).max(1),
+        seed: config.seed.unwrap_or(0),
+        first_input: program.inputs.len() as u32,
+    };
+    let compiled = compile_ground(&program, sampling, &mut diagnostics);
     (compiled, diagnostics)
 }
 
+/// Draws of the Monte Carlo fallback when the caller does not say.
+pub const DEFAULT_SAMPLES: usize = 10_000;
+
 fn compile_ground(
     program: &GroundProgram,
+    sampling: continuous::SamplingConfig,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<CompiledProgram> {
     let mut arena = FormulaArena::new();
-    let continuous = continuous::build(program, &mut arena);
-    for (id, reason) in &continuous.inexact {
-        let span = program
+    let continuous = continuous::build(program, &mut arena, sampling);
+    let span_of = |id: u32| {
+        program
             .comparisons
-            .get(*id as usize)
-            .map_or(Span::default(), |(_, span)| *span);
-        diagnostics.push(
-            Diagnostic::new(Code::MonteCarloEstimate, span, "comparison has no exact form")
-                .with_severity(coco_grammar::Severity::Error)
+            .get(id as usize)
+            .map_or(Span::default(), |(_, span)| *span)
+    };
+    for (id, reason) in &continuous.inexact {
+        let mut diagnostic =
+            Diagnostic::new(Code::MonteCarloEstimate, span_of(*id), "comparison has no exact form: its probability is estimated")
                 .with_label(reason.clone())
-                .with_note("exact inference handles one random variable against a constant, and linear combinations of independent normals"),
-        );
+                .with_note(format!(
+                    "estimated from {} seeded draws (seed {}); exact inference handles one random variable against constants, and linear combinations of independent normals",
+                    sampling.n_samples, sampling.seed
+                ));
+        if let Some(error) = &continuous.sampling_error {
+            diagnostic = diagnostic
+                .with_severity(coco_grammar::Severity::Error)
+                .with_help(format!("it cannot be sampled either: {error}"));
+        }
+        diagnostics.push(diagnostic);
     }
-    if !continuous.inexact.is_empty() {
+    if continuous.sampling_error.is_some() {
         return None;
     }
+    if continuous.samples.is_some() && !program.inputs.is_empty() {
+        let span = continuous
+            .inexact
+            .first()
+            .map_or(Span::default(), |(id, _)| span_of(*id));
+        diagnostics.push(
+            Diagnostic::new(
+                Code::MonteCarloEstimate,
+                span,
+                "sampling a comparison over a map is not supported yet",
+            )
+            .with_severity(coco_grammar::Severity::Error)
+            .with_help("rewrite the comparison as one random variable against a constant"),
+        );
+        return None;
+    }
+    let mut continuous = continuous;
+    let samples = continuous.samples.take();
     let mut builder = formula::FormulaBuilder::new(program, arena, continuous);
     let mut evidence_parts = Vec::new();
     for (atom, value, _) in &program.evidence {
@@ -249,5 +294,6 @@ fn compile_ground(
         evidence_root,
         inputs: program.inputs.clone(),
         ground_text: program.dump(),
+        samples,
     })
 }

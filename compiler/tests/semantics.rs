@@ -4,6 +4,8 @@
 //! possible world of the choices and computes each world's stratified least model directly from the
 //! generated structure. The two must agree to 1e-9.
 
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use coco_compiler::inference::{self, InferenceConfig};
 use proptest::prelude::*;
 use std::collections::BTreeMap;

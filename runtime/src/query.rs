@@ -20,12 +20,17 @@ use std::collections::BTreeMap;
 pub struct QueryRequest {
     pub queries: Vec<String>,
     pub evidence: Vec<(String, bool)>,
+    /// Draws and seed of the Monte Carlo fallback (defaults: 10,000 and 0).
+    pub samples: Option<usize>,
+    pub seed: Option<u64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Answer {
     pub atom: String,
     pub probability: f64,
+    /// `Some(n)` when the probability is a Monte Carlo estimate from n draws.
+    pub estimate_samples: Option<usize>,
 }
 
 /// The builtin kinds the grounder needs, from the stdlib declarations.
@@ -87,6 +92,8 @@ pub fn compile(
         queries,
         evidence,
         limits: None,
+        samples: request.samples,
+        seed: request.seed,
     };
     let (compiled, inference_diagnostics) = inference::compile(&file, &builtin_kinds(), &config);
     diagnostics.extend(inference_diagnostics);
@@ -109,10 +116,24 @@ pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>
         return Err(Box::new(diagnostic));
     }
     let tape = Tape::new(&compiled.circuit);
-    let values = batch::eval_one(&tape, &[]).map_err(|error| {
+    let internal = |error: batch::BatchError| {
         let message = format!("internal error: {error}, please report");
         Box::new(Diagnostic::new(Code::Internal, Span::default(), message))
-    })?;
+    };
+    let values = match &compiled.samples {
+        None => batch::eval_one(&tape, &[]).map_err(internal)?,
+        // The draws of the sampled comparisons are evaluated like cells; the estimate is their mean.
+        Some(samples) => {
+            let table = batch::InputTable::new(samples.n_samples, samples.columns.clone())
+                .map_err(internal)?;
+            let per_draw = batch::evaluate_batch(&tape, &table).map_err(internal)?;
+            per_draw
+                .iter()
+                .map(|root| root.iter().sum::<f64>() / samples.n_samples.max(1) as f64)
+                .collect()
+        }
+    };
+    let estimate_samples = compiled.samples.as_ref().map(|samples| samples.n_samples);
     if compiled.evidence_root.is_some() && compiled.evidence_probability(&values) <= 0.0 {
         let diagnostic = Diagnostic::new(
             Code::ImpossibleEvidence,
@@ -132,6 +153,7 @@ pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>
         .map(|(query, probability)| Answer {
             atom: query.text.clone(),
             probability,
+            estimate_samples,
         })
         .collect())
 }

@@ -126,6 +126,7 @@ impl CompiledProgram {
             evidence_root,
             inputs,
             ground_text: String::new(),
+            samples: None,
         })
     }
 }

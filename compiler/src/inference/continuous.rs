@@ -27,8 +27,22 @@ pub(crate) struct ComparisonFormula {
 #[derive(Default)]
 pub(crate) struct Continuous {
     formulas: HashMap<u32, ComparisonFormula>,
-    /// Comparisons with no exact form, with a reason.
+    /// Comparisons with no exact form, with a reason (they are sampled).
     pub inexact: Vec<(u32, String)>,
+    /// Comparisons sampled only because they share a variable with an inexact one.
+    pub entangled: Vec<u32>,
+    /// The draws of the sampled comparisons; their columns follow the map inputs.
+    pub samples: Option<super::montecarlo::SampleTable>,
+    /// Why sampling was impossible, when it was.
+    pub sampling_error: Option<String>,
+}
+
+/// How many draws the Monte Carlo fallback takes, with which seed, and where its input columns start.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SamplingConfig {
+    pub n_samples: usize,
+    pub seed: u64,
+    pub first_input: u32,
 }
 
 impl Continuous {
@@ -191,7 +205,11 @@ fn satisfying(cuts: &[f64], op: CompareOp, t: f64) -> Vec<u32> {
 }
 
 /// Analyses every comparison, creates the interval variables in the arena.
-pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Continuous {
+pub(crate) fn build(
+    program: &GroundProgram,
+    arena: &mut FormulaArena,
+    sampling: SamplingConfig,
+) -> Continuous {
     let atom_ids: HashMap<&T, AtomId> = program
         .atoms
         .iter()
@@ -213,17 +231,99 @@ pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Contin
         }
         forms.push((id as u32, comparison.op, form));
     }
-    // Second pass: thresholds per variable; combinations become derived normals.
+    // Which comparisons have no exact form; they and every comparison sharing a variable with them are
+    // sampled jointly.
+    let mut inexact: BTreeMap<u32, String> = BTreeMap::new();
+    for (id, _, form) in &forms {
+        match form {
+            Err(reason) => {
+                inexact.insert(*id, reason.clone());
+            }
+            Ok(form) if form.coeffs.len() >= 2 => {
+                if let Err(reason) = derived_normal(program, form, &uses) {
+                    inexact.insert(*id, reason);
+                }
+            }
+            Ok(_) => {}
+        }
+    }
+    let mut sampled: BTreeSet<u32> = inexact.keys().copied().collect();
+    let mut sampled_vars: BTreeSet<AtomId> = BTreeSet::new();
+    let mut comparison_vars: Vec<BTreeSet<AtomId>> = Vec::new();
+    for (comparison, _) in &program.comparisons {
+        let mut vars = BTreeSet::new();
+        super::montecarlo::random_atoms(program, &atom_ids, &comparison.lhs, &mut vars);
+        super::montecarlo::random_atoms(program, &atom_ids, &comparison.rhs, &mut vars);
+        comparison_vars.push(vars);
+    }
+    if !sampled.is_empty() {
+        loop {
+            for id in &sampled {
+                if let Some(vars) = comparison_vars.get(*id as usize) {
+                    sampled_vars.extend(vars.iter().copied());
+                }
+            }
+            let before = sampled.len();
+            for (id, vars) in comparison_vars.iter().enumerate() {
+                if vars.iter().any(|var| sampled_vars.contains(var)) {
+                    sampled.insert(id as u32);
+                }
+            }
+            if sampled.len() == before {
+                break;
+            }
+        }
+        continuous.inexact = inexact.into_iter().collect();
+        continuous.entangled = sampled
+            .iter()
+            .copied()
+            .filter(|id| !continuous.inexact.iter().any(|(i, _)| i == id))
+            .collect();
+        let ids: Vec<u32> = sampled.iter().copied().collect();
+        match super::montecarlo::sample(
+            program,
+            &atom_ids,
+            &ids,
+            &sampled_vars,
+            sampling.n_samples,
+            sampling.seed,
+        ) {
+            Ok(table) => {
+                for (column, &id) in ids.iter().enumerate() {
+                    let input = InputId(sampling.first_input + column as u32);
+                    let name = format!("sampled comparison k{id}");
+                    let var = arena.add_var(RandomVar::boolean_input(name, input));
+                    let conditions = comparison_vars
+                        .get(id as usize)
+                        .map(|vars| {
+                            vars.iter()
+                                .filter_map(|atom| program.random_vars.get(atom))
+                                .map(|rv| rv.condition.clone())
+                                .collect()
+                        })
+                        .unwrap_or_default();
+                    continuous.formulas.insert(
+                        id,
+                        ComparisonFormula {
+                            values: vec![(var, vec![1])],
+                            conditions,
+                        },
+                    );
+                }
+                continuous.samples = Some(table);
+            }
+            Err(reason) => continuous.sampling_error = Some(reason),
+        }
+    }
+
+    // Thresholds per variable; combinations become derived normals.
     let mut cuts: BTreeMap<AtomId, BTreeSet<u64>> = BTreeMap::new();
     let mut single = Vec::new();
     for (id, op, form) in forms {
-        let form = match form {
-            Ok(form) => form,
-            Err(reason) => {
-                continuous.inexact.push((id, reason));
-                continue;
-            }
-        };
+        if sampled.contains(&id) {
+            continue;
+        }
+        let Ok(form) = form else { continue };
         let op = CompareOpKey::op(op);
         match form.coeffs.len() {
             0 => {
@@ -255,47 +355,45 @@ pub(crate) fn build(program: &GroundProgram, arena: &mut FormulaArena) -> Contin
                 }
                 single.push((id, atom, op, t));
             }
-            _ => match derived_normal(program, &form, &uses) {
-                Ok((mean, sigma)) => {
-                    let weights = vec![
-                        Weight::Interval {
-                            dist: Distribution::Normal {
-                                mu: Scalar::Const(mean),
-                                sigma: Scalar::Const(sigma),
-                            },
-                            lo: f64::NEG_INFINITY,
-                            hi: 0.0,
-                        },
-                        Weight::Interval {
-                            dist: Distribution::Normal {
-                                mu: Scalar::Const(mean),
-                                sigma: Scalar::Const(sigma),
-                            },
-                            lo: 0.0,
-                            hi: f64::INFINITY,
-                        },
-                    ];
-                    let var = arena.add_var(RandomVar {
-                        weights,
-                        name: format!("combination#{id}"),
-                    });
-                    let values = satisfying(&[0.0], op, 0.0);
-                    let conditions = form
-                        .coeffs
-                        .keys()
-                        .filter_map(|atom| program.random_vars.get(atom))
-                        .map(|rv| rv.condition.clone())
-                        .collect();
-                    continuous.formulas.insert(
-                        id,
-                        ComparisonFormula {
-                            values: vec![(var, values)],
-                            conditions,
-                        },
-                    );
-                }
-                Err(reason) => continuous.inexact.push((id, reason)),
-            },
+            _ => {
+                let Ok((mean, sigma)) = derived_normal(program, &form, &uses) else {
+                    continue;
+                };
+                let dist = Distribution::Normal {
+                    mu: Scalar::Const(mean),
+                    sigma: Scalar::Const(sigma),
+                };
+                let weights = vec![
+                    Weight::Interval {
+                        dist,
+                        lo: f64::NEG_INFINITY,
+                        hi: 0.0,
+                    },
+                    Weight::Interval {
+                        dist,
+                        lo: 0.0,
+                        hi: f64::INFINITY,
+                    },
+                ];
+                let var = arena.add_var(RandomVar {
+                    weights,
+                    name: format!("combination k{id}"),
+                });
+                let values = satisfying(&[0.0], op, 0.0);
+                let conditions = form
+                    .coeffs
+                    .keys()
+                    .filter_map(|atom| program.random_vars.get(atom))
+                    .map(|rv| rv.condition.clone())
+                    .collect();
+                continuous.formulas.insert(
+                    id,
+                    ComparisonFormula {
+                        values: vec![(var, values)],
+                        conditions,
+                    },
+                );
+            }
         }
     }
     // Interval variables.

@@ -61,6 +61,7 @@ fn compile(
     let mut request = QueryRequest {
         queries: queries.to_vec(),
         evidence: Vec::new(),
+        ..QueryRequest::default()
     };
     for item in evidence {
         request

@@ -23,6 +23,12 @@ pub struct QueryArgs {
     /// Evidence `ATOM=true` or `ATOM=false`, added to the file's. Repeatable.
     #[arg(long = "evidence", value_name = "ATOM=BOOL")]
     evidence: Vec<String>,
+    /// Draws of the Monte Carlo fallback, for comparisons with no exact form.
+    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    samples: usize,
+    /// Seed of the Monte Carlo fallback.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
 }
 
 /// `calls(john)=true` -> (`calls(john)`, true).
@@ -56,6 +62,8 @@ pub fn run(args: &QueryArgs) -> Outcome {
     let mut request = QueryRequest {
         queries: args.queries.clone(),
         evidence: Vec::new(),
+        samples: Some(args.samples),
+        seed: Some(args.seed),
     };
     for evidence in &args.evidence {
         match parse_evidence(evidence) {
@@ -87,7 +95,13 @@ pub fn run(args: &QueryArgs) -> Outcome {
         Ok(answers) => {
             let mut out = String::new();
             for answer in answers {
-                out.push_str(&format!("{}: {:.12}\n", answer.atom, answer.probability));
+                match answer.estimate_samples {
+                    None => out.push_str(&format!("{}: {:.12}\n", answer.atom, answer.probability)),
+                    Some(n) => out.push_str(&format!(
+                        "{}: {:.12} (Monte Carlo estimate, {n} draws)\n",
+                        answer.atom, answer.probability
+                    )),
+                }
             }
             write(Stream::Stdout, &out);
             Outcome::Success

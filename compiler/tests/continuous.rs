@@ -1,0 +1,133 @@
+//! Known answers for continuous random variables: intervals from several comparisons on one variable,
+//! exact linear combinations of independent normals, the paper's testbed constitution computed by hand,
+//! and the seeded Monte Carlo fallback (deterministic for a seed, close to the exact value).
+
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
+use coco_compiler::inference::{self, InferenceConfig};
+use coco_compiler::logic::{normal_cdf, normal_sf};
+use std::collections::BTreeMap;
+
+/// Every query's probability (and whether it is an estimate).
+fn answers(source: &str, config: &InferenceConfig) -> (Vec<(String, f64)>, bool) {
+    let (file, diagnostics) = coco_grammar::parse(source);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    let (compiled, diagnostics) = inference::compile(&file, &BTreeMap::new(), config);
+    let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
+    compiled
+        .circuit
+        .check_properties()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let values = match &compiled.samples {
+        None => compiled.circuit.evaluate(&[]),
+        Some(samples) => {
+            let n = samples.n_samples;
+            let mut sums = vec![0.0; compiled.circuit.roots().len()];
+            for draw in 0..n {
+                let inputs: Vec<f64> = samples.columns.iter().map(|column| column[draw]).collect();
+                for (sum, value) in sums.iter_mut().zip(compiled.circuit.evaluate(&inputs)) {
+                    *sum += value / n as f64;
+                }
+            }
+            sums
+        }
+    };
+    let probabilities = compiled.probabilities(&values);
+    let named = compiled
+        .queries
+        .iter()
+        .map(|q| q.text.clone())
+        .zip(probabilities)
+        .collect();
+    (named, compiled.samples.is_some())
+}
+
+fn exact(source: &str) -> Vec<f64> {
+    let (answers, estimated) = answers(source, &InferenceConfig::default());
+    assert!(!estimated, "expected an exact answer for\n{source}");
+    answers.into_iter().map(|(_, p)| p).collect()
+}
+
+#[test]
+fn several_comparisons_on_one_variable_are_an_interval() {
+    // d > 2, d < 5 is P(2 < d < 5) = Φ(5 - 3) - Φ(2 - 3), not the product of the two events.
+    let p = exact("d ~ normal(3, 1).\nq :- d > 2, d < 5.\nquery(q).\n");
+    let expected = normal_cdf(2.0) - normal_cdf(-1.0);
+    assert!((p[0] - expected).abs() < 1e-12, "{} vs {expected}", p[0]);
+    // Disjoint intervals: d < 1 or d > 4.
+    let p = exact("d ~ normal(3, 1).\nq :- d < 1.\nq :- d > 4.\nquery(q).\n");
+    let expected = normal_cdf(-2.0) + normal_sf(1.0);
+    assert!((p[0] - expected).abs() < 1e-12);
+    // A contradiction has probability 0, a tautology 1.
+    let p = exact(
+        "d ~ normal(3, 1).\nq :- d > 4, d < 2.\nr :- d > 4.\nr :- d =< 4.\nquery(q).\nquery(r).\n",
+    );
+    assert!(p[0].abs() < 1e-15 && (p[1] - 1.0).abs() < 1e-12, "{p:?}");
+}
+
+#[test]
+fn other_distributions_use_their_cdf() {
+    let p = exact("u ~ uniform(0, 4).\nq :- u > 1, u < 2.\nquery(q).\n");
+    assert!((p[0] - 0.25).abs() < 1e-12);
+    let p = exact("t ~ exponential(2).\nq :- t > 1.\nquery(q).\n");
+    assert!((p[0] - (-2.0f64).exp()).abs() < 1e-12);
+    // beta(2, 2) has CDF 3x^2 - 2x^3: P(X < 0.5) = 0.5.
+    let p = exact("b ~ beta(2, 2).\nq :- b < 0.5.\nquery(q).\n");
+    assert!((p[0] - 0.5).abs() < 1e-9, "{}", p[0]);
+}
+
+#[test]
+fn linear_combinations_of_independent_normals_are_exact() {
+    // 0 < B + 2*O*D with D = 1.5 a constant: B + 3 O ~ N(1 + 3 * -0.5, sqrt(1 + 9 * 0.25)).
+    let source = "b ~ normal(1, 1).\no ~ normal(-0.5, 0.5).\nd(1.5).\nq :- d(D), 0 < b + 2 * o * D.\nquery(q).\n";
+    let p = exact(source);
+    let (mean, sigma) = (1.0 - 1.5, (1.0f64 + 9.0 * 0.25).sqrt());
+    let expected = normal_sf((0.0 - mean) / sigma);
+    assert!((p[0] - expected).abs() < 1e-12, "{} vs {expected}", p[0]);
+}
+
+#[test]
+fn the_testbed_constitution_by_hand() {
+    // P = P(not red) * P(distance > 0.1) * P(not green or velocity < 0.8)
+    //   = 0.8 * (1 - Φ((0.1 - 1.0) / 0.2)) * (1 - 0.1 * (1 - Φ((0.8 - 0.3) / 0.1)))
+    //   = 0.8 * Φ(4.5) * (1 - 0.1 * (1 - Φ(5)))
+    let source = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/testbed/testbed_literal.coco"
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let p = exact(&source);
+    let expected = 0.8 * normal_cdf(4.5) * (1.0 - 0.1 * normal_sf(5.0));
+    assert!((p[0] - expected).abs() < 1e-12, "{} vs {expected}", p[0]);
+    assert!((p[0] - 0.799_997_258_9).abs() < 1e-9);
+}
+
+#[test]
+fn nonlinear_comparisons_fall_back_to_seeded_sampling() {
+    let source = "a ~ normal(0, 1).\nb ~ normal(0, 1).\np :- a * b > 0.5.\ns :- a > 0, a < 1.\nquery(p).\nquery(s).\n";
+    let config = InferenceConfig {
+        samples: Some(20_000),
+        seed: Some(7),
+        ..InferenceConfig::default()
+    };
+    let (first, estimated) = answers(source, &config);
+    assert!(estimated);
+    let (second, _) = answers(source, &config);
+    assert_eq!(first, second, "the same seed gives the same estimate");
+    // s is a plain interval of a, but a is sampled jointly with p: the estimate must be close to exact.
+    let exact_s = normal_cdf(1.0) - 0.5;
+    let standard_error = (exact_s * (1.0 - exact_s) / 20_000.0).sqrt();
+    assert!(
+        (first[1].1 - exact_s).abs() < 4.0 * standard_error,
+        "{} vs {exact_s}",
+        first[1].1
+    );
+    let (other_seed, _) = answers(
+        source,
+        &InferenceConfig {
+            seed: Some(8),
+            ..config
+        },
+    );
+    assert_ne!(first, other_seed);
+}
