@@ -234,7 +234,8 @@ fn redeclared_feature_points_at_the_first() {
 
 #[test]
 fn missing_constitution_is_an_error_when_required() {
-    let text = "a.\nquery(a).\n";
+    // Without queries (a file with queries is a plain ProbLog program and needs no entry clause).
+    let text = "a.\nb :- a.\n";
     let warned = check_text(
         text,
         &CheckConfig {
@@ -255,6 +256,21 @@ fn missing_constitution_is_an_error_when_required() {
         find(&required, Code::MissingConstitution).map(|d| d.severity),
         Some(coco_grammar::Severity::Error)
     );
+    // With a query: no warning for `coco check`, still an error when a landscape needs the entry.
+    let with_query = "a.\nquery(a).\n";
+    let config = |require_constitution| CheckConfig {
+        require_constitution,
+    };
+    assert!(find(
+        &check_text(with_query, &config(false)),
+        Code::MissingConstitution
+    )
+    .is_none());
+    assert!(find(
+        &check_text(with_query, &config(true)),
+        Code::MissingConstitution
+    )
+    .is_some());
 }
 
 #[test]
