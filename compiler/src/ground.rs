@@ -218,6 +218,10 @@ struct Grounder<'a> {
     input: &'a GroundInput<'a>,
     interner: Interner,
     by_predicate: BTreeMap<(Sym, usize), Vec<usize>>,
+    /// First-argument index: clauses whose head has this ground first argument.
+    by_first_arg: HashMap<((Sym, usize), T), Vec<usize>>,
+    /// Clauses whose head's first argument is not ground (they match any call).
+    first_arg_open: BTreeMap<(Sym, usize), Vec<usize>>,
     distributional: BTreeSet<(Sym, usize)>,
     builtin_kinds: BTreeMap<(Sym, usize), BuiltinKind>,
     atoms: Vec<T>,
@@ -248,6 +252,8 @@ pub fn ground(
         input,
         interner,
         by_predicate: BTreeMap::new(),
+        by_first_arg: HashMap::new(),
+        first_arg_open: BTreeMap::new(),
         distributional: BTreeSet::new(),
         builtin_kinds: BTreeMap::new(),
         atoms: Vec::new(),
@@ -389,7 +395,16 @@ impl Grounder<'_> {
             for head in heads {
                 if let Some(key) = head.functor() {
                     let list = self.by_predicate.entry(key).or_default();
-                    if !list.contains(&idx) {
+                    if list.last() != Some(&idx) {
+                        list.push(idx);
+                    }
+                    let list = match head.args().first() {
+                        Some(first) if first.is_ground() => {
+                            self.by_first_arg.entry((key, first.clone())).or_default()
+                        }
+                        _ => self.first_arg_open.entry(key).or_default(),
+                    };
+                    if list.last() != Some(&idx) {
                         list.push(idx);
                     }
                     if matches!(clause.head, ClauseHead::Distribution { .. }) {
@@ -470,7 +485,7 @@ impl Grounder<'_> {
         let Some(key) = call.functor() else {
             return false;
         };
-        let clause_ids = self.by_predicate.get(&key).cloned().unwrap_or_default();
+        let clause_ids = self.candidate_clauses(&call, key);
         let mut gained = false;
         for clause_idx in clause_ids {
             let Some(clause) = self.input.clauses.get(clause_idx) else {
@@ -515,6 +530,25 @@ impl Grounder<'_> {
             }
         }
         gained
+    }
+
+    /// The clauses whose head may match the call, in program order: by the first argument when the call
+    /// has a ground one (so a call `edge(3, Y)` does not scan every `edge/2` fact).
+    fn candidate_clauses(&self, call: &T, key: (Sym, usize)) -> Vec<usize> {
+        match call.args().first() {
+            Some(first) if first.is_ground() => {
+                let indexed = self
+                    .by_first_arg
+                    .get(&(key, first.clone()))
+                    .map_or(&[][..], Vec::as_slice);
+                let open = self.first_arg_open.get(&key).map_or(&[][..], Vec::as_slice);
+                let mut ids: Vec<usize> = indexed.iter().chain(open).copied().collect();
+                ids.sort_unstable();
+                ids.dedup();
+                ids
+            }
+            _ => self.by_predicate.get(&key).cloned().unwrap_or_default(),
+        }
     }
 
     /// Records one solution of a clause body: the ground head as an answer, and its rule.

@@ -95,10 +95,39 @@ pub fn compile(
         samples: request.samples,
         seed: request.seed,
     };
-    let (compiled, inference_diagnostics) = inference::compile(&file, &builtin_kinds(), &config);
+    let (compiled, inference_diagnostics) = compile_with_large_stack(&file, &config);
     diagnostics.extend(inference_diagnostics);
     pipeline::sort_diagnostics(&mut diagnostics);
     Ok((compiled, diagnostics))
+}
+
+/// Stack for grounding and knowledge compilation: both recurse along derivations and branchings, which
+/// a long chain of facts makes deep.
+const COMPILE_STACK_BYTES: usize = 512 << 20;
+
+/// Runs the compiler on a thread with a large stack (the compiler itself has no threads).
+pub fn compile_with_large_stack(
+    file: &ast::SourceFile,
+    config: &InferenceConfig,
+) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    let kinds = builtin_kinds();
+    std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new()
+            .name("coco-compile".to_string())
+            .stack_size(COMPILE_STACK_BYTES)
+            .spawn_scoped(scope, || inference::compile(file, &kinds, config));
+        match worker.map(|handle| handle.join()) {
+            Ok(Ok(result)) => result,
+            _ => (
+                None,
+                vec![Diagnostic::new(
+                    Code::Internal,
+                    Span::default(),
+                    "internal error: the compiler thread failed, please report",
+                )],
+            ),
+        }
+    })
 }
 
 /// Evaluates a compiled program at one point; a program that needs map inputs or has impossible
