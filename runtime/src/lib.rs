@@ -6,6 +6,7 @@
 
 pub mod batch;
 pub mod grid;
+pub mod landscape_output;
 pub mod pipeline;
 pub mod query;
 pub mod render;

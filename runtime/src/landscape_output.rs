@@ -1,0 +1,373 @@
+//! Writing a landscape (one value per grid cell, usually P(compliant)) to a file whose extension picks
+//! the format: `.npy` and `.tif` for programs, `.csv` for spreadsheets, `.png` for people.
+//!
+//! Every format keeps the grid's metric frame: npy stores the array in the grid's own order (shape
+//! `(n_y, n_x)`, row 0 = south) so `values[iy * n_x + ix]` is `array[iy, ix]`; the GeoTIFF is north-up
+//! (image row 0 is the northern row) with its transform in a local engineering frame; the CSV lists cell
+//! centres; the PNG draws north up with the map's features on top. Cells without a value are NaN: NaN in
+//! npy and GeoTIFF (the GeoTIFF also declares `nan` as its no-data value), an empty `p` field in CSV (the
+//! usual spelling of a missing value, read as NaN by pandas and numpy), and a grey "no data" colour in the
+//! PNG.
+//!
+//! Writing is atomic: the bytes go to a hidden temporary file in the target folder, which is renamed over
+//! the target only once it is complete, so a reader never sees half a landscape and a failed write leaves
+//! the previous file (if any) untouched. The folder must exist; the writer does not create folders, so a
+//! typo in a path is an error naming the folder rather than a new directory tree.
+
+mod canvas;
+mod colour_map;
+mod csv;
+mod font;
+mod geotiff;
+mod heatmap;
+mod npy;
+
+use crate::grid::Grid;
+use std::fmt;
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Map features to draw on top of the PNG heat map, in the grid's metric frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overlay {
+    pub shapes: Vec<OverlayShape>,
+}
+
+/// One map feature: its tag (which picks its colour) and its outline rings. A ring of one point is
+/// drawn as a marker; `closed` joins the last point of each ring back to the first (polygons).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OverlayShape {
+    pub tag: String,
+    pub rings: Vec<Vec<[f64; 2]>>,
+    pub closed: bool,
+}
+
+/// Text that describes the landscape: `title` (e.g. the program name) heads the PNG and goes into the
+/// GeoTIFF's ImageDescription, `query` is printed under it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LandscapeMeta {
+    pub title: String,
+    pub query: String,
+}
+
+/// The file formats `write_landscape` knows, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LandscapeFormat {
+    Npy,
+    GeoTiff,
+    Csv,
+    Png,
+}
+
+/// The extensions `write_landscape` accepts (lowercase, without the dot), in the order they are listed
+/// to users.
+pub const SUPPORTED_EXTENSIONS: [&str; 5] = ["npy", "tif", "tiff", "csv", "png"];
+
+impl LandscapeFormat {
+    /// The format for a path's extension (case-insensitive), or `None` for anything else.
+    pub fn from_path(path: &Path) -> Option<LandscapeFormat> {
+        let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+        match extension.as_str() {
+            "npy" => Some(LandscapeFormat::Npy),
+            "tif" | "tiff" => Some(LandscapeFormat::GeoTiff),
+            "csv" => Some(LandscapeFormat::Csv),
+            "png" => Some(LandscapeFormat::Png),
+            _ => None,
+        }
+    }
+}
+
+/// Why a landscape could not be written.
+#[derive(Debug)]
+pub enum OutputError {
+    /// The extension of `path` is not one of `SUPPORTED_EXTENSIONS`.
+    UnknownExtension { path: PathBuf },
+    /// The folder the file should go into does not exist (or is not a folder).
+    MissingFolder { folder: PathBuf },
+    /// The number of values is not the number of grid cells.
+    ValueCount { n_values: usize, n_cells: usize },
+    /// The landscape does not fit the format (a plain TIFF is limited to 4 GiB).
+    TooLarge { path: PathBuf, what: String },
+    /// Reading or writing the file system failed.
+    Io { path: PathBuf, source: io::Error },
+    /// The PNG encoder refused the image.
+    Encode { path: PathBuf, message: String },
+}
+
+impl fmt::Display for OutputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OutputError::UnknownExtension { path } => write!(
+                f,
+                "cannot tell the format of `{}` from its extension; supported: {}",
+                path.display(),
+                SUPPORTED_EXTENSIONS
+                    .iter()
+                    .map(|extension| format!(".{extension}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            OutputError::MissingFolder { folder } => write!(
+                f,
+                "the folder `{}` does not exist; create it first",
+                folder.display()
+            ),
+            OutputError::ValueCount { n_values, n_cells } => write!(
+                f,
+                "internal error, please report: {n_values} landscape values for a grid of {n_cells} cells"
+            ),
+            OutputError::TooLarge { path, what } => {
+                write!(f, "cannot write `{}`: {what}", path.display())
+            }
+            OutputError::Io { path, source } => {
+                write!(f, "cannot write `{}`: {source}", path.display())
+            }
+            OutputError::Encode { path, message } => {
+                write!(f, "cannot encode `{}`: {message}", path.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for OutputError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            OutputError::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+/// Writes `values` (one per cell of `grid`, in the grid's order) to `path` in the format its extension
+/// names. `overlay` and `meta` are drawn in the PNG; `meta.title` also labels the GeoTIFF.
+pub fn write_landscape(
+    path: &Path,
+    grid: &Grid,
+    values: &[f64],
+    overlay: &Overlay,
+    meta: &LandscapeMeta,
+) -> Result<(), OutputError> {
+    let Some(format) = LandscapeFormat::from_path(path) else {
+        return Err(OutputError::UnknownExtension {
+            path: path.to_path_buf(),
+        });
+    };
+    // Checked before rendering too, so a typo in the folder fails fast on a large PNG.
+    let folder = folder_of(path);
+    if !folder.is_dir() {
+        return Err(OutputError::MissingFolder { folder });
+    }
+    if values.len() != grid.n_cells() {
+        return Err(OutputError::ValueCount {
+            n_values: values.len(),
+            n_cells: grid.n_cells(),
+        });
+    }
+    match format {
+        LandscapeFormat::Npy => write_atomically(path, |out| npy::write_npy(out, grid, values)),
+        LandscapeFormat::Csv => write_atomically(path, |out| csv::write_csv(out, grid, values)),
+        LandscapeFormat::GeoTiff => {
+            let layout = geotiff::TiffLayout::new(grid, &meta.title).ok_or_else(|| {
+                OutputError::TooLarge {
+                    path: path.to_path_buf(),
+                    what: format!(
+                        "a {}x{} grid of float64 does not fit in a classic TIFF (4 GiB); \
+                         write .npy instead",
+                        grid.n_x, grid.n_y
+                    ),
+                }
+            })?;
+            write_atomically(path, |out| {
+                geotiff::write_geotiff(out, &layout, grid, values)
+            })
+        }
+        LandscapeFormat::Png => {
+            let image = heatmap::render_heatmap(grid, values, overlay, meta);
+            let encoded = heatmap::encode_png(&image).map_err(|error| OutputError::Encode {
+                path: path.to_path_buf(),
+                message: error.to_string(),
+            })?;
+            write_atomically(path, |out| out.write_all(&encoded))
+        }
+    }
+}
+
+/// The folder a file path lives in (`.` for a bare file name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Runs `write` on a buffered temporary file beside `path` and renames it to `path` when everything
+/// succeeded; on any failure the temporary file is removed and `path` is left as it was.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), OutputError> {
+    let folder = folder_of(path);
+    if !folder.is_dir() {
+        return Err(OutputError::MissingFolder { folder });
+    }
+    let io_error = |source: io::Error| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file_name = path
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary_path = folder.join(format!(".{file_name}.{}.tmp", std::process::id()));
+    let file = fs::File::create(&temporary_path).map_err(io_error)?;
+    let mut writer = BufWriter::new(file);
+    let written = write(&mut writer)
+        .and_then(|()| writer.flush())
+        .and_then(|()| writer.get_ref().sync_all());
+    drop(writer);
+    let renamed = written.and_then(|()| fs::rename(&temporary_path, path));
+    if let Err(source) = renamed {
+        // The write already failed; a leftover temporary file is the lesser problem, so its removal
+        // error is not reported over the original one.
+        let _ = fs::remove_file(&temporary_path);
+        return Err(io_error(source));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> Result<Grid, crate::grid::GridError> {
+        Grid::new([0.0, 0.0, 30.0, 20.0], 3, 2)
+    }
+
+    fn temporary_folder(name: &str) -> io::Result<PathBuf> {
+        let folder = std::env::temp_dir().join(format!(
+            "coco-landscape-output-{name}-{}",
+            std::process::id()
+        ));
+        if folder.exists() {
+            fs::remove_dir_all(&folder)?;
+        }
+        fs::create_dir_all(&folder)?;
+        Ok(folder)
+    }
+
+    #[test]
+    fn formats_by_extension() {
+        let format = |name: &str| LandscapeFormat::from_path(Path::new(name));
+        assert_eq!(format("a/b.npy"), Some(LandscapeFormat::Npy));
+        assert_eq!(format("b.TIF"), Some(LandscapeFormat::GeoTiff));
+        assert_eq!(format("b.tiff"), Some(LandscapeFormat::GeoTiff));
+        assert_eq!(format("b.csv"), Some(LandscapeFormat::Csv));
+        assert_eq!(format("b.png"), Some(LandscapeFormat::Png));
+        assert_eq!(format("b.jpg"), None);
+        assert_eq!(format("png"), None);
+    }
+
+    #[test]
+    fn unknown_extension_lists_the_supported_ones() -> Result<(), Box<dyn std::error::Error>> {
+        let grid = grid()?;
+        let result = write_landscape(
+            Path::new("out.jpg"),
+            &grid,
+            &[0.5; 6],
+            &Overlay::default(),
+            &LandscapeMeta::default(),
+        );
+        let message = result.err().map(|error| error.to_string());
+        assert_eq!(
+            message.as_deref(),
+            Some(
+                "cannot tell the format of `out.jpg` from its extension; supported: .npy, .tif, \
+                 .tiff, .csv, .png"
+            )
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn missing_folder_is_named_and_leaves_no_file() -> Result<(), Box<dyn std::error::Error>> {
+        let grid = grid()?;
+        let base = temporary_folder("missing")?;
+        let missing = base.join("no-such-folder");
+        for extension in ["npy", "tif", "csv", "png"] {
+            let path = missing.join(format!("landscape.{extension}"));
+            let result = write_landscape(
+                &path,
+                &grid,
+                &[0.5; 6],
+                &Overlay::default(),
+                &LandscapeMeta::default(),
+            );
+            match result {
+                Err(OutputError::MissingFolder { folder }) => assert_eq!(folder, missing),
+                other => return Err(format!("expected a missing folder, got {other:?}").into()),
+            }
+        }
+        assert!(!missing.exists());
+        assert_eq!(fs::read_dir(&base)?.count(), 0);
+        fs::remove_dir_all(&base)?;
+        Ok(())
+    }
+
+    #[test]
+    fn writes_every_format_and_leaves_no_temporary_file() -> Result<(), Box<dyn std::error::Error>>
+    {
+        let grid = grid()?;
+        let folder = temporary_folder("all")?;
+        let values = [0.0, 0.2, 0.4, 0.6, f64::NAN, 1.0];
+        let mut names = Vec::new();
+        for extension in ["npy", "tif", "csv", "png"] {
+            let name = format!("landscape.{extension}");
+            write_landscape(
+                &folder.join(&name),
+                &grid,
+                &values,
+                &Overlay::default(),
+                &LandscapeMeta::default(),
+            )?;
+            names.push(name);
+        }
+        // Writing again replaces the file in place.
+        write_landscape(
+            &folder.join("landscape.csv"),
+            &grid,
+            &values,
+            &Overlay::default(),
+            &LandscapeMeta::default(),
+        )?;
+        let mut listed: Vec<String> = fs::read_dir(&folder)?
+            .map(|entry| entry.map(|entry| entry.file_name().to_string_lossy().into_owned()))
+            .collect::<Result<_, _>>()?;
+        listed.sort();
+        names.sort();
+        assert_eq!(listed, names);
+        fs::remove_dir_all(&folder)?;
+        Ok(())
+    }
+
+    #[test]
+    fn refuses_a_value_count_that_is_not_the_cell_count() -> Result<(), Box<dyn std::error::Error>>
+    {
+        let grid = grid()?;
+        let result = write_landscape(
+            Path::new("out.npy"),
+            &grid,
+            &[0.5; 5],
+            &Overlay::default(),
+            &LandscapeMeta::default(),
+        );
+        assert!(matches!(
+            result,
+            Err(OutputError::ValueCount {
+                n_values: 5,
+                n_cells: 6
+            })
+        ));
+        Ok(())
+    }
+}

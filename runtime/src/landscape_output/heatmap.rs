@@ -1,0 +1,374 @@
+//! The PNG heat map: a picture of a landscape that a person can read without the manual.
+//!
+//! Layout (north up), from the top: the title (from `LandscapeMeta::title`, double size) and the query;
+//! below them the map, and to its right a legend column with the label "P(compliant)", a vertical colour
+//! bar with ticks at 0, 0.25, 0.5, 0.75 and 1, a "no data" swatch when some cell has no value, one line
+//! per overlay tag in its outline colour, and a north arrow; under the map a caption with the extent in
+//! metres and the cell count.
+//!
+//! The map keeps the metric aspect ratio of the grid's rectangle; its longer side has as many pixels as
+//! the grid has cells along it, clamped to 512..=1024, so small grids are enlarged and huge grids
+//! sampled. Each map pixel shows the cell under its centre (nearest sampling, no smoothing, so a cell
+//! boundary stays sharp). Map features are drawn on top as 2-pixel outlines clipped to the map, each tag
+//! in its own colour (tags get the colours in sorted order, so the same map draws the same way every
+//! time); a ring of a single point becomes a square marker.
+
+use super::canvas::{self, Rect};
+use super::colour_map::{self, TAG_COLOURS};
+use super::font;
+use super::{LandscapeMeta, Overlay};
+use crate::grid::Grid;
+use image::{Rgb, RgbImage};
+use std::collections::BTreeMap;
+
+const BACKGROUND: Rgb<u8> = Rgb([255, 255, 255]);
+const INK: Rgb<u8> = Rgb([25, 25, 25]);
+const FRAME: Rgb<u8> = Rgb([90, 90, 90]);
+
+const MARGIN: u32 = 16;
+const MAP_MIN_LONG_SIDE: u32 = 512;
+const MAP_MAX_LONG_SIDE: u32 = 1024;
+const LEGEND_GAP: u32 = 24;
+const LEGEND_MIN_WIDTH: u32 = 110;
+const BAR_WIDTH: u32 = 20;
+const BAR_HEIGHT: u32 = 200;
+const LINE_HEIGHT: u32 = 14;
+const TITLE_SCALE: u32 = 2;
+const OUTLINE_THICKNESS: i64 = 2;
+const MARKER_SIZE: i64 = 5;
+
+/// The label above the colour bar.
+pub(super) const LEGEND_LABEL: &str = "P(compliant)";
+
+/// Where everything goes, in image pixels.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Layout {
+    pub width: u32,
+    pub height: u32,
+    pub map: Rect,
+    pub bar: Rect,
+    /// Top-left corner of the "P(compliant)" label.
+    pub label: (u32, u32),
+    /// Tags in legend order with their colours.
+    pub tags: Vec<(String, Rgb<u8>)>,
+}
+
+/// Each distinct tag with its colour, in sorted order (colours repeat after `TAG_COLOURS.len()` tags).
+fn tag_colours(overlay: &Overlay) -> BTreeMap<String, Rgb<u8>> {
+    let mut tags: BTreeMap<String, Rgb<u8>> = overlay
+        .shapes
+        .iter()
+        .map(|shape| (shape.tag.clone(), BACKGROUND))
+        .collect();
+    for (index, colour) in tags.values_mut().enumerate() {
+        *colour = TAG_COLOURS[index % TAG_COLOURS.len()];
+    }
+    tags
+}
+
+/// The map's pixel size: the metric aspect ratio, with the longer side sized by the cell count.
+fn map_size(grid: &Grid) -> (u32, u32) {
+    let metric_width = grid.x_max - grid.x_min;
+    let metric_height = grid.y_max - grid.y_min;
+    let cells_along_long_side = if metric_width >= metric_height {
+        grid.n_x
+    } else {
+        grid.n_y
+    };
+    let long_side = u32::try_from(cells_along_long_side)
+        .unwrap_or(MAP_MAX_LONG_SIDE)
+        .clamp(MAP_MIN_LONG_SIDE, MAP_MAX_LONG_SIDE);
+    let short = |ratio: f64| ((f64::from(long_side) * ratio).round() as u32).max(1);
+    if metric_width >= metric_height {
+        (long_side, short(metric_height / metric_width))
+    } else {
+        (short(metric_width / metric_height), long_side)
+    }
+}
+
+pub(super) fn layout(grid: &Grid, overlay: &Overlay, any_no_data: bool) -> Layout {
+    let (map_width, map_height) = map_size(grid);
+    let tags: Vec<(String, Rgb<u8>)> = tag_colours(overlay).into_iter().collect();
+    let longest_tag = tags
+        .iter()
+        .map(|(tag, _)| font::text_width(tag, 1) + 24)
+        .max()
+        .unwrap_or(0);
+    let legend_width = LEGEND_MIN_WIDTH.max(longest_tag).min(240);
+    // Title, gap, query line, gap.
+    let content_top = MARGIN + font::GLYPH_HEIGHT * TITLE_SCALE + 8 + font::GLYPH_HEIGHT + 12;
+    let map = Rect {
+        x: MARGIN,
+        y: content_top,
+        width: map_width,
+        height: map_height,
+    };
+    let legend_x = map.right() + LEGEND_GAP;
+    let label = (legend_x, content_top);
+    let bar = Rect {
+        x: legend_x,
+        y: content_top + LINE_HEIGHT,
+        width: BAR_WIDTH,
+        height: BAR_HEIGHT,
+    };
+    let n_legend_lines = u32::from(any_no_data) + tags.len() as u32;
+    // Bar, gap, swatch and tag lines, north arrow.
+    let legend_height = LINE_HEIGHT + BAR_HEIGHT + 16 + n_legend_lines * LINE_HEIGHT + 48;
+    let content_height = map_height.max(legend_height);
+    Layout {
+        width: legend_x + legend_width + MARGIN,
+        // Caption line under the map.
+        height: content_top + content_height + 8 + LINE_HEIGHT + MARGIN,
+        map,
+        bar,
+        label,
+        tags,
+    }
+}
+
+/// Renders the heat map. `values` has one entry per grid cell in the grid's order.
+pub(super) fn render_heatmap(
+    grid: &Grid,
+    values: &[f64],
+    overlay: &Overlay,
+    meta: &LandscapeMeta,
+) -> RgbImage {
+    let any_no_data = values.iter().any(|value| value.is_nan());
+    let layout = layout(grid, overlay, any_no_data);
+    let mut image = RgbImage::from_pixel(layout.width, layout.height, BACKGROUND);
+    draw_header(&mut image, &layout, meta);
+    draw_cells(&mut image, &layout.map, grid, values);
+    draw_overlay(&mut image, &layout, grid, overlay);
+    canvas::frame_rect(&mut image, &layout.map, FRAME);
+    draw_legend(&mut image, &layout, any_no_data);
+    draw_caption(&mut image, &layout, grid);
+    image
+}
+
+/// Encodes a rendered heat map as PNG bytes.
+pub(super) fn encode_png(image: &RgbImage) -> Result<Vec<u8>, image::ImageError> {
+    let mut encoded = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut encoded);
+    image::ImageEncoder::write_image(
+        encoder,
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgb8,
+    )?;
+    Ok(encoded)
+}
+
+fn draw_header(image: &mut RgbImage, layout: &Layout, meta: &LandscapeMeta) {
+    let text_width = layout.width.saturating_sub(2 * MARGIN);
+    let title = if meta.title.is_empty() {
+        "landscape"
+    } else {
+        meta.title.as_str()
+    };
+    let title = canvas::fit_text(title, TITLE_SCALE, text_width);
+    canvas::text(image, MARGIN, MARGIN, &title, TITLE_SCALE, INK);
+    if !meta.query.is_empty() {
+        let query = canvas::fit_text(&format!("query: {}", meta.query), 1, text_width);
+        let y = MARGIN + font::GLYPH_HEIGHT * TITLE_SCALE + 8;
+        canvas::text(image, MARGIN, y, &query, 1, INK);
+    }
+}
+
+/// Fills the map: each pixel takes the colour of the cell under its centre; image row 0 is north.
+fn draw_cells(image: &mut RgbImage, map: &Rect, grid: &Grid, values: &[f64]) {
+    let clip = canvas::full(image);
+    let columns: Vec<usize> = (0..map.width)
+        .map(|px| sample_index(px, map.width, grid.n_x))
+        .collect();
+    for py in 0..map.height {
+        let row_from_top = sample_index(py, map.height, grid.n_y);
+        let iy = grid.n_y.saturating_sub(1) - row_from_top.min(grid.n_y.saturating_sub(1));
+        for (px, ix) in columns.iter().enumerate() {
+            let value = values.get(iy * grid.n_x + ix).copied().unwrap_or(f64::NAN);
+            canvas::put(
+                image,
+                &clip,
+                i64::from(map.x) + px as i64,
+                i64::from(map.y + py),
+                colour_map::colour(value),
+            );
+        }
+    }
+}
+
+/// The cell (0..n) under the centre of pixel `pixel` of `n_pixels` spanning `n` cells.
+fn sample_index(pixel: u32, n_pixels: u32, n: usize) -> usize {
+    let position = (f64::from(pixel) + 0.5) / f64::from(n_pixels.max(1)) * n as f64;
+    (position as usize).min(n.saturating_sub(1))
+}
+
+fn draw_overlay(image: &mut RgbImage, layout: &Layout, grid: &Grid, overlay: &Overlay) {
+    let map = &layout.map;
+    let scale_x = f64::from(map.width) / (grid.x_max - grid.x_min);
+    let scale_y = f64::from(map.height) / (grid.y_max - grid.y_min);
+    // Continuous pixel coordinates shifted by half a pixel, so rounding picks the containing pixel.
+    let to_pixel = |point: &[f64; 2]| {
+        [
+            f64::from(map.x) + (point[0] - grid.x_min) * scale_x - 0.5,
+            f64::from(map.y) + (grid.y_max - point[1]) * scale_y - 0.5,
+        ]
+    };
+    let colours: BTreeMap<&str, Rgb<u8>> = layout
+        .tags
+        .iter()
+        .map(|(tag, colour)| (tag.as_str(), *colour))
+        .collect();
+    for shape in &overlay.shapes {
+        let colour = colours
+            .get(shape.tag.as_str())
+            .copied()
+            .unwrap_or(TAG_COLOURS[0]);
+        for ring in &shape.rings {
+            let pixels: Vec<[f64; 2]> = ring.iter().map(to_pixel).collect();
+            if let [single] = pixels.as_slice() {
+                if single.iter().all(|value| value.is_finite())
+                    && map.contains(single[0].round() as i64, single[1].round() as i64)
+                {
+                    let [x, y] = *single;
+                    canvas::stamp(
+                        image,
+                        map,
+                        x.round() as i64,
+                        y.round() as i64,
+                        MARKER_SIZE,
+                        colour,
+                    );
+                }
+                continue;
+            }
+            for pair in pixels.windows(2) {
+                canvas::line(image, map, pair[0], pair[1], OUTLINE_THICKNESS, colour);
+            }
+            if shape.closed && pixels.len() > 2 {
+                if let (Some(last), Some(first)) = (pixels.last(), pixels.first()) {
+                    canvas::line(image, map, *last, *first, OUTLINE_THICKNESS, colour);
+                }
+            }
+        }
+    }
+}
+
+fn draw_legend(image: &mut RgbImage, layout: &Layout, any_no_data: bool) {
+    let (label_x, label_y) = layout.label;
+    canvas::text(image, label_x, label_y, LEGEND_LABEL, 1, INK);
+    let bar = &layout.bar;
+    let last_row = bar.height.saturating_sub(1).max(1);
+    for row in 0..bar.height {
+        let value = 1.0 - f64::from(row) / f64::from(last_row);
+        let line = Rect {
+            x: bar.x,
+            y: bar.y + row,
+            width: bar.width,
+            height: 1,
+        };
+        canvas::fill_rect(image, &line, colour_map::colour(value));
+    }
+    canvas::frame_rect(image, bar, FRAME);
+    for (value, label) in [
+        (0.0, "0"),
+        (0.25, "0.25"),
+        (0.5, "0.5"),
+        (0.75, "0.75"),
+        (1.0, "1"),
+    ] {
+        let y = bar.y + ((1.0 - value) * f64::from(last_row)).round() as u32;
+        let tick = Rect {
+            x: bar.right() + 1,
+            y,
+            width: 4,
+            height: 1,
+        };
+        canvas::fill_rect(image, &tick, INK);
+        let text_y = y.saturating_sub(font::GLYPH_HEIGHT / 2);
+        canvas::text(image, bar.right() + 8, text_y, label, 1, INK);
+    }
+
+    let mut y = bar.bottom() + 16;
+    if any_no_data {
+        let swatch = Rect {
+            x: bar.x,
+            y,
+            width: BAR_WIDTH,
+            height: 8,
+        };
+        canvas::fill_rect(image, &swatch, colour_map::NO_DATA);
+        canvas::frame_rect(image, &swatch, FRAME);
+        canvas::text(image, bar.right() + 8, y, "no data", 1, INK);
+        y += LINE_HEIGHT;
+    }
+    let clip = canvas::full(image);
+    for (tag, colour) in &layout.tags {
+        let middle = f64::from(y + 3);
+        let from = [f64::from(bar.x), middle];
+        let to = [f64::from(bar.right() - 1), middle];
+        canvas::line(image, &clip, from, to, 3, *colour);
+        let text = canvas::fit_text(
+            tag,
+            1,
+            layout.width.saturating_sub(bar.right() + 8 + MARGIN),
+        );
+        canvas::text(image, bar.right() + 8, y, &text, 1, INK);
+        y += LINE_HEIGHT;
+    }
+    draw_north_arrow(image, bar.x + BAR_WIDTH / 2, y + 8);
+}
+
+/// An "N" above an upward arrow whose shaft starts at `top`.
+fn draw_north_arrow(image: &mut RgbImage, centre_x: u32, top: u32) {
+    let clip = canvas::full(image);
+    let x = f64::from(centre_x);
+    let shaft_top = f64::from(top + font::GLYPH_HEIGHT + 4);
+    let shaft_bottom = shaft_top + 20.0;
+    canvas::text(image, centre_x.saturating_sub(2), top, "N", 1, INK);
+    canvas::line(image, &clip, [x, shaft_top], [x, shaft_bottom], 2, INK);
+    canvas::line(
+        image,
+        &clip,
+        [x, shaft_top],
+        [x - 5.0, shaft_top + 6.0],
+        2,
+        INK,
+    );
+    canvas::line(
+        image,
+        &clip,
+        [x, shaft_top],
+        [x + 5.0, shaft_top + 6.0],
+        2,
+        INK,
+    );
+}
+
+fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
+    let caption = format!(
+        "x {} to {} m, y {} to {} m, {}x{} cells of {} x {} m",
+        short_number(grid.x_min),
+        short_number(grid.x_max),
+        short_number(grid.y_min),
+        short_number(grid.y_max),
+        grid.n_x,
+        grid.n_y,
+        short_number(grid.cell_width()),
+        short_number(grid.cell_height()),
+    );
+    let caption = canvas::fit_text(&caption, 1, layout.width.saturating_sub(2 * MARGIN));
+    let y = layout.height - MARGIN - font::GLYPH_HEIGHT;
+    canvas::text(image, MARGIN, y, &caption, 1, INK);
+}
+
+/// A number with at most two decimals and no trailing zeros ("12.5", "3", "-0.25").
+fn short_number(value: f64) -> String {
+    let text = format!("{value:.2}");
+    let trimmed = text.trim_end_matches('0').trim_end_matches('.');
+    if trimmed == "-0" {
+        "0".to_string()
+    } else {
+        trimmed.to_string()
+    }
+}
