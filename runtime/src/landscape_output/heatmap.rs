@@ -3,8 +3,8 @@
 //! Layout (north up), from the top: the title (from `LandscapeMeta::title`, double size) and the query;
 //! below them the map, and to its right a legend column with the label "P(compliant)", a vertical colour
 //! bar with ticks at 0, 0.25, 0.5, 0.75 and 1, a "no data" swatch when some cell has no value, one line
-//! per overlay tag in its outline colour, and a north arrow; under the map a caption with the extent in
-//! metres and the cell count.
+//! per overlay tag in its outline colour, and a north arrow; right under the map a caption with the
+//! extent in metres and the cell count.
 //!
 //! The map keeps the metric aspect ratio of the grid's rectangle; its longer side has as many pixels as
 //! the grid has cells along it, clamped to 512..=1024, so small grids are enlarged and huge grids
@@ -34,6 +34,7 @@ const BAR_WIDTH: u32 = 20;
 const BAR_HEIGHT: u32 = 200;
 const LINE_HEIGHT: u32 = 14;
 const TITLE_SCALE: u32 = 2;
+const CAPTION_GAP: u32 = 10;
 const OUTLINE_THICKNESS: i64 = 2;
 const MARKER_SIZE: i64 = 5;
 
@@ -114,11 +115,11 @@ pub(super) fn layout(grid: &Grid, overlay: &Overlay, any_no_data: bool) -> Layou
     let n_legend_lines = u32::from(any_no_data) + tags.len() as u32;
     // Bar, gap, swatch and tag lines, north arrow.
     let legend_height = LINE_HEIGHT + BAR_HEIGHT + 16 + n_legend_lines * LINE_HEIGHT + 48;
-    let content_height = map_height.max(legend_height);
+    // The caption line goes right under the map.
+    let content_height = (map_height + CAPTION_GAP + font::GLYPH_HEIGHT).max(legend_height);
     Layout {
         width: legend_x + legend_width + MARGIN,
-        // Caption line under the map.
-        height: content_top + content_height + 8 + LINE_HEIGHT + MARGIN,
+        height: content_top + content_height + MARGIN,
         map,
         bar,
         label,
@@ -358,8 +359,14 @@ fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
         short_number(grid.cell_height()),
     );
     let caption = canvas::fit_text(&caption, 1, layout.width.saturating_sub(2 * MARGIN));
-    let y = layout.height - MARGIN - font::GLYPH_HEIGHT;
-    canvas::text(image, MARGIN, y, &caption, 1, INK);
+    canvas::text(
+        image,
+        MARGIN,
+        layout.map.bottom() + CAPTION_GAP,
+        &caption,
+        1,
+        INK,
+    );
 }
 
 /// A number with at most two decimals and no trailing zeros ("12.5", "3", "-0.25").
@@ -370,5 +377,258 @@ fn short_number(value: f64) -> String {
         "0".to_string()
     } else {
         trimmed.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::landscape_output::OverlayShape;
+
+    type TestResult = Result<(), Box<dyn std::error::Error>>;
+
+    fn meta() -> LandscapeMeta {
+        LandscapeMeta {
+            title: "warehouse.coco".to_string(),
+            query: "compliant(X)".to_string(),
+        }
+    }
+
+    /// Renders, encodes and decodes again, as a reader of the file would see it.
+    fn render_decoded(
+        grid: &Grid,
+        values: &[f64],
+        overlay: &Overlay,
+    ) -> Result<RgbImage, Box<dyn std::error::Error>> {
+        let bytes = encode_png(&render_heatmap(grid, values, overlay, &meta()))?;
+        let decoded = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)?;
+        Ok(decoded.to_rgb8())
+    }
+
+    fn has_ink(image: &RgbImage, area: &Rect) -> bool {
+        (area.y..area.bottom())
+            .any(|y| (area.x..area.right()).any(|x| image.get_pixel_checked(x, y) == Some(&INK)))
+    }
+
+    #[test]
+    fn p_one_and_p_zero_cells_get_their_colours_where_expected() -> TestResult {
+        // Two cells side by side: west p = 0, east p = 1.
+        let grid = Grid::new([0.0, 0.0, 20.0, 10.0], 2, 1)?;
+        let image = render_decoded(&grid, &[0.0, 1.0], &Overlay::default())?;
+        let layout = layout(&grid, &Overlay::default(), false);
+        assert_eq!(image.dimensions(), (layout.width, layout.height));
+        assert_eq!((layout.map.width, layout.map.height), (512, 256));
+        let map = layout.map;
+        let middle_y = map.y + map.height / 2;
+        let west = *image.get_pixel(map.x + map.width / 4, middle_y);
+        let east = *image.get_pixel(map.x + 3 * map.width / 4, middle_y);
+        assert_eq!(west, colour_map::colour(0.0));
+        assert_eq!(east, colour_map::colour(1.0));
+        assert_ne!(west, east);
+        // The boundary between the cells is sharp and in the middle.
+        assert_eq!(*image.get_pixel(map.x + map.width / 2 - 1, middle_y), west);
+        assert_eq!(*image.get_pixel(map.x + map.width / 2, middle_y), east);
+        Ok(())
+    }
+
+    #[test]
+    fn north_is_up() -> TestResult {
+        // One column of two cells: row 0 (south) p = 0, row 1 (north) p = 1.
+        let grid = Grid::new([0.0, 0.0, 10.0, 20.0], 1, 2)?;
+        let image = render_decoded(&grid, &[0.0, 1.0], &Overlay::default())?;
+        let map = layout(&grid, &Overlay::default(), false).map;
+        let centre_x = map.x + map.width / 2;
+        assert_eq!(
+            *image.get_pixel(centre_x, map.y + 2),
+            colour_map::colour(1.0)
+        );
+        assert_eq!(
+            *image.get_pixel(centre_x, map.bottom() - 3),
+            colour_map::colour(0.0)
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn legend_has_the_colour_bar_its_ticks_and_the_label() -> TestResult {
+        let grid = Grid::new([0.0, 0.0, 30.0, 30.0], 3, 3)?;
+        let image = render_decoded(&grid, &[0.5; 9], &Overlay::default())?;
+        let layout = layout(&grid, &Overlay::default(), false);
+        let bar = layout.bar;
+        // The legend lies to the right of the map, inside the image.
+        assert!(bar.x > layout.map.right() && bar.right() < layout.width);
+        let bar_x = bar.x + bar.width / 2;
+        assert_eq!(*image.get_pixel(bar_x, bar.y), colour_map::colour(1.0));
+        assert_eq!(
+            *image.get_pixel(bar_x, bar.bottom() - 1),
+            colour_map::colour(0.0)
+        );
+        let middle_row = bar.height / 2;
+        let middle_value = 1.0 - f64::from(middle_row) / f64::from(bar.height - 1);
+        assert_eq!(
+            *image.get_pixel(bar_x, bar.y + middle_row),
+            colour_map::colour(middle_value)
+        );
+        let (label_x, label_y) = layout.label;
+        let label_area = Rect {
+            x: label_x,
+            y: label_y,
+            width: font::text_width(LEGEND_LABEL, 1),
+            height: font::GLYPH_HEIGHT,
+        };
+        assert!(has_ink(&image, &label_area), "no label text");
+        // Tick labels sit right of the bar at the top (1) and bottom (0).
+        for tick_y in [bar.y, bar.bottom() - 1] {
+            let area = Rect {
+                x: bar.right() + 8,
+                y: tick_y.saturating_sub(4),
+                width: 30,
+                height: 9,
+            };
+            assert!(has_ink(&image, &area), "no tick label near y = {tick_y}");
+        }
+        // The caption under the map.
+        let caption_area = Rect {
+            x: MARGIN,
+            y: layout.map.bottom() + CAPTION_GAP,
+            width: 100,
+            height: font::GLYPH_HEIGHT,
+        };
+        assert!(has_ink(&image, &caption_area), "no caption");
+        assert!(caption_area.bottom() <= layout.height);
+        // Title text at the top left.
+        let title_area = Rect {
+            x: MARGIN,
+            y: MARGIN,
+            width: 100,
+            height: 14,
+        };
+        assert!(has_ink(&image, &title_area), "no title");
+        Ok(())
+    }
+
+    #[test]
+    fn no_data_is_grey_and_explained() -> TestResult {
+        let grid = Grid::new([0.0, 0.0, 20.0, 10.0], 2, 1)?;
+        let image = render_decoded(&grid, &[f64::NAN, 1.0], &Overlay::default())?;
+        let layout = layout(&grid, &Overlay::default(), true);
+        let map = layout.map;
+        assert_eq!(
+            *image.get_pixel(map.x + 10, map.y + 10),
+            colour_map::NO_DATA
+        );
+        let swatch_y = layout.bar.bottom() + 16 + 4;
+        assert_eq!(
+            *image.get_pixel(layout.bar.x + 5, swatch_y),
+            colour_map::NO_DATA
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn overlay_outlines_use_their_tag_colour_and_stay_on_the_map() -> TestResult {
+        let grid = Grid::new([0.0, 0.0, 100.0, 100.0], 10, 10)?;
+        let square = vec![[20.0, 20.0], [60.0, 20.0], [60.0, 60.0], [20.0, 60.0]];
+        let overlay = Overlay {
+            shapes: vec![
+                OverlayShape {
+                    tag: "wall".into(),
+                    rings: vec![square],
+                    closed: true,
+                },
+                // A road running far off the map on both sides.
+                OverlayShape {
+                    tag: "road".into(),
+                    rings: vec![vec![[-500.0, 90.0], [600.0, 90.0]]],
+                    closed: false,
+                },
+                OverlayShape {
+                    tag: "hydrant".into(),
+                    rings: vec![vec![[80.0, 30.0]]],
+                    closed: false,
+                },
+            ],
+        };
+        let image = render_decoded(&grid, &[0.5; 100], &overlay)?;
+        let layout = layout(&grid, &overlay, false);
+        let colour_of = |tag: &str| {
+            layout
+                .tags
+                .iter()
+                .find(|(name, _)| name == tag)
+                .map(|(_, colour)| *colour)
+        };
+        // Sorted tags: hydrant, road, wall.
+        assert_eq!(
+            layout
+                .tags
+                .iter()
+                .map(|(tag, _)| tag.as_str())
+                .collect::<Vec<_>>(),
+            ["hydrant", "road", "wall"]
+        );
+        let map = layout.map;
+        let pixel_of = |x: f64, y: f64| {
+            (
+                map.x + (x / 100.0 * f64::from(map.width)) as u32,
+                map.y + ((100.0 - y) / 100.0 * f64::from(map.height)) as u32,
+            )
+        };
+        let (x, y) = pixel_of(40.0, 20.0);
+        assert_eq!(
+            Some(*image.get_pixel(x, y)),
+            colour_of("wall"),
+            "bottom edge of the square"
+        );
+        let (x, y) = pixel_of(20.0, 40.0);
+        assert_eq!(
+            Some(*image.get_pixel(x, y)),
+            colour_of("wall"),
+            "closing edge of the square"
+        );
+        let (x, y) = pixel_of(40.0, 40.0);
+        assert_eq!(
+            *image.get_pixel(x, y),
+            colour_map::colour(0.5),
+            "inside the square"
+        );
+        let (x, y) = pixel_of(50.0, 90.0);
+        assert_eq!(Some(*image.get_pixel(x, y)), colour_of("road"));
+        let (x, y) = pixel_of(80.0, 30.0);
+        assert_eq!(Some(*image.get_pixel(x, y)), colour_of("hydrant"));
+        // The road is clipped at the map's frame: the margin left of the map stays background.
+        assert_eq!(*image.get_pixel(map.x - 4, y), BACKGROUND);
+        Ok(())
+    }
+
+    #[test]
+    fn rendering_is_deterministic_and_sizes_follow_the_grid() -> TestResult {
+        let grid = Grid::new([0.0, 0.0, 3000.0, 1000.0], 2000, 3)?;
+        let values: Vec<f64> = (0..6000).map(|idx| f64::from(idx % 7) / 6.0).collect();
+        let first = encode_png(&render_heatmap(
+            &grid,
+            &values,
+            &Overlay::default(),
+            &meta(),
+        ))?;
+        let second = encode_png(&render_heatmap(
+            &grid,
+            &values,
+            &Overlay::default(),
+            &meta(),
+        ))?;
+        assert_eq!(first, second);
+        let map = layout(&grid, &Overlay::default(), false).map;
+        assert_eq!((map.width, map.height), (1024, 341));
+        Ok(())
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short_number(12.5), "12.5");
+        assert_eq!(short_number(3.0), "3");
+        assert_eq!(short_number(-0.001), "0");
+        assert_eq!(short_number(1.0 / 3.0), "0.33");
+        assert_eq!(short_number(100.0), "100");
     }
 }
