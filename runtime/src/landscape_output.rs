@@ -20,6 +20,7 @@ mod csv;
 mod font;
 mod geotiff;
 mod heatmap;
+mod legend;
 mod npy;
 
 use crate::grid::Grid;

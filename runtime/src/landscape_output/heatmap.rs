@@ -16,23 +16,24 @@
 use super::canvas::{self, Rect};
 use super::colour_map::{self, TAG_COLOURS};
 use super::font;
+use super::legend;
 use super::{LandscapeMeta, Overlay};
 use crate::grid::Grid;
 use image::{Rgb, RgbImage};
 use std::collections::BTreeMap;
 
 const BACKGROUND: Rgb<u8> = Rgb([255, 255, 255]);
-const INK: Rgb<u8> = Rgb([25, 25, 25]);
-const FRAME: Rgb<u8> = Rgb([90, 90, 90]);
+pub(super) const INK: Rgb<u8> = Rgb([25, 25, 25]);
+pub(super) const FRAME: Rgb<u8> = Rgb([90, 90, 90]);
 
-const MARGIN: u32 = 16;
+pub(super) const MARGIN: u32 = 16;
 const MAP_MIN_LONG_SIDE: u32 = 512;
 const MAP_MAX_LONG_SIDE: u32 = 1024;
 const LEGEND_GAP: u32 = 24;
 const LEGEND_MIN_WIDTH: u32 = 110;
-const BAR_WIDTH: u32 = 20;
+pub(super) const BAR_WIDTH: u32 = 20;
 const BAR_HEIGHT: u32 = 200;
-const LINE_HEIGHT: u32 = 14;
+pub(super) const LINE_HEIGHT: u32 = 14;
 const TITLE_SCALE: u32 = 2;
 const CAPTION_GAP: u32 = 10;
 const OUTLINE_THICKNESS: i64 = 2;
@@ -141,7 +142,7 @@ pub(super) fn render_heatmap(
     draw_cells(&mut image, &layout.map, grid, values);
     draw_overlay(&mut image, &layout, grid, overlay);
     canvas::frame_rect(&mut image, &layout.map, FRAME);
-    draw_legend(&mut image, &layout, any_no_data);
+    legend::draw_legend(&mut image, &layout, any_no_data);
     draw_caption(&mut image, &layout, grid);
     image
 }
@@ -228,18 +229,10 @@ fn draw_overlay(image: &mut RgbImage, layout: &Layout, grid: &Grid, overlay: &Ov
         for ring in &shape.rings {
             let pixels: Vec<[f64; 2]> = ring.iter().map(to_pixel).collect();
             if let [single] = pixels.as_slice() {
-                if single.iter().all(|value| value.is_finite())
-                    && map.contains(single[0].round() as i64, single[1].round() as i64)
-                {
-                    let [x, y] = *single;
-                    canvas::stamp(
-                        image,
-                        map,
-                        x.round() as i64,
-                        y.round() as i64,
-                        MARKER_SIZE,
-                        colour,
-                    );
+                // The containment test also keeps huge coordinates from overflowing the marker's maths.
+                let [x, y] = [single[0].round() as i64, single[1].round() as i64];
+                if single.iter().all(|value| value.is_finite()) && map.contains(x, y) {
+                    canvas::stamp(image, map, x, y, MARKER_SIZE, colour);
                 }
                 continue;
             }
@@ -253,97 +246,6 @@ fn draw_overlay(image: &mut RgbImage, layout: &Layout, grid: &Grid, overlay: &Ov
             }
         }
     }
-}
-
-fn draw_legend(image: &mut RgbImage, layout: &Layout, any_no_data: bool) {
-    let (label_x, label_y) = layout.label;
-    canvas::text(image, label_x, label_y, LEGEND_LABEL, 1, INK);
-    let bar = &layout.bar;
-    let last_row = bar.height.saturating_sub(1).max(1);
-    for row in 0..bar.height {
-        let value = 1.0 - f64::from(row) / f64::from(last_row);
-        let line = Rect {
-            x: bar.x,
-            y: bar.y + row,
-            width: bar.width,
-            height: 1,
-        };
-        canvas::fill_rect(image, &line, colour_map::colour(value));
-    }
-    canvas::frame_rect(image, bar, FRAME);
-    for (value, label) in [
-        (0.0, "0"),
-        (0.25, "0.25"),
-        (0.5, "0.5"),
-        (0.75, "0.75"),
-        (1.0, "1"),
-    ] {
-        let y = bar.y + ((1.0 - value) * f64::from(last_row)).round() as u32;
-        let tick = Rect {
-            x: bar.right() + 1,
-            y,
-            width: 4,
-            height: 1,
-        };
-        canvas::fill_rect(image, &tick, INK);
-        let text_y = y.saturating_sub(font::GLYPH_HEIGHT / 2);
-        canvas::text(image, bar.right() + 8, text_y, label, 1, INK);
-    }
-
-    let mut y = bar.bottom() + 16;
-    if any_no_data {
-        let swatch = Rect {
-            x: bar.x,
-            y,
-            width: BAR_WIDTH,
-            height: 8,
-        };
-        canvas::fill_rect(image, &swatch, colour_map::NO_DATA);
-        canvas::frame_rect(image, &swatch, FRAME);
-        canvas::text(image, bar.right() + 8, y, "no data", 1, INK);
-        y += LINE_HEIGHT;
-    }
-    let clip = canvas::full(image);
-    for (tag, colour) in &layout.tags {
-        let middle = f64::from(y + 3);
-        let from = [f64::from(bar.x), middle];
-        let to = [f64::from(bar.right() - 1), middle];
-        canvas::line(image, &clip, from, to, 3, *colour);
-        let text = canvas::fit_text(
-            tag,
-            1,
-            layout.width.saturating_sub(bar.right() + 8 + MARGIN),
-        );
-        canvas::text(image, bar.right() + 8, y, &text, 1, INK);
-        y += LINE_HEIGHT;
-    }
-    draw_north_arrow(image, bar.x + BAR_WIDTH / 2, y + 8);
-}
-
-/// An "N" above an upward arrow whose shaft starts at `top`.
-fn draw_north_arrow(image: &mut RgbImage, centre_x: u32, top: u32) {
-    let clip = canvas::full(image);
-    let x = f64::from(centre_x);
-    let shaft_top = f64::from(top + font::GLYPH_HEIGHT + 4);
-    let shaft_bottom = shaft_top + 20.0;
-    canvas::text(image, centre_x.saturating_sub(2), top, "N", 1, INK);
-    canvas::line(image, &clip, [x, shaft_top], [x, shaft_bottom], 2, INK);
-    canvas::line(
-        image,
-        &clip,
-        [x, shaft_top],
-        [x - 5.0, shaft_top + 6.0],
-        2,
-        INK,
-    );
-    canvas::line(
-        image,
-        &clip,
-        [x, shaft_top],
-        [x + 5.0, shaft_top + 6.0],
-        2,
-        INK,
-    );
 }
 
 fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
