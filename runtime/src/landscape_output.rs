@@ -352,6 +352,23 @@ mod tests {
     }
 
     #[test]
+    fn a_failed_write_keeps_the_old_file_and_leaves_no_temporary_file(
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let folder = temporary_folder("failed")?;
+        let path = folder.join("landscape.csv");
+        fs::write(&path, "old")?;
+        let result = write_atomically(&path, |out| {
+            out.write_all(b"half a landscape")?;
+            Err(io::Error::other("disk full"))
+        });
+        assert!(matches!(result, Err(OutputError::Io { .. })));
+        assert_eq!(fs::read_to_string(&path)?, "old");
+        assert_eq!(fs::read_dir(&folder)?.count(), 1);
+        fs::remove_dir_all(&folder)?;
+        Ok(())
+    }
+
+    #[test]
     fn refuses_a_value_count_that_is_not_the_cell_count() -> Result<(), Box<dyn std::error::Error>>
     {
         let grid = grid()?;

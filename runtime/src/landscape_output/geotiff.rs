@@ -15,7 +15,9 @@
 //! `GTCitationGeoKey` naming the frame. GDAL reads exactly this combination as a `LOCAL_CS` (an
 //! engineering CRS) with metre units, which is also what GDAL itself writes for a local frame; a
 //! geocentric or projected model type would claim a relation to the Earth that the map does not have.
-//! GDAL_NODATA (42113) is `nan`, so GIS tools show cells without a value as no data.
+//! GDAL_NODATA (42113) is `nan`, so GIS tools show cells without a value as no data. Checked with GDAL
+//! 3.6: `gdalinfo` reports `ENGCRS["CoCo local metric frame ..."]` with east/north axes in metres, the
+//! origin `(x_min, y_max)`, pixel size `(cell_width, -cell_height)` and `NoData Value=nan`.
 
 use crate::grid::Grid;
 use std::io::{self, Write};
