@@ -10,16 +10,36 @@ use std::io::{self, Write};
 /// Decimals of every number in the file.
 const DECIMALS: usize = 10;
 
-/// Writes one `x,y,p` line per cell.
+/// Writes one `x,y,p` line per cell. The coordinates repeat along rows and columns, so they are
+/// formatted once per column and once per row; only the values are formatted per cell (formatting a
+/// float at fixed precision is the cost that dominates).
 pub(super) fn write_csv(out: &mut dyn Write, grid: &Grid, values: &[f64]) -> io::Result<()> {
     out.write_all(b"x,y,p\n")?;
-    for (centre, value) in grid.centres().into_iter().zip(values) {
-        let [x, y] = centre;
-        write!(out, "{x:.DECIMALS$},{y:.DECIMALS$},")?;
-        if value.is_nan() {
-            out.write_all(b"\n")?;
-        } else {
-            writeln!(out, "{value:.DECIMALS$}")?;
+    let cell_width = grid.cell_width();
+    let cell_height = grid.cell_height();
+    let column_texts: Vec<String> = (0..grid.n_x)
+        .map(|ix| {
+            format!(
+                "{:.DECIMALS$},",
+                grid.x_min + (ix as f64 + 0.5) * cell_width
+            )
+        })
+        .collect();
+    let mut rows = values.chunks(grid.n_x.max(1));
+    for iy in 0..grid.n_y {
+        let row_text = format!(
+            "{:.DECIMALS$},",
+            grid.y_min + (iy as f64 + 0.5) * cell_height
+        );
+        let row_values = rows.next().unwrap_or(&[]);
+        for (column_text, value) in column_texts.iter().zip(row_values) {
+            out.write_all(column_text.as_bytes())?;
+            out.write_all(row_text.as_bytes())?;
+            if value.is_nan() {
+                out.write_all(b"\n")?;
+            } else {
+                writeln!(out, "{value:.DECIMALS$}")?;
+            }
         }
     }
     Ok(())
