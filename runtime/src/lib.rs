@@ -5,6 +5,8 @@
 //! `Circuit`, `Tape`); evaluation is deterministic for a given seed.
 
 pub mod batch;
+pub mod grid;
+pub mod landscape_output;
 pub mod pipeline;
 pub mod query;
 pub mod render;
