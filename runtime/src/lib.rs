@@ -5,6 +5,7 @@
 //! `Circuit`, `Tape`); evaluation is deterministic for a given seed.
 
 pub mod batch;
+pub mod lsp;
 pub mod pipeline;
 pub mod query;
 pub mod render;

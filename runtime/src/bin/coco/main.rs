@@ -6,6 +6,7 @@
 
 mod check;
 mod compile;
+mod lsp;
 mod output;
 mod query;
 
@@ -30,6 +31,8 @@ enum Command {
     Compile(compile::CompileArgs),
     /// Print a compiler stage as stable text: the relevant ground program or the circuit.
     Emit(compile::EmitArgs),
+    /// Run the language server on stdin/stdout (for editors: diagnostics, hover, definition, completion).
+    Lsp(lsp::LspArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
         Command::Query(args) => query::run(&args),
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
+        Command::Lsp(args) => lsp::run(&args),
     };
     outcome.exit_code()
 }

@@ -1,0 +1,195 @@
+//! One open document and what the server knows about it: the text, the parsed file, the diagnostics and
+//! the symbol table, recomputed from scratch on every change (a constitution is small: parsing and checking
+//! a few hundred lines takes well under a millisecond, so incremental analysis would buy nothing).
+//!
+//! The diagnostics follow the policy of [`crate::pipeline::parse_and_check`]: the checker's diagnostics
+//! are reported only for a file without syntax errors (a clause dropped by the tolerant parser would
+//! otherwise show up again as an unknown predicate). The symbol table is built in either case, from the
+//! items that did parse, so hover and completion keep working while the user is half-way through a
+//! clause. Diagnostics become LSP diagnostics with their code, severity, message (the label, `help:` and
+//! `note:` lines appended), and secondary labels as related information.
+
+use super::position::PositionIndex;
+use coco_compiler::check::{self, CheckReport, Symbols};
+use coco_compiler::stdlib::Builtins;
+use coco_grammar::diagnostic::has_errors;
+use coco_grammar::{ast, Diagnostic, Severity};
+use lsp_types::{
+    DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString, Position, Range,
+    TextDocumentContentChangeEvent, Uri,
+};
+
+/// An open document, analysed.
+#[derive(Debug)]
+pub struct Document {
+    pub uri: Uri,
+    pub text: String,
+    pub index: PositionIndex,
+    pub file: ast::SourceFile,
+    pub diagnostics: Vec<Diagnostic>,
+    pub symbols: Symbols,
+}
+
+impl Document {
+    /// Parses and checks `text`.
+    pub fn analyse(uri: Uri, text: String, builtins: &Builtins) -> Document {
+        let (file, mut diagnostics) = coco_grammar::parse(&text);
+        let syntax_ok = !has_errors(&diagnostics);
+        let CheckReport {
+            diagnostics: check_diagnostics,
+            symbols,
+        } = check::check_with_builtins(&file, &check::CheckConfig::default(), builtins);
+        if syntax_ok {
+            diagnostics.extend(check_diagnostics);
+        }
+        crate::pipeline::sort_diagnostics(&mut diagnostics);
+        Document {
+            uri,
+            index: PositionIndex::new(&text),
+            text,
+            file,
+            diagnostics,
+            symbols,
+        }
+    }
+
+    /// The text after applying the changes of a `didChange` in order: a change without a range replaces the
+    /// whole text (the full sync the server asks for); one with a range replaces that range.
+    pub fn changed_text(&self, changes: Vec<TextDocumentContentChangeEvent>) -> String {
+        let mut text = self.text.clone();
+        for change in changes {
+            match change.range {
+                None => text = change.text,
+                Some(range) => {
+                    let index = PositionIndex::new(&text);
+                    let start = index.offset(&text, range.start);
+                    let end = index.offset(&text, range.end).max(start);
+                    text.replace_range(start..end, &change.text);
+                }
+            }
+        }
+        text
+    }
+
+    pub fn range(&self, span: coco_grammar::Span) -> Range {
+        self.index.range(&self.text, span)
+    }
+
+    pub fn offset(&self, position: Position) -> usize {
+        self.index.offset(&self.text, position)
+    }
+
+    /// The source text under a span (empty when the span does not fit the text).
+    pub fn slice(&self, span: coco_grammar::Span) -> &str {
+        self.text.get(span.range()).unwrap_or("")
+    }
+
+    /// The diagnostics as the protocol has them.
+    pub fn lsp_diagnostics(&self) -> Vec<lsp_types::Diagnostic> {
+        self.diagnostics
+            .iter()
+            .map(|diagnostic| self.lsp_diagnostic(diagnostic))
+            .collect()
+    }
+
+    fn lsp_diagnostic(&self, diagnostic: &Diagnostic) -> lsp_types::Diagnostic {
+        let mut message = diagnostic.message.clone();
+        if !diagnostic.label.is_empty() && diagnostic.label != diagnostic.message {
+            message.push_str(&format!("\n{}", diagnostic.label));
+        }
+        if let Some(help) = &diagnostic.help {
+            message.push_str(&format!("\nhelp: {help}"));
+        }
+        for note in &diagnostic.notes {
+            message.push_str(&format!("\nnote: {note}"));
+        }
+        let related: Vec<DiagnosticRelatedInformation> = diagnostic
+            .secondary
+            .iter()
+            .map(|label| DiagnosticRelatedInformation {
+                location: Location::new(self.uri.clone(), self.range(label.span)),
+                message: label.message.clone(),
+            })
+            .collect();
+        lsp_types::Diagnostic {
+            range: self.range(diagnostic.span),
+            severity: Some(match diagnostic.severity {
+                Severity::Error => DiagnosticSeverity::ERROR,
+                Severity::Warning => DiagnosticSeverity::WARNING,
+            }),
+            code: Some(NumberOrString::String(diagnostic.code.as_str().to_string())),
+            source: Some("coco".to_string()),
+            message,
+            related_information: (!related.is_empty()).then_some(related),
+            ..lsp_types::Diagnostic::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::str::FromStr;
+
+    fn document(text: &str) -> Result<Document, String> {
+        let uri = Uri::from_str("file:///tmp/test.coco").map_err(|error| error.to_string())?;
+        Ok(Document::analyse(
+            uri,
+            text.to_string(),
+            &coco_compiler::stdlib::builtins(),
+        ))
+    }
+
+    #[test]
+    fn checker_diagnostics_carry_code_and_utf16_range() -> Result<(), String> {
+        let diagnostics = document("% é\nb :- nope.\nquery(b).\n")?.lsp_diagnostics();
+        let first = diagnostics.first().ok_or("no diagnostic")?;
+        assert_eq!(
+            first.code,
+            Some(NumberOrString::String("E0101".to_string()))
+        );
+        assert_eq!(
+            first.range,
+            Range::new(Position::new(1, 5), Position::new(1, 9))
+        );
+        assert_eq!(first.severity, Some(DiagnosticSeverity::ERROR));
+        Ok(())
+    }
+
+    #[test]
+    fn a_syntax_error_hides_checker_diagnostics_but_keeps_symbols() -> Result<(), String> {
+        let document = document("a.\nb :- a(.\nc :- a.\nquery(c).\n")?;
+        let codes: Vec<&str> = document
+            .diagnostics
+            .iter()
+            .map(|diagnostic| diagnostic.code.as_str())
+            .collect();
+        assert!(
+            !codes.is_empty() && codes.iter().all(|code| code.starts_with("E00")),
+            "{codes:?}"
+        );
+        assert!(document
+            .symbols
+            .predicates
+            .contains_key(&check::PredicateKey::new("c", 0)));
+        Ok(())
+    }
+
+    #[test]
+    fn ranged_changes_splice_the_text() -> Result<(), String> {
+        let document = document("foo.\nbar.\n")?;
+        let change = TextDocumentContentChangeEvent {
+            range: Some(Range::new(Position::new(1, 0), Position::new(1, 3))),
+            range_length: None,
+            text: "baz".to_string(),
+        };
+        assert_eq!(document.changed_text(vec![change]), "foo.\nbaz.\n");
+        let full = TextDocumentContentChangeEvent {
+            range: None,
+            range_length: None,
+            text: "new.".to_string(),
+        };
+        assert_eq!(document.changed_text(vec![full]), "new.");
+        Ok(())
+    }
+}

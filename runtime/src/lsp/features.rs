@@ -1,0 +1,330 @@
+//! The answers to the language requests, each a pure function of an analysed [`Document`]: hover, go to
+//! definition, completion and the document outline.
+//!
+//! All of them start from the checker's symbol table. Hover and definition find the symbol whose name token
+//! (a definition or a use) contains the cursor with `Symbols::symbol_at`, as a byte offset converted from
+//! the UTF-16 position; a cursor just past the end of a name (where editors put it after typing one) is
+//! looked up one byte earlier too. Hover shows a predicate's doc comment and its defining clauses as
+//! written, a builtin's signature, kind and doc, a doubt feature's domain. Definition goes to the head of
+//! the first defining clause, to a declaration in the file, or, for a stdlib builtin, to its declaration in
+//! the stdlib file when that file exists on disk with the text the binary embeds. Completion offers every
+//! predicate and builtin the file can see and the directive keywords; the outline has one entry per
+//! predicate (at its first clause), doubt feature, query and evidence, in file order.
+
+use super::document::Document;
+use coco_compiler::check::{PredicateKey, PredicateKind, SymbolAt};
+use coco_compiler::stdlib;
+use coco_grammar::{ast, Span};
+use lsp_types::{
+    CompletionItem, CompletionItemKind, CompletionItemLabelDetails, DocumentSymbol, Documentation,
+    Hover, HoverContents, Location, MarkupContent, MarkupKind, Position, SymbolKind, Uri,
+};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// At most this many defining clauses are shown in a hover; the rest are counted.
+const MAX_HOVER_CLAUSES: usize = 5;
+
+/// The symbol under the cursor and the span of its name token there.
+fn symbol_at(document: &Document, position: Position) -> Option<(SymbolAt<'_>, Span)> {
+    let offset = u32::try_from(document.offset(position)).ok()?;
+    let symbols = &document.symbols;
+    let found = symbols
+        .symbol_at(offset)
+        .map(|symbol| (symbol, offset))
+        .or_else(|| {
+            let before = offset.checked_sub(1)?;
+            symbols.symbol_at(before).map(|symbol| (symbol, before))
+        })?;
+    let (symbol, offset) = found;
+    let covers = |span: &Span| span.start <= offset && offset < span.end;
+    let span = match symbol {
+        SymbolAt::Predicate(key) => symbols.predicates.get(key).and_then(|predicate| {
+            let heads = predicate.heads.iter();
+            let uses = predicate.uses.iter().map(|used| &used.span);
+            heads.chain(uses).find(|span| covers(span)).copied()
+        }),
+        SymbolAt::Builtin(key) => symbols.builtins.get(key).and_then(|builtin| {
+            let uses = builtin.uses.iter().map(|used| &used.span);
+            uses.into_iter().find(|span| covers(span)).copied()
+        }),
+        SymbolAt::DoubtFeature(name) => symbols
+            .doubt_features
+            .get(name)
+            .map(|feature| feature.name_span),
+    }?;
+    Some((symbol, span))
+}
+
+pub fn hover(document: &Document, position: Position) -> Option<Hover> {
+    let (symbol, span) = symbol_at(document, position)?;
+    let symbols = &document.symbols;
+    let markdown = match symbol {
+        SymbolAt::Predicate(key) => {
+            let predicate = symbols.predicates.get(key)?;
+            let mut text = format!("**{key}** ({})\n\n", kind_text(predicate.kind));
+            if let Some(doc) = &predicate.doc {
+                text.push_str(doc.trim());
+                text.push_str("\n\n");
+            }
+            text.push_str("```coco\n");
+            for clause_span in predicate.clauses.iter().take(MAX_HOVER_CLAUSES) {
+                text.push_str(document.slice(*clause_span).trim());
+                text.push('\n');
+            }
+            text.push_str("```");
+            let n_more = predicate.clauses.len().saturating_sub(MAX_HOVER_CLAUSES);
+            if n_more > 0 {
+                text.push_str(&format!("\n\n... and {n_more} more clauses"));
+            }
+            text
+        }
+        SymbolAt::Builtin(key) => {
+            let builtin = &symbols.builtins.get(key)?.builtin;
+            let origin = if builtin.file.is_empty() {
+                "declared in this file".to_string()
+            } else {
+                format!("builtin from `{}`", builtin.file)
+            };
+            let mut text = format!(
+                "```coco\n{}\n```\n\n**{key}**, {}, {origin}",
+                builtin.signature(),
+                builtin.kind.as_str()
+            );
+            if let Some(doc) = &builtin.doc {
+                text.push_str("\n\n");
+                text.push_str(doc.trim());
+            }
+            text
+        }
+        SymbolAt::DoubtFeature(name) => {
+            let feature = symbols.doubt_features.get(name)?;
+            format!(
+                "```coco\ndoubt_feature({name}, {}).\n```\n\ndoubt feature",
+                feature.domain
+            )
+        }
+    };
+    Some(Hover {
+        contents: HoverContents::Markup(MarkupContent {
+            kind: MarkupKind::Markdown,
+            value: markdown,
+        }),
+        range: Some(document.range(span)),
+    })
+}
+
+pub fn definition(document: &Document, position: Position) -> Option<Location> {
+    let (symbol, _) = symbol_at(document, position)?;
+    let symbols = &document.symbols;
+    match symbol {
+        SymbolAt::Predicate(key) => {
+            let head = symbols.predicates.get(key)?.heads.first()?;
+            Some(Location::new(document.uri.clone(), document.range(*head)))
+        }
+        SymbolAt::Builtin(key) => {
+            let builtin = &symbols.builtins.get(key)?.builtin;
+            if builtin.file.is_empty() {
+                return Some(Location::new(
+                    document.uri.clone(),
+                    document.range(builtin.name_span),
+                ));
+            }
+            stdlib_location(&builtin.file, builtin.name_span)
+        }
+        SymbolAt::DoubtFeature(name) => {
+            let feature = symbols.doubt_features.get(name)?;
+            Some(Location::new(
+                document.uri.clone(),
+                document.range(feature.name_span),
+            ))
+        }
+    }
+}
+
+/// The location of a span in a stdlib file, when the file exists where the sources were built and holds the
+/// text this binary embeds (so the range is right); a moved or edited checkout gives no location.
+fn stdlib_location(file: &str, span: Span) -> Option<Location> {
+    let (_, embedded) = stdlib::FILES.iter().find(|(path, _)| *path == file)?;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(file)
+        .canonicalize()
+        .ok()?;
+    let on_disk = std::fs::read_to_string(&path).ok()?;
+    if on_disk != *embedded {
+        return None;
+    }
+    let uri = file_uri(&path)?;
+    let index = super::position::PositionIndex::new(embedded);
+    Some(Location::new(uri, index.range(embedded, span)))
+}
+
+/// A `file://` URI for an absolute path, percent-encoding every byte outside the unreserved set and `/`.
+fn file_uri(path: &PathBuf) -> Option<Uri> {
+    let text = path.to_str()?;
+    let mut encoded = String::from("file://");
+    for byte in text.bytes() {
+        if byte.is_ascii_alphanumeric() || b"-._~/".contains(&byte) {
+            encoded.push(char::from(byte));
+        } else {
+            encoded.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    Uri::from_str(&encoded).ok()
+}
+
+/// The directive keywords offered besides the predicates.
+const DIRECTIVE_KEYWORDS: &[(&str, &str)] = &[
+    ("query", "query(Atom): ask for the probability of Atom"),
+    ("evidence", "evidence(Atom, true): condition on Atom"),
+    (
+        "doubt_feature",
+        "doubt_feature(Name, Domain): a feature the agent is unsure of",
+    ),
+    ("not", "not(Goal): negation as failure"),
+];
+
+pub fn completion(document: &Document) -> Vec<CompletionItem> {
+    let symbols = &document.symbols;
+    let mut items = Vec::new();
+    for (key, predicate) in &symbols.predicates {
+        items.push(CompletionItem {
+            label: key.name.clone(),
+            label_details: Some(arity_details(key, kind_text(predicate.kind))),
+            kind: Some(CompletionItemKind::FUNCTION),
+            detail: Some(format!("{key} ({})", kind_text(predicate.kind))),
+            documentation: predicate.doc.as_ref().map(|doc| markdown(doc.trim())),
+            sort_text: Some(format!("0 {key}")),
+            ..CompletionItem::default()
+        });
+    }
+    for (key, symbol) in &symbols.builtins {
+        let builtin = &symbol.builtin;
+        items.push(CompletionItem {
+            label: key.name.clone(),
+            label_details: Some(arity_details(key, builtin.kind.as_str())),
+            kind: Some(CompletionItemKind::FUNCTION),
+            detail: Some(format!("{} ({})", builtin.signature(), builtin.kind.as_str())),
+            documentation: builtin.doc.as_ref().map(|doc| markdown(doc.trim())),
+            sort_text: Some(format!("1 {key}")),
+            ..CompletionItem::default()
+        });
+    }
+    for (keyword, detail) in DIRECTIVE_KEYWORDS {
+        items.push(CompletionItem {
+            label: keyword.to_string(),
+            kind: Some(CompletionItemKind::KEYWORD),
+            detail: Some(detail.to_string()),
+            sort_text: Some(format!("2 {keyword}")),
+            ..CompletionItem::default()
+        });
+    }
+    items
+}
+
+fn arity_details(key: &PredicateKey, description: &str) -> CompletionItemLabelDetails {
+    CompletionItemLabelDetails {
+        detail: Some(format!("/{}", key.arity)),
+        description: Some(description.to_string()),
+    }
+}
+
+fn markdown(text: &str) -> Documentation {
+    Documentation::MarkupContent(MarkupContent {
+        kind: MarkupKind::Markdown,
+        value: text.to_string(),
+    })
+}
+
+fn kind_text(kind: PredicateKind) -> &'static str {
+    match kind {
+        PredicateKind::Logical => "logical",
+        PredicateKind::Probabilistic => "probabilistic",
+        PredicateKind::Distributional => "distributional",
+    }
+}
+
+pub fn document_symbols(document: &Document) -> Vec<DocumentSymbol> {
+    let symbols = &document.symbols;
+    // (start, symbol): sorted by position at the end, so the outline follows the file.
+    let mut outline: Vec<(u32, DocumentSymbol)> = Vec::new();
+    for (key, predicate) in &symbols.predicates {
+        let (Some(clause), Some(head)) = (predicate.clauses.first(), predicate.heads.first()) else {
+            continue;
+        };
+        let n_clauses = predicate.clauses.len();
+        let detail = format!(
+            "{}, {n_clauses} clause{}",
+            kind_text(predicate.kind),
+            if n_clauses == 1 { "" } else { "s" }
+        );
+        outline.push((
+            clause.start,
+            outline_entry(document, key.to_string(), detail, SymbolKind::FUNCTION, *clause, *head),
+        ));
+    }
+    for (name, feature) in &symbols.doubt_features {
+        outline.push((
+            feature.span.start,
+            outline_entry(
+                document,
+                name.clone(),
+                format!("doubt feature {}", feature.domain),
+                SymbolKind::ENUM,
+                feature.span,
+                feature.name_span,
+            ),
+        ));
+    }
+    for item in &document.file.items {
+        let (atom, what) = match item {
+            ast::Item::Query(query) => (&query.atom, "query"),
+            ast::Item::Evidence(evidence) => (&evidence.atom, "evidence"),
+            _ => continue,
+        };
+        let span = item.span();
+        outline.push((
+            span.start,
+            outline_entry(
+                document,
+                format!("{what}({})", coco_grammar::print::term(atom)),
+                what.to_string(),
+                SymbolKind::EVENT,
+                span,
+                atom.span,
+            ),
+        ));
+    }
+    outline.sort_by(|a, b| (a.0, &a.1.name).cmp(&(b.0, &b.1.name)));
+    outline.into_iter().map(|(_, symbol)| symbol).collect()
+}
+
+fn outline_entry(
+    document: &Document,
+    name: String,
+    detail: String,
+    kind: SymbolKind,
+    span: Span,
+    name_span: Span,
+) -> DocumentSymbol {
+    // The selection range must lie inside the range; a span that does not (a quirk of a recovered
+    // parse) selects the whole entry instead of giving the client a malformed symbol.
+    let name_span = if span.start <= name_span.start && name_span.end <= span.end {
+        name_span
+    } else {
+        span
+    };
+    #[allow(deprecated)]
+    DocumentSymbol {
+        name,
+        detail: Some(detail),
+        kind,
+        tags: None,
+        // Deprecated in the protocol in favour of `tags`, but still a field of the struct.
+        deprecated: None,
+        range: document.range(span),
+        selection_range: document.range(name_span),
+        children: None,
+    }
+}
