@@ -33,8 +33,9 @@ use lsp_types::request::{
 };
 use lsp_types::{
     CompletionOptions, CompletionResponse, DocumentSymbolResponse, GotoDefinitionResponse,
-    HoverProviderCapability, InitializeResult, OneOf, PositionEncodingKind, PublishDiagnosticsParams,
-    ServerCapabilities, ServerInfo, TextDocumentSyncCapability, TextDocumentSyncKind, Uri,
+    HoverProviderCapability, InitializeResult, OneOf, PositionEncodingKind,
+    PublishDiagnosticsParams, ServerCapabilities, ServerInfo, TextDocumentSyncCapability,
+    TextDocumentSyncKind, Uri,
 };
 use serde::de::DeserializeOwned;
 use serde_json::Value;
@@ -154,7 +155,8 @@ fn params<P: DeserializeOwned>(method: &str, params: Value) -> Result<P, Respons
 }
 
 fn to_value(result: impl serde::Serialize) -> Result<Value, ResponseError> {
-    serde_json::to_value(result).map_err(|problem| error(ErrorCode::InternalError, problem.to_string()))
+    serde_json::to_value(result)
+        .map_err(|problem| error(ErrorCode::InternalError, problem.to_string()))
 }
 
 impl Server {
@@ -226,7 +228,10 @@ impl Server {
 
     /// Handles a notification; returns the notifications to send (published diagnostics).
     fn notification(&mut self, notification: Notification) -> Vec<Notification> {
-        let Notification { method, params: raw } = notification;
+        let Notification {
+            method,
+            params: raw,
+        } = notification;
         if self.state != State::Running {
             return Vec::new();
         }
@@ -241,7 +246,10 @@ impl Server {
                 params::<lsp_types::DidChangeTextDocumentParams>(&method, raw).map(|change| {
                     let uri = change.text_document.uri;
                     let Some(document) = self.documents.get(&uri) else {
-                        log(&format!("change of a document that is not open: {}", uri.as_str()));
+                        log(&format!(
+                            "change of a document that is not open: {}",
+                            uri.as_str()
+                        ));
                         return Vec::new();
                     };
                     let text = document.changed_text(change.content_changes);
@@ -273,7 +281,11 @@ impl Server {
     }
 }
 
-fn publish(uri: Uri, diagnostics: Vec<lsp_types::Diagnostic>, version: Option<i32>) -> Notification {
+fn publish(
+    uri: Uri,
+    diagnostics: Vec<lsp_types::Diagnostic>,
+    version: Option<i32>,
+) -> Notification {
     let publish_params = PublishDiagnosticsParams {
         uri,
         diagnostics,

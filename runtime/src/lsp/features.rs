@@ -19,7 +19,7 @@ use lsp_types::{
     CompletionItem, CompletionItemKind, CompletionItemLabelDetails, DocumentSymbol, Documentation,
     Hover, HoverContents, Location, MarkupContent, MarkupKind, Position, SymbolKind, Uri,
 };
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::str::FromStr;
 
 /// At most this many defining clauses are shown in a hover; the rest are counted.
@@ -69,8 +69,14 @@ pub fn hover(document: &Document, position: Position) -> Option<Hover> {
             }
             text.push_str("```coco\n");
             for clause_span in predicate.clauses.iter().take(MAX_HOVER_CLAUSES) {
-                text.push_str(document.slice(*clause_span).trim());
-                text.push('\n');
+                // A clause's span ends before its full stop.
+                let clause_text = document.slice(*clause_span).trim();
+                text.push_str(clause_text);
+                text.push_str(if clause_text.ends_with('.') {
+                    "\n"
+                } else {
+                    ".\n"
+                });
             }
             text.push_str("```");
             let n_more = predicate.clauses.len().saturating_sub(MAX_HOVER_CLAUSES);
@@ -161,7 +167,7 @@ fn stdlib_location(file: &str, span: Span) -> Option<Location> {
 }
 
 /// A `file://` URI for an absolute path, percent-encoding every byte outside the unreserved set and `/`.
-fn file_uri(path: &PathBuf) -> Option<Uri> {
+fn file_uri(path: &Path) -> Option<Uri> {
     let text = path.to_str()?;
     let mut encoded = String::from("file://");
     for byte in text.bytes() {
@@ -205,7 +211,11 @@ pub fn completion(document: &Document) -> Vec<CompletionItem> {
             label: key.name.clone(),
             label_details: Some(arity_details(key, builtin.kind.as_str())),
             kind: Some(CompletionItemKind::FUNCTION),
-            detail: Some(format!("{} ({})", builtin.signature(), builtin.kind.as_str())),
+            detail: Some(format!(
+                "{} ({})",
+                builtin.signature(),
+                builtin.kind.as_str()
+            )),
             documentation: builtin.doc.as_ref().map(|doc| markdown(doc.trim())),
             sort_text: Some(format!("1 {key}")),
             ..CompletionItem::default()
@@ -250,7 +260,8 @@ pub fn document_symbols(document: &Document) -> Vec<DocumentSymbol> {
     // (start, symbol): sorted by position at the end, so the outline follows the file.
     let mut outline: Vec<(u32, DocumentSymbol)> = Vec::new();
     for (key, predicate) in &symbols.predicates {
-        let (Some(clause), Some(head)) = (predicate.clauses.first(), predicate.heads.first()) else {
+        let (Some(clause), Some(head)) = (predicate.clauses.first(), predicate.heads.first())
+        else {
             continue;
         };
         let n_clauses = predicate.clauses.len();
@@ -261,7 +272,14 @@ pub fn document_symbols(document: &Document) -> Vec<DocumentSymbol> {
         );
         outline.push((
             clause.start,
-            outline_entry(document, key.to_string(), detail, SymbolKind::FUNCTION, *clause, *head),
+            outline_entry(
+                document,
+                key.to_string(),
+                detail,
+                SymbolKind::FUNCTION,
+                *clause,
+                *head,
+            ),
         ));
     }
     for (name, feature) in &symbols.doubt_features {

@@ -129,7 +129,11 @@ fn classify(text: &str) -> Incoming {
         }
     };
     let Value::Object(mut object) = value else {
-        return malformed(Value::Null, INVALID_REQUEST, "a message must be a JSON object");
+        return malformed(
+            Value::Null,
+            INVALID_REQUEST,
+            "a message must be a JSON object",
+        );
     };
     let raw_id = object.remove("id");
     let params = object.remove("params").unwrap_or(Value::Null);
@@ -214,7 +218,9 @@ mod tests {
             .iter()
             .map(|incoming| match incoming {
                 Incoming::Request(request) => format!("request {} {}", request.id, request.method),
-                Incoming::Notification(notification) => format!("notification {}", notification.method),
+                Incoming::Notification(notification) => {
+                    format!("notification {}", notification.method)
+                }
                 Incoming::Response => "response".to_string(),
                 Incoming::Malformed { id, code, .. } => format!("malformed {id} {code}"),
             })

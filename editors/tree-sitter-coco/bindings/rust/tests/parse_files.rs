@@ -67,8 +67,16 @@ fn problems(node: Node<'_>, text: &str, out: &mut Vec<String>) {
     }
 }
 
+fn parser() -> Result<Parser, String> {
+    let mut parser = Parser::new();
+    parser
+        .set_language(&language())
+        .map_err(|error| format!("the tree-sitter runtime refuses the parser: {error}"))?;
+    Ok(parser)
+}
+
 #[test]
-fn every_example_and_stdlib_file_parses_without_errors() {
+fn every_example_and_stdlib_file_parses_without_errors() -> Result<(), String> {
     let root = repo_root();
     let mut paths = files_below(&root.join("examples"), &["coco", "pl"], true);
     paths.extend(files_below(&root.join("stdlib"), &["coco"], false));
@@ -77,22 +85,27 @@ fn every_example_and_stdlib_file_parses_without_errors() {
         "expected the examples and stdlib files, found {paths:?}"
     );
 
-    let mut parser = Parser::new();
-    parser
-        .set_language(&language())
-        .unwrap_or_else(|error| panic!("the tree-sitter runtime refuses the parser: {error}"));
+    let mut parser = parser()?;
     let mut failures = Vec::new();
     for path in &paths {
         let text = std::fs::read_to_string(path)
-            .unwrap_or_else(|error| panic!("cannot read {}: {error}", path.display()));
+            .map_err(|error| format!("cannot read {}: {error}", path.display()))?;
         let Some(tree) = parser.parse(&text, None) else {
             failures.push(format!("{}: no tree", path.display()));
             continue;
         };
         let mut found = Vec::new();
         problems(tree.root_node(), &text, &mut found);
-        let shown = path.strip_prefix(&root).unwrap_or(path).display().to_string();
-        failures.extend(found.into_iter().map(|problem| format!("{shown}:{problem}")));
+        let shown = path
+            .strip_prefix(&root)
+            .unwrap_or(path)
+            .display()
+            .to_string();
+        failures.extend(
+            found
+                .into_iter()
+                .map(|problem| format!("{shown}:{problem}")),
+        );
     }
     assert!(
         failures.is_empty(),
@@ -100,15 +113,13 @@ fn every_example_and_stdlib_file_parses_without_errors() {
         failures.len(),
         failures.join("\n")
     );
+    Ok(())
 }
 
 #[test]
-fn a_broken_clause_is_an_error_node() {
+fn a_broken_clause_is_an_error_node() -> Result<(), String> {
     // The check above is only worth something if the parser does report errors.
-    let mut parser = Parser::new();
-    parser
-        .set_language(&language())
-        .unwrap_or_else(|error| panic!("the tree-sitter runtime refuses the parser: {error}"));
+    let mut parser = parser()?;
     let text = "a :- b(.\n";
     let tree = parser.parse(text, None);
     let mut found = Vec::new();
@@ -116,21 +127,36 @@ fn a_broken_clause_is_an_error_node() {
         problems(tree.root_node(), text, &mut found);
     }
     assert!(!found.is_empty(), "no error node in {text:?}");
+    Ok(())
 }
 
 #[test]
-fn the_highlight_queries_compile_against_the_grammar() {
-    let query = Query::new(&language(), tree_sitter_coco::HIGHLIGHTS_QUERY);
-    let query = query.unwrap_or_else(|error| panic!("highlights.scm: {error}"));
+fn the_highlight_queries_compile_against_the_grammar() -> Result<(), String> {
+    let query = Query::new(&language(), tree_sitter_coco::HIGHLIGHTS_QUERY)
+        .map_err(|error| format!("highlights.scm: {error}"))?;
     let names = query.capture_names();
-    for expected in ["function", "function.builtin", "keyword.directive", "comment"] {
-        assert!(names.contains(&expected), "no @{expected} capture in {names:?}");
+    for expected in [
+        "function",
+        "function.builtin",
+        "keyword.directive",
+        "comment",
+    ] {
+        assert!(
+            names.contains(&expected),
+            "no @{expected} capture in {names:?}"
+        );
     }
+    Ok(())
 }
 
 #[test]
 fn the_node_types_name_the_clause_kinds() {
-    for kind in ["clause", "directive", "distributional_head", "annotated_disjunction"] {
+    for kind in [
+        "clause",
+        "directive",
+        "distributional_head",
+        "annotated_disjunction",
+    ] {
         assert!(
             tree_sitter_coco::NODE_TYPES.contains(&format!("\"{kind}\"")),
             "node-types.json lacks {kind}"
