@@ -241,6 +241,12 @@ struct Expect {
     scopes: &'static [&'static str],
 }
 
+/// A line of the sample and its tokens: (text, scope prefixes), in order along the line.
+type SampleLine = (
+    &'static str,
+    &'static [(&'static str, &'static [&'static str])],
+);
+
 /// A sample of the language built from the lexer's and stdlib's lists, and what each token must be.
 fn textmate_sample() -> (String, Vec<Expect>) {
     let mut lines: Vec<String> = Vec::new();
@@ -254,7 +260,7 @@ fn textmate_sample() -> (String, Vec<Expect>) {
         })
     };
 
-    let fixed: &[(&str, &[(&str, &[&str])])] = &[
+    let fixed: &[SampleLine] = &[
         (
             "%! A doc comment.",
             &[("%!", &["comment.line.documentation"])],
