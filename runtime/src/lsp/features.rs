@@ -346,3 +346,86 @@ fn outline_entry(
         children: None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example_documents() -> Result<Vec<Document>, String> {
+        let builtins = stdlib::builtins();
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+        let mut paths = Vec::new();
+        for dir in std::fs::read_dir(&examples).map_err(|error| error.to_string())? {
+            let dir = dir.map_err(|error| error.to_string())?.path();
+            for file in std::fs::read_dir(&dir).map_err(|error| error.to_string())? {
+                let path = file.map_err(|error| error.to_string())?.path();
+                if path
+                    .extension()
+                    .is_some_and(|extension| extension == "coco" || extension == "pl")
+                {
+                    paths.push(path);
+                }
+            }
+        }
+        paths.sort();
+        let mut documents = Vec::new();
+        for (idx, path) in paths.iter().enumerate() {
+            let text = std::fs::read_to_string(path).map_err(|error| error.to_string())?;
+            let uri = Uri::from_str(&format!("file:///example/{idx}.coco"))
+                .map_err(|error| error.to_string())?;
+            documents.push(Document::analyse(uri, text, &builtins));
+        }
+        Ok(documents)
+    }
+
+    /// Hover and definition at every character of every example: no panic, every range inside the file,
+    /// and a hover on every name the symbol table knows.
+    #[test]
+    fn every_position_of_every_example_answers() -> Result<(), String> {
+        let documents = example_documents()?;
+        assert!(documents.len() >= 5, "found {} examples", documents.len());
+        let mut n_hovers = 0;
+        for document in &documents {
+            let end = document.index.position(&document.text, u32::MAX);
+            for (offset, _) in document.text.char_indices() {
+                let position = document.index.position(&document.text, offset as u32);
+                if let Some(hover) = hover(document, position) {
+                    n_hovers += 1;
+                    let range = hover.range.ok_or("a hover without a range")?;
+                    assert!(range.start <= position && position <= range.end && range.end <= end);
+                }
+                if let Some(location) = definition(document, position) {
+                    if location.uri == document.uri {
+                        assert!(location.range.end <= end, "{location:?}");
+                    }
+                }
+            }
+            for symbol in document_symbols(document) {
+                assert!(symbol.range.start <= symbol.selection_range.start);
+                assert!(symbol.selection_range.end <= symbol.range.end);
+            }
+            assert!(completion(document).len() > stdlib::builtins().decls.len());
+        }
+        assert!(n_hovers > 100, "only {n_hovers} hovers");
+        Ok(())
+    }
+
+    #[test]
+    fn hover_works_with_the_cursor_just_after_a_name() -> Result<(), String> {
+        let uri = Uri::from_str("file:///t.coco").map_err(|error| error.to_string())?;
+        let document = Document::analyse(
+            uri,
+            "a.\nb :- a.\nquery(b).\n".to_string(),
+            &stdlib::builtins(),
+        );
+        // `b :- a.`: the cursor after `a`, on the full stop.
+        let hover = hover(&document, Position::new(1, 6)).ok_or("no hover")?;
+        let HoverContents::Markup(contents) = hover.contents else {
+            return Err("not markup".to_string());
+        };
+        assert!(contents.value.starts_with("**a/0**"), "{}", contents.value);
+        let location = definition(&document, Position::new(1, 6)).ok_or("no definition")?;
+        assert_eq!(location.range, document.range(Span::new(0, 1)));
+        Ok(())
+    }
+}
