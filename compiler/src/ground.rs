@@ -206,6 +206,10 @@ struct Table {
     n_vars: u32,
     answers: Vec<AtomId>,
     answer_set: BTreeSet<AtomId>,
+    /// The pass in which the table was last evaluated (0: never).
+    evaluated_pass: usize,
+    /// True while the table is being evaluated (a call of it then reads its current answers).
+    on_stack: bool,
 }
 
 #[derive(Clone)]
@@ -240,6 +244,14 @@ struct Grounder<'a> {
     diagnostics: Vec<Diagnostic>,
     reported: BTreeSet<(u32, Code)>,
     overflow: bool,
+    /// The current fixpoint pass (from 1).
+    pass: usize,
+    /// Per clause: how many positive calls of its own predicate its body makes.
+    self_calls: Vec<usize>,
+    /// Semi-naive re-evaluation: a call of this table reads only its answers from this index on.
+    delta: Option<(usize, usize)>,
+    /// Tables that gained answers in the current pass.
+    grew_in_pass: BTreeSet<usize>,
 }
 
 /// Grounds the program for its queries and evidence. Errors are diagnostics; the result is `None` when
@@ -272,6 +284,10 @@ pub fn ground(
         diagnostics: Vec::new(),
         reported: BTreeSet::new(),
         overflow: false,
+        pass: 0,
+        self_calls: Vec::new(),
+        delta: None,
+        grew_in_pass: BTreeSet::new(),
     };
     grounder.index();
     let query_tables: Vec<usize> = input
@@ -288,14 +304,35 @@ pub fn ground(
     let mut passes = 0;
     loop {
         passes += 1;
+        grounder.pass = passes;
         grounder.rules.clear();
         grounder.random_vars.clear();
         let mut changed = false;
         let mut idx = 0;
         while idx < grounder.tables.len() && !grounder.overflow {
-            changed |= grounder.evaluate(idx);
+            // A table evaluated earlier in this pass (eagerly, by its first call) is not evaluated again:
+            // if anything grew since, `changed` is set and the next pass sees it.
+            let done = grounder
+                .tables
+                .get(idx)
+                .is_some_and(|t| t.evaluated_pass == passes);
+            if !done {
+                changed |= grounder.evaluate(idx);
+            } else if grounder.grew_in_pass.contains(&idx) {
+                changed = true;
+            }
             idx += 1;
         }
+        if std::env::var_os("COCO_DEBUG_GROUND").is_some() {
+            let grew: Vec<String> = grounder
+                .grew_in_pass
+                .iter()
+                .filter_map(|&i| grounder.tables.get(i))
+                .map(|t| term::term_text(&grounder.interner, &t.call))
+                .collect();
+            eprintln!("pass {passes}: grew {grew:?}");
+        }
+        grounder.grew_in_pass.clear();
         if grounder.overflow || passes >= input.limits.max_passes {
             let span = input.queries.first().map_or(Span::default(), |q| q.2);
             grounder.diagnostics.push(
@@ -311,6 +348,13 @@ pub fn ground(
         if !changed {
             break;
         }
+    }
+    if std::env::var_os("COCO_DEBUG_GROUND").is_some() {
+        eprintln!(
+            "passes {passes} tables {} atoms {}",
+            grounder.tables.len(),
+            grounder.atoms.len()
+        );
     }
 
     let mut queries = Vec::new();
@@ -386,6 +430,25 @@ pub fn ground(
 
 impl Grounder<'_> {
     fn index(&mut self) {
+        self.self_calls = self
+            .input
+            .clauses
+            .iter()
+            .map(|clause| {
+                let key = match &clause.head {
+                    ClauseHead::Atom { atom, .. } | ClauseHead::Distribution { atom, .. } => {
+                        atom.functor()
+                    }
+                    ClauseHead::Disjunction(choices) => {
+                        choices.first().and_then(|(_, atom)| atom.functor())
+                    }
+                };
+                match (&clause.body, key) {
+                    (Some(body), Some(key)) => count_positive_calls(body, key),
+                    _ => 0,
+                }
+            })
+            .collect();
         for (idx, clause) in self.input.clauses.iter().enumerate() {
             let heads: Vec<&T> = match &clause.head {
                 ClauseHead::Atom { atom, .. } => vec![atom],
@@ -463,6 +526,8 @@ impl Grounder<'_> {
             n_vars,
             answers: Vec::new(),
             answer_set: BTreeSet::new(),
+            evaluated_pass: 0,
+            on_stack: false,
         });
         self.table_index.insert(key, self.tables.len() - 1);
         self.tables.len() - 1
@@ -476,7 +541,40 @@ impl Grounder<'_> {
     }
 
     /// Re-evaluates one table against the current answers; true when it gained answers.
+    /// Evaluates one table to a local fixpoint: once in full, then again (semi-naively: a clause that calls
+    /// its own predicate once joins only the answers new since the previous round) while it gains answers.
+    /// A recursive predicate thus closes within one pass instead of gaining one level per pass.
     fn evaluate(&mut self, table_idx: usize) -> bool {
+        let Some(table) = self.tables.get_mut(table_idx) else {
+            return false;
+        };
+        table.evaluated_pass = self.pass;
+        table.on_stack = true;
+        let saved_delta = self.delta.take();
+        let mut gained_any = false;
+        let mut delta_start = None;
+        loop {
+            let before = self.tables.get(table_idx).map_or(0, |t| t.answers.len());
+            let gained = self.evaluate_once(table_idx, delta_start);
+            gained_any |= gained;
+            if !gained || self.overflow {
+                break;
+            }
+            delta_start = Some(before);
+        }
+        self.delta = saved_delta;
+        if let Some(table) = self.tables.get_mut(table_idx) {
+            table.on_stack = false;
+        }
+        if gained_any {
+            self.grew_in_pass.insert(table_idx);
+        }
+        gained_any
+    }
+
+    /// One round over the clauses. With `delta_start`, only clauses that call their own predicate exactly
+    /// once run, reading only this table's answers from `delta_start` on (the others gained nothing new).
+    fn evaluate_once(&mut self, table_idx: usize, delta_start: Option<usize>) -> bool {
         let Some(table) = self.tables.get(table_idx) else {
             return false;
         };
@@ -491,6 +589,12 @@ impl Grounder<'_> {
             let Some(clause) = self.input.clauses.get(clause_idx) else {
                 continue;
             };
+            let self_calls = self.self_calls.get(clause_idx).copied().unwrap_or(0);
+            match delta_start {
+                Some(start) if self_calls == 1 => self.delta = Some((table_idx, start)),
+                Some(_) if self_calls == 0 => continue,
+                _ => self.delta = None,
+            }
             let mut subst = Subst::default();
             subst.fresh(n_call_vars);
             let offset = subst.fresh(clause.n_vars);
@@ -1032,10 +1136,24 @@ impl Grounder<'_> {
             return Vec::new();
         }
         let table_idx = self.table_for(&goal, 0);
+        let needs_evaluation = self
+            .tables
+            .get(table_idx)
+            .is_some_and(|t| t.evaluated_pass != self.pass && !t.on_stack);
+        if needs_evaluation {
+            // Evaluate a called table now, so that its answers are there for this call.
+            let saved_delta = self.delta.take();
+            self.evaluate(table_idx);
+            self.delta = saved_delta;
+        }
+        let from = match self.delta {
+            Some((delta_table, start)) if delta_table == table_idx => start,
+            _ => 0,
+        };
         let answers = self
             .tables
             .get(table_idx)
-            .map(|t| t.answers.clone())
+            .map(|t| t.answers.get(from..).unwrap_or(&[]).to_vec())
             .unwrap_or_default();
         let mut out = Vec::new();
         for answer in answers {
@@ -1060,6 +1178,20 @@ fn compare(op: CompareOp, a: f64, b: f64) -> bool {
         CompareOp::Ge => a >= b,
         CompareOp::Eq => a == b,
         CompareOp::Ne => a != b,
+    }
+}
+
+/// Positive calls of `key` in a body (calls under negation are not counted: they cannot be recursive in a
+/// stratified program). A disjunction head counts its first predicate only, so such clauses with several
+/// head predicates are treated conservatively by the caller (re-run in full).
+fn count_positive_calls(goal: &Goal, key: (Sym, usize)) -> usize {
+    match goal {
+        Goal::Call(term, _) => usize::from(term.functor() == Some(key)),
+        Goal::And(parts) | Goal::Or(parts) => parts
+            .iter()
+            .map(|part| count_positive_calls(part, key))
+            .sum(),
+        _ => 0,
     }
 }
 
