@@ -6,6 +6,9 @@
 //!   (`% error[E0010]`, see `expectations.rs`).
 //! - `tests/diagnostics/*.coco`: the same, for all diagnostics of the check pipeline.
 //! - `examples/**/*.coco` and `stdlib/*.coco`: the check pipeline reports nothing, not even a warning.
+//! - `tests/programs/*.pl|*.coco`: exact inference gives ProbLog 2's answers (the sibling `.out`), and the
+//!   circuit is well formed and survives the compiled-program file format (`programs.rs`);
+//!   `tests/programs/unsupported/` and `tests/programs/fixme/`: inline expectations, as for diagnostics.
 //! - `harness/...`: checks of the expectation matcher itself, and a property trial that checking and
 //!   rendering never panic (`render_fuzz.rs`).
 //!
@@ -15,6 +18,7 @@
 
 mod expectations;
 mod files;
+mod programs;
 mod render_fuzz;
 
 use coco_runtime::pipeline::{check_source, CheckConfig};
@@ -41,6 +45,21 @@ fn main() {
     for path in programs {
         trials.push(trial(&path, checks_clean));
     }
+    for path in programs::program_files(&root.join("tests/programs")) {
+        trials.push(trial(&path, program_answers));
+        let name = format!("{}/circuit", files::trial_name(&path));
+        trials.push(Trial::test(name, move || {
+            programs::circuit(&path, &display_name(&path)).map_err(Failed::from)
+        }));
+    }
+    for folder in ["tests/programs/unsupported", "tests/programs/fixme"] {
+        for path in programs::program_files(&root.join(folder)) {
+            trials.push(trial(&path, diagnostics));
+        }
+    }
+    trials.push(Trial::test("harness/programs/out_format", || {
+        programs::self_check().map_err(Failed::from)
+    }));
     for (name, check) in expectations::self_checks() {
         trials.push(Trial::test(
             format!("harness/expectations/{name}"),
@@ -123,6 +142,11 @@ fn diagnostics(path: &Path) -> Result<(), String> {
     let name = display_name(path);
     let diagnostics = check_source(&name, &source, &CheckConfig::default());
     expectations::match_expectations(&name, &source, &diagnostics)
+}
+
+/// A corpus program: the answers of its `.out` file.
+fn program_answers(path: &Path) -> Result<(), String> {
+    programs::answers(path, &display_name(path))
 }
 
 /// An example or stdlib file: checks without any diagnostic.
