@@ -1,28 +1,46 @@
 //! Top-down knowledge compilation of propositional formulas into a smooth decision-DNNF circuit.
 //!
-//! `compile` turns every root formula into one node of a shared [`Circuit`], memoising on the hash-consed
-//! formula id, so a subformula reached twice (from two roots, or after two different conditionings that end
-//! in the same residual formula) is compiled once. For a formula `f`:
-//! - constants and `var = k` atoms are leaves; `!(var = k)` is the sum of the other values' indicators;
-//!   a negated `and`/`or` is rewritten by De Morgan one level down;
-//! - a conjunction whose children fall into variable-disjoint groups (union-find over the variables) is the
-//!   product of the groups' compilations: decomposable by construction;
-//! - anything else branches on a variable of a top-level atom, else the one mentioned by the most top-level
-//!   children (ties: the smallest id):
-//!   `sum_k [var = k] * compile(f | var = k)`, deterministic by construction since the children carry
-//!   distinct values of one variable, and made smooth by padding each child with "sum over all values"
-//!   nodes for the variables the other children mention.
+//! `compile` turns every root formula into one node of a shared [`Circuit`]. The workhorse compiles a
+//! formula `f` *in a context* `(T, F)`: two circuit nodes over the same variables (disjoint from `f`'s),
+//! and the result stands for "if `f` then `T` else `F`". A root is compiled in the context `(1, 0)`, i.e.
+//! as itself. Results are memoised on the hash-consed formula id and the context, so a subformula reached
+//! twice in one context is compiled once. For a formula `f`:
+//! - `True` is `T` and `False` is `F`;
+//! - an `and`/`or` whose children fall into variable-disjoint groups `g_1 .. g_n` (union-find over the
+//!   variables, `knowledge/components.rs`) is a chain, compiled from the last group to the first:
+//!   `g_1 | rest` is "if `g_1` then `T` (padded for `rest`) else `rest`", and `g_1 & rest` is "if `g_1` then
+//!   `rest` else `F` (padded for `rest`)", where `rest` is `g_2 .. g_n` already compiled in the context.
+//!   Each step touches one group only, so a noisy-or of k causes takes O(k) time and nodes, with recursion
+//!   as deep as one group, not as long as the chain. A conjunction whose `F` is zero (a root) is simply the
+//!   product of its groups: decomposable by construction;
+//! - a negated `and`/`or` is rewritten by De Morgan one level down;
+//! - anything else (atoms, connected junctions) branches on a variable `v` of a top-level atom, else the one
+//!   mentioned by the most top-level children (ties: the smallest id):
+//!   `sum_k [v = k] * compile(f | v = k)`, deterministic by construction since the children carry distinct
+//!   values of one variable.
+//!
+//! Smoothness without per-node variable sets: every compiled node (unless it is the constant zero) mentions
+//! exactly the variables of its formula plus those of its context, so the padding a branch child needs is
+//! known from the formulas alone: the variables of `f` minus `v` minus those of `f | v = k`. Each compiled
+//! formula also carries a `pad`, a node equal to one over exactly the formula's variables, built with the
+//! same shape (one factor per chain group, one per branching); a child's missing variables are covered by
+//! the pads of siblings whose variables are all missing, and single leftover variables by "sum over all
+//! values" nodes. Chain tails share their padding: `pad(g_i .. g_n) = pad(g_i) * pad(g_i+1 .. g_n)`.
 //!
 //! Conditioning (`knowledge/condition.rs`) rebuilds only the part of `f` that mentions the variable, through
 //! the arena's simplifying constructors, so residual formulas shrink and hit the memo. Nothing enumerates
-//! worlds or models: a noisy-or of k facts compiles to O(k) nodes after O(k^2) conditioning work.
+//! worlds or models. Connected formulas still pay for re-flattening their top node at every branching (a
+//! long connected disjunction costs O(k^2) time, with O(k) nodes).
 //!
-//! Recursion depth grows with the number of nested branchings (at most the number of variables); very
-//! large programs should call `compile` on a thread with a generous stack.
+//! Recursion depth grows with the nesting depth of the formula and with the number of nested branchings
+//! inside one connected group, not with the length of a chain of disjoint groups; formulas nested tens of
+//! thousands of levels deep need `compile` on a thread with a generous stack.
 
+mod components;
 mod condition;
 
 use std::collections::HashMap;
+use std::rc::Rc;
 
 use crate::circuit::{Circuit, CircuitBuilder, NodeId};
 use crate::logic::{Formula, FormulaArena, FormulaId, RandomVar, VarId};
@@ -31,13 +49,24 @@ use condition::VarSets;
 /// Compiles all roots into one circuit (roots in the given order). The arena is cloned, so the caller's
 /// arena is left as it was.
 pub fn compile(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
+    let mut builder = CircuitBuilder::new(arena.vars().to_vec());
+    let one = builder.constant(1.0);
+    let root_context = Context {
+        on_true: one,
+        on_false: builder.constant(0.0),
+    };
     let mut compiler = Compiler {
         arena: arena.clone(),
-        builder: CircuitBuilder::new(arena.vars().to_vec()),
+        builder,
         memo: HashMap::new(),
         var_sets: VarSets::default(),
+        one,
+        root_context,
     };
-    let root_nodes: Vec<NodeId> = roots.iter().map(|root| compiler.compile(*root)).collect();
+    let root_nodes: Vec<NodeId> = roots
+        .iter()
+        .map(|root| compiler.compile(*root, root_context).node)
+        .collect();
     compiler
         .builder
         .finish(root_nodes)
@@ -49,134 +78,269 @@ fn empty_circuit(vars: &[RandomVar]) -> Circuit {
     Circuit::new(vars.to_vec(), Vec::new(), Vec::new()).unwrap_or_else(|_| empty_circuit(&[]))
 }
 
+/// "If the formula then `on_true` else `on_false`". Both nodes are zero or mention the same variables,
+/// none of which the formula compiled in this context mentions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct Context {
+    on_true: NodeId,
+    on_false: NodeId,
+}
+
+/// A formula compiled in a context: `node` mentions the formula's variables and the context's (or is
+/// zero); `pad` is one over exactly the formula's variables.
+#[derive(Clone, Copy, Debug)]
+struct Compiled {
+    node: NodeId,
+    pad: NodeId,
+}
+
 struct Compiler {
     arena: FormulaArena,
     builder: CircuitBuilder,
-    memo: HashMap<FormulaId, NodeId>,
+    memo: HashMap<(FormulaId, Context), Compiled>,
     var_sets: VarSets,
+    one: NodeId,
+    root_context: Context,
 }
 
 impl Compiler {
-    fn compile(&mut self, formula: FormulaId) -> NodeId {
-        if let Some(node) = self.memo.get(&formula) {
-            return *node;
-        }
-        let node = match self.arena.formula(formula).clone() {
-            Formula::True => self.builder.constant(1.0),
-            Formula::False => self.builder.constant(0.0),
-            Formula::Value(var, value) => self.builder.indicator(var, value),
-            Formula::Not(inner) => self.compile_not(formula, inner),
-            Formula::And(children) => match self.components(&children) {
-                Some(groups) => {
-                    let parts: Vec<FormulaId> = groups
-                        .into_iter()
-                        .map(|group| self.arena.and(group))
-                        .collect();
-                    let nodes: Vec<NodeId> =
-                        parts.into_iter().map(|part| self.compile(part)).collect();
-                    self.builder.product(nodes)
-                }
-                None => self.branch(formula),
+    fn compile(&mut self, formula: FormulaId, context: Context) -> Compiled {
+        match self.arena.formula(formula) {
+            Formula::True => Compiled {
+                node: context.on_true,
+                pad: self.one,
             },
-            Formula::Or(_) => self.branch(formula),
-        };
-        self.memo.insert(formula, node);
-        node
+            Formula::False => Compiled {
+                node: context.on_false,
+                pad: self.one,
+            },
+            _ => {
+                if let Some(done) = self.memo.get(&(formula, context)) {
+                    return *done;
+                }
+                let compiled = self.compile_uncached(formula, context);
+                self.memo.insert((formula, context), compiled);
+                compiled
+            }
+        }
     }
 
-    fn compile_not(&mut self, formula: FormulaId, inner: FormulaId) -> NodeId {
-        match self.arena.formula(inner).clone() {
-            Formula::Value(var, value) => {
-                let n_values = self.arena.var(var).map_or(0, RandomVar::n_values);
-                let others: Vec<NodeId> = (0..n_values)
-                    .filter(|other| *other != value)
-                    .map(|other| self.builder.indicator(var, other))
-                    .collect();
-                self.builder.sum(others)
-            }
+    fn compile_uncached(&mut self, formula: FormulaId, context: Context) -> Compiled {
+        match self.arena.formula(formula).clone() {
             Formula::And(children) => {
-                let negated: Vec<FormulaId> = children
-                    .into_iter()
-                    .map(|child| self.arena.not(child))
-                    .collect();
-                let dual = self.arena.or(negated);
-                self.compile(dual)
+                match components::components(&self.arena, &mut self.var_sets, &children) {
+                    Some(groups) => self.junction(groups, true, context),
+                    None => self.branch(formula, context),
+                }
             }
             Formula::Or(children) => {
-                let negated: Vec<FormulaId> = children
-                    .into_iter()
-                    .map(|child| self.arena.not(child))
-                    .collect();
-                let dual = self.arena.and(negated);
-                self.compile(dual)
+                match components::components(&self.arena, &mut self.var_sets, &children) {
+                    Some(groups) => self.junction(groups, false, context),
+                    None => self.branch(formula, context),
+                }
             }
-            // `not` folds these away; branching is correct for anything that slips through.
-            Formula::True | Formula::False | Formula::Not(_) => self.branch(formula),
+            Formula::Not(inner) => match self.arena.formula(inner).clone() {
+                Formula::And(children) => self.de_morgan(formula, &children, true, context),
+                Formula::Or(children) => self.de_morgan(formula, &children, false, context),
+                _ => self.branch(formula, context),
+            },
+            Formula::True | Formula::False | Formula::Value(..) => self.branch(formula, context),
         }
     }
 
-    /// `sum_k [var = k] * compile(f | var = k)` on the most frequent variable, smoothed.
-    fn branch(&mut self, formula: FormulaId) -> NodeId {
+    /// A conjunction (`is_and`) or disjunction of variable-disjoint groups.
+    fn junction(
+        &mut self,
+        groups: Vec<Vec<FormulaId>>,
+        is_and: bool,
+        context: Context,
+    ) -> Compiled {
+        let parts: Vec<FormulaId> = groups
+            .into_iter()
+            .map(|group| {
+                if is_and {
+                    self.arena.and(group)
+                } else {
+                    self.arena.or(group)
+                }
+            })
+            .collect();
+        let Some((first, later)) = parts.split_first() else {
+            // No groups: the empty conjunction is true, the empty disjunction false.
+            let node = if is_and {
+                context.on_true
+            } else {
+                context.on_false
+            };
+            return Compiled {
+                node,
+                pad: self.one,
+            };
+        };
+        let mut pads: Vec<NodeId> = Vec::with_capacity(parts.len());
+        if is_and && self.builder.is_zero(context.on_false) {
+            // `g_1 & .. & g_n` then T else 0 is the product of `g_1 .. g_n-1` and `g_n` then T else 0.
+            let mut nodes: Vec<NodeId> = Vec::with_capacity(parts.len());
+            for (idx, part) in parts.iter().enumerate() {
+                let part_context = if idx + 1 == parts.len() {
+                    context
+                } else {
+                    self.root_context
+                };
+                let compiled = self.compile(*part, part_context);
+                nodes.push(compiled.node);
+                pads.push(compiled.pad);
+            }
+            return Compiled {
+                node: self.builder.product(nodes),
+                pad: self.builder.product(pads),
+            };
+        }
+        // The chain, from the last group to the first: each group is compiled in the context made of the
+        // groups after it, so no step re-flattens the rest and the recursion depth is that of one group.
+        let mut context = context;
+        for part in later.iter().rev() {
+            let compiled = self.compile(*part, context);
+            pads.push(compiled.pad);
+            context = if is_and {
+                Context {
+                    on_true: compiled.node,
+                    on_false: self.builder.product([context.on_false, compiled.pad]),
+                }
+            } else {
+                Context {
+                    on_true: self.builder.product([context.on_true, compiled.pad]),
+                    on_false: compiled.node,
+                }
+            };
+        }
+        let compiled = self.compile(*first, context);
+        pads.push(compiled.pad);
+        Compiled {
+            node: compiled.node,
+            pad: self.builder.product(pads),
+        }
+    }
+
+    /// `!(c_1 & ..)` as `!c_1 | ..` (`dual_is_or`), `!(c_1 | ..)` as `!c_1 & ..`. Simplification may drop
+    /// variables from the dual; they are padded back so the result mentions the formula's variables.
+    fn de_morgan(
+        &mut self,
+        formula: FormulaId,
+        children: &[FormulaId],
+        dual_is_or: bool,
+        context: Context,
+    ) -> Compiled {
+        let negated: Vec<FormulaId> = children
+            .iter()
+            .map(|child| self.arena.not(*child))
+            .collect();
+        let dual = if dual_is_or {
+            self.arena.or(negated)
+        } else {
+            self.arena.and(negated)
+        };
+        let compiled = self.compile(dual, context);
+        let own = self.var_sets.of(&self.arena, formula);
+        let kept = self.var_sets.of(&self.arena, dual);
+        if own.len() == kept.len() {
+            return compiled;
+        }
+        let missing: Vec<NodeId> = own
+            .iter()
+            .filter(|var| kept.binary_search(var).is_err())
+            .map(|var| self.builder.all_values(VarId(*var)))
+            .collect();
+        let missing = self.builder.product(missing);
+        Compiled {
+            node: self.builder.product([compiled.node, missing]),
+            pad: self.builder.product([compiled.pad, missing]),
+        }
+    }
+
+    /// `sum_k [var = k] * compile(f | var = k)` on the most frequent variable, each child padded for the
+    /// variables of `f` that its residual lost.
+    fn branch(&mut self, formula: FormulaId, context: Context) -> Compiled {
         let Some(var) = condition::most_frequent_var(&self.arena, &mut self.var_sets, formula)
         else {
             // No variable left: the formula is constant, but the constructors did not fold it.
-            return self.builder.constant(0.0);
+            return Compiled {
+                node: context.on_false,
+                pad: self.one,
+            };
         };
         let n_values = self.arena.var(var).map_or(0, RandomVar::n_values);
-        let mut children = Vec::with_capacity(n_values as usize);
+        let mut residual_vars: Vec<Rc<[u32]>> = Vec::with_capacity(n_values as usize);
+        let mut compiled: Vec<Compiled> = Vec::with_capacity(n_values as usize);
         for value in 0..n_values {
             let residual =
                 condition::condition(&mut self.arena, &mut self.var_sets, formula, var, value);
-            let node = self.compile(residual);
-            let indicator = self.builder.indicator(var, value);
-            children.push(self.builder.product([indicator, node]));
+            compiled.push(self.compile(residual, context));
+            residual_vars.push(self.var_sets.of(&self.arena, residual));
         }
-        self.builder.smooth_sum(children)
-    }
-
-    /// The children grouped into variable-disjoint components, or `None` when there is only one.
-    fn components(&mut self, children: &[FormulaId]) -> Option<Vec<Vec<FormulaId>>> {
-        let mut parent: Vec<usize> = (0..children.len()).collect();
-        let mut owner: HashMap<VarId, usize> = HashMap::new();
-        for (idx, child) in children.iter().enumerate() {
-            for var in self.var_sets.of(&self.arena, *child).iter() {
-                match owner.get(&VarId(*var)) {
-                    Some(other) => {
-                        let (a, b) = (find(&mut parent, idx), find(&mut parent, *other));
-                        if let Some(slot) = parent.get_mut(a.max(b)) {
-                            *slot = a.min(b);
-                        }
-                    }
-                    None => {
-                        owner.insert(VarId(*var), idx);
-                    }
-                }
+        let own = self.var_sets.of(&self.arena, formula);
+        let mut children: Vec<NodeId> = Vec::with_capacity(compiled.len());
+        let mut pad = self.one;
+        for (value, child) in (0..n_values).zip(&compiled) {
+            let is_zero = self.builder.is_zero(child.node);
+            if is_zero && value > 0 {
+                continue;
+            }
+            let padding = self.padding(&own, var, value as usize, &residual_vars, &compiled);
+            if value == 0 {
+                let all_values = self.builder.all_values(var);
+                pad = self.builder.product([all_values, child.pad, padding]);
+            }
+            if !is_zero {
+                let indicator = self.builder.indicator(var, value);
+                children.push(self.builder.product([indicator, child.node, padding]));
             }
         }
-        // Groups in order of their first child, children in their original (sorted) order.
-        let mut groups: Vec<(usize, Vec<FormulaId>)> = Vec::new();
-        for (idx, child) in children.iter().enumerate() {
-            let rep = find(&mut parent, idx);
-            match groups.iter_mut().find(|(group_rep, _)| *group_rep == rep) {
-                Some((_, group)) => group.push(*child),
-                None => groups.push((rep, vec![*child])),
+        Compiled {
+            node: self.builder.sum(children),
+            pad,
+        }
+    }
+
+    /// One over the variables of `own` other than `var` that residual `idx` does not mention: the pads of
+    /// sibling residuals whose variables are all missing, then one "sum over all values" per variable left.
+    fn padding(
+        &mut self,
+        own: &[u32],
+        var: VarId,
+        idx: usize,
+        residual_vars: &[Rc<[u32]>],
+        compiled: &[Compiled],
+    ) -> NodeId {
+        let Some(kept) = residual_vars.get(idx) else {
+            return self.one;
+        };
+        let mut need: Vec<u32> = own
+            .iter()
+            .copied()
+            .filter(|other| *other != var.0 && kept.binary_search(other).is_err())
+            .collect();
+        if need.is_empty() {
+            return self.one;
+        }
+        let mut factors: Vec<NodeId> = Vec::new();
+        for (sibling_idx, (sibling_vars, sibling)) in residual_vars.iter().zip(compiled).enumerate()
+        {
+            if sibling_idx == idx || sibling_vars.is_empty() || need.len() < sibling_vars.len() {
+                continue;
+            }
+            if sibling_vars
+                .iter()
+                .all(|other| need.binary_search(other).is_ok())
+            {
+                factors.push(sibling.pad);
+                need.retain(|other| sibling_vars.binary_search(other).is_err());
             }
         }
-        (groups.len() > 1).then(|| groups.into_iter().map(|(_, group)| group).collect())
+        factors.extend(
+            need.iter()
+                .map(|other| self.builder.all_values(VarId(*other))),
+        );
+        self.builder.product(factors)
     }
-}
-
-/// Union-find root with path halving.
-fn find(parent: &mut [usize], mut idx: usize) -> usize {
-    while let Some(&up) = parent.get(idx) {
-        if up == idx {
-            break;
-        }
-        let grand = parent.get(up).copied().unwrap_or(up);
-        if let Some(slot) = parent.get_mut(idx) {
-            *slot = grand;
-        }
-        idx = grand;
-    }
-    idx
 }

@@ -3,18 +3,14 @@
 //! Every distinct node is stored once. Constructors fold constants (a product with a zero child is zero,
 //! neutral constants disappear, a one-child node is its child) and sort product children, so equal
 //! subcircuits share one node. Sums are never reordered: a sum is a decision on one variable and its
-//! children keep the variable's value order. The builder tracks the sorted set of variables below each
-//! node, which `smooth_sum` uses to pad every child of a sum for the variables it lacks.
+//! children keep the variable's value order.
 //!
-//! Padding in linear size: padding a child with one "sum over all values" node per missing variable costs
-//! O(k) edges per sum in a noisy-or chain and O(k^2) overall. Instead the missing variables are covered by
-//! the siblings' own structure: `padding(n)` is a copy of subcircuit `n` with every indicator replaced by
-//! the sum over its variable's values (and every sum by its first child's padding), memoised per node, and
-//! `cover` uses it for each maximal sibling subcircuit whose variables are all missing. Single variables
-//! left over get their own "sum over all values" node.
+//! The builder keeps no per-node variable sets: a node's variable set can be as large as the circuit (the
+//! tail of a noisy-or chain mentions every later fact), so storing one per node would cost quadratic time and
+//! memory. Smoothness is the knowledge compiler's job; it knows each node's variables from the formula the
+//! node was compiled from and passes explicit padding factors.
 
 use std::collections::HashMap;
-use std::rc::Rc;
 
 use super::{Circuit, Node, NodeId};
 use crate::logic::{RandomVar, VarId};
@@ -31,11 +27,7 @@ enum Key {
 pub(crate) struct CircuitBuilder {
     vars: Vec<RandomVar>,
     nodes: Vec<Node>,
-    /// Sorted variable ids mentioned below each node.
-    var_sets: Vec<Rc<[u32]>>,
     index: HashMap<Key, NodeId>,
-    /// `padding(node)` results.
-    paddings: HashMap<NodeId, NodeId>,
 }
 
 impl CircuitBuilder {
@@ -43,27 +35,17 @@ impl CircuitBuilder {
         CircuitBuilder {
             vars,
             nodes: Vec::new(),
-            var_sets: Vec::new(),
             index: HashMap::new(),
-            paddings: HashMap::new(),
         }
     }
 
     /// The node `[var = value]`.
     pub(crate) fn indicator(&mut self, var: VarId, value: u32) -> NodeId {
-        self.intern(
-            Key::Indicator(var, value),
-            Node::Indicator { var, value },
-            Rc::from([var.0]),
-        )
+        self.intern(Key::Indicator(var, value), Node::Indicator { var, value })
     }
 
     pub(crate) fn constant(&mut self, value: f64) -> NodeId {
-        self.intern(
-            Key::Const(value.to_bits()),
-            Node::Const(value),
-            Rc::from([]),
-        )
+        self.intern(Key::Const(value.to_bits()), Node::Const(value))
     }
 
     /// The sum over all values of `var`: the padding that makes a sum smooth.
@@ -90,15 +72,12 @@ impl CircuitBuilder {
         match kept.as_slice() {
             [] => self.constant(1.0),
             [only] => *only,
-            _ => {
-                let var_sets = self.union(&kept);
-                self.intern(Key::Product(kept.clone()), Node::Product(kept), var_sets)
-            }
+            _ => self.intern(Key::Product(kept.clone()), Node::Product(kept)),
         }
     }
 
     /// The sum of the children, in the given order; the caller guarantees they are mutually exclusive and
-    /// mention the same variables (use `smooth_sum` otherwise).
+    /// mention the same variables.
     pub(crate) fn sum(&mut self, children: impl IntoIterator<Item = NodeId>) -> NodeId {
         let kept: Vec<NodeId> = children
             .into_iter()
@@ -107,113 +86,8 @@ impl CircuitBuilder {
         match kept.as_slice() {
             [] => self.constant(0.0),
             [only] => *only,
-            _ => {
-                let var_sets = self.union(&kept);
-                self.intern(Key::Sum(kept.clone()), Node::Sum(kept), var_sets)
-            }
+            _ => self.intern(Key::Sum(kept.clone()), Node::Sum(kept)),
         }
-    }
-
-    /// The sum of mutually exclusive children, each first multiplied by padding for the variables that
-    /// other children mention and it does not. A padded product child is rebuilt with the padding as extra
-    /// factors, so its direct indicator (what makes the sum a recognisable decision) stays direct.
-    pub(crate) fn smooth_sum(&mut self, children: Vec<NodeId>) -> NodeId {
-        let children: Vec<NodeId> = children
-            .into_iter()
-            .filter(|child| !matches!(self.node(*child), Node::Const(value) if *value == 0.0))
-            .collect();
-        let all = self.union(&children);
-        let mut padded = Vec::with_capacity(children.len());
-        for (idx, child) in children.iter().enumerate() {
-            let own = self.vars_of(*child);
-            let mut need: Vec<u32> = all
-                .iter()
-                .copied()
-                .filter(|var| own.binary_search(var).is_err())
-                .collect();
-            if need.is_empty() {
-                padded.push(*child);
-                continue;
-            }
-            let mut factors = match self.node(*child) {
-                Node::Product(grand) => grand.clone(),
-                _ => vec![*child],
-            };
-            for (other_idx, other) in children.iter().enumerate() {
-                if other_idx != idx && !need.is_empty() {
-                    self.cover(*other, &mut need, &mut factors);
-                }
-            }
-            factors.extend(need.into_iter().map(|var| self.all_values(VarId(var))));
-            padded.push(self.product(factors));
-        }
-        self.sum(padded)
-    }
-
-    /// Pushes padding factors for the variables of `node` that are in `need` (and removes them from it),
-    /// reusing `padding(sub)` for every maximal subcircuit whose variables are all needed.
-    fn cover(&mut self, node: NodeId, need: &mut Vec<u32>, factors: &mut Vec<NodeId>) {
-        let vars = self.vars_of(node);
-        // `need` and `vars` are sorted, so both tests are one merge-like pass.
-        let n_needed = vars
-            .iter()
-            .filter(|var| need.binary_search(var).is_ok())
-            .count();
-        if n_needed == 0 {
-            return;
-        }
-        if n_needed == vars.len() {
-            factors.push(self.padding(node));
-            need.retain(|var| vars.binary_search(var).is_err());
-            return;
-        }
-        match self.node(node).clone() {
-            Node::Product(children) => {
-                for child in children {
-                    self.cover(child, need, factors);
-                }
-            }
-            // A smooth sum's children all mention the sum's variables; the first stands for all.
-            Node::Sum(children) => {
-                if let Some(first) = children.first() {
-                    self.cover(*first, need, factors);
-                }
-            }
-            Node::Indicator { .. } | Node::Const(_) => {}
-        }
-    }
-
-    /// A node equal to the sum over all assignments of `node`'s variables (1 for weights summing to one),
-    /// built with the shape of `node` and memoised, so padding costs at most one node per circuit node.
-    fn padding(&mut self, node: NodeId) -> NodeId {
-        if let Some(pad) = self.paddings.get(&node) {
-            return *pad;
-        }
-        let pad = match self.node(node).clone() {
-            Node::Indicator { var, .. } => self.all_values(var),
-            Node::Const(_) => self.constant(1.0),
-            Node::Product(children) => {
-                let pads: Vec<NodeId> = children
-                    .into_iter()
-                    .map(|child| self.padding(child))
-                    .collect();
-                self.product(pads)
-            }
-            Node::Sum(children) => match children.first() {
-                Some(first) => self.padding(*first),
-                None => self.constant(1.0),
-            },
-        };
-        self.paddings.insert(node, pad);
-        pad
-    }
-
-    /// The sorted variables mentioned below a node.
-    pub(crate) fn vars_of(&self, id: NodeId) -> Rc<[u32]> {
-        self.var_sets
-            .get(id.0 as usize)
-            .cloned()
-            .unwrap_or_else(|| Rc::from([]))
     }
 
     /// The circuit of the nodes reachable from the roots (renumbered, order kept), so the constants and
@@ -263,29 +137,22 @@ impl CircuitBuilder {
         Circuit::new(self.vars, nodes, roots)
     }
 
+    /// Whether the node is the constant zero (the compiler drops such children and skips their padding).
+    pub(crate) fn is_zero(&self, id: NodeId) -> bool {
+        matches!(self.node(id), Node::Const(value) if *value == 0.0)
+    }
+
     fn node(&self, id: NodeId) -> &Node {
         const ZERO: Node = Node::Const(0.0);
         self.nodes.get(id.0 as usize).unwrap_or(&ZERO)
     }
 
-    fn union(&self, children: &[NodeId]) -> Rc<[u32]> {
-        let mut all: Vec<u32> = children
-            .iter()
-            .flat_map(|child| self.vars_of(*child).to_vec())
-            .collect();
-        // Stable sort: the children's sorted runs usually come in order, which it merges in linear time.
-        all.sort();
-        all.dedup();
-        Rc::from(all)
-    }
-
-    fn intern(&mut self, key: Key, node: Node, var_set: Rc<[u32]>) -> NodeId {
+    fn intern(&mut self, key: Key, node: Node) -> NodeId {
         if let Some(id) = self.index.get(&key) {
             return *id;
         }
         let id = NodeId(u32::try_from(self.nodes.len()).unwrap_or(u32::MAX));
         self.nodes.push(node);
-        self.var_sets.push(var_set);
         self.index.insert(key, id);
         id
     }
