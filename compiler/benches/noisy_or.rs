@@ -1,10 +1,14 @@
-//! Compile time and circuit size of noisy-or formulas `or_i (cause_i & fact_i)` for k = 20, 40, 100, 400.
+//! Compile time and circuit size of noisy-or formulas `or_i (cause_i & fact_i)` for k = 20 .. 10000.
 //!
 //! The formulas are built once per k; the measured routine is `knowledge::compile` alone. Circuit sizes are
 //! printed before the timings (they are deterministic, so a size change shows up as a diff in the output).
+//! Both should grow linearly in k. Measurement times are short (ten samples), so the whole run takes well
+//! under a minute: `cargo bench -p coco-compiler --bench noisy_or`.
 
 use coco_compiler::knowledge::compile;
 use coco_compiler::logic::{FormulaArena, FormulaId, RandomVar};
+use std::time::Duration;
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 fn noisy_or(k: usize) -> (FormulaArena, FormulaId) {
@@ -24,7 +28,11 @@ fn noisy_or(k: usize) -> (FormulaArena, FormulaId) {
 
 fn bench_noisy_or(c: &mut Criterion) {
     let mut group = c.benchmark_group("noisy_or_compile");
-    for k in [20usize, 40, 100, 400] {
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1));
+    for k in [20usize, 40, 100, 400, 1000, 10000] {
         let (arena, root) = noisy_or(k);
         let circuit = compile(&arena, &[root]);
         println!(

@@ -49,7 +49,8 @@ use condition::VarSets;
 /// Compiles all roots into one circuit (roots in the given order). The arena is cloned, so the caller's
 /// arena is left as it was.
 pub fn compile(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
-    let mut builder = CircuitBuilder::new(arena.vars().to_vec());
+    // A noisy-or compiles to about eight nodes per formula node; a guess, only to spare rehashing.
+    let mut builder = CircuitBuilder::with_capacity(arena.vars().to_vec(), 8 * arena.n_formulas());
     let one = builder.constant(1.0);
     let root_context = Context {
         on_true: one,
@@ -58,7 +59,7 @@ pub fn compile(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
     let mut compiler = Compiler {
         arena: arena.clone(),
         builder,
-        memo: HashMap::new(),
+        memo: HashMap::with_capacity(2 * arena.n_formulas()),
         var_sets: VarSets::default(),
         one,
         root_context,
@@ -142,9 +143,11 @@ impl Compiler {
             Formula::Not(inner) => match self.arena.formula(inner).clone() {
                 Formula::And(children) => self.de_morgan(formula, &children, true, context),
                 Formula::Or(children) => self.de_morgan(formula, &children, false, context),
-                _ => self.branch(formula, context),
+                Formula::Value(var, value) => self.atom(var, value, false, context),
+                Formula::True | Formula::False | Formula::Not(_) => self.branch(formula, context),
             },
-            Formula::True | Formula::False | Formula::Value(..) => self.branch(formula, context),
+            Formula::Value(var, value) => self.atom(var, value, true, context),
+            Formula::True | Formula::False => self.branch(formula, context),
         }
     }
 
@@ -255,6 +258,27 @@ impl Compiler {
         Compiled {
             node: self.builder.product([compiled.node, missing]),
             pad: self.builder.product([compiled.pad, missing]),
+        }
+    }
+
+    /// `var = value` (`positive`) or its negation: the branching on `var` with every residual a constant,
+    /// built directly (the leaves of every chain, so they skip conditioning).
+    fn atom(&mut self, var: VarId, value: u32, positive: bool, context: Context) -> Compiled {
+        let n_values = self.arena.var(var).map_or(0, RandomVar::n_values);
+        let children: Vec<NodeId> = (0..n_values)
+            .map(|other| {
+                let node = if (other == value) == positive {
+                    context.on_true
+                } else {
+                    context.on_false
+                };
+                let indicator = self.builder.indicator(var, other);
+                self.builder.product([indicator, node])
+            })
+            .collect();
+        Compiled {
+            node: self.builder.sum(children),
+            pad: self.builder.all_values(var),
         }
     }
 

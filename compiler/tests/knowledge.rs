@@ -1,7 +1,10 @@
 //! Differential tests of the knowledge compiler: for thousands of random small formulas over Boolean and
 //! categorical variables (constant, input and normal-interval weights), the compiled circuit passes
 //! `check_properties` and every root's value equals brute-force enumeration of worlds, by direct circuit
-//! evaluation and through the tape; the circuit also survives a `to_text`/`from_text` round trip.
+//! evaluation and through the tape; the circuit also survives a `to_text`/`from_text` round trip. A second
+//! family builds wide, nested conjunctions and disjunctions of variable-disjoint parts (the chain path of
+//! the compiler), each part a small random formula over its own variables. Large noisy-ors and conjunctions
+//! check linear size and that compiling 100,000 facts does not overflow the test thread's stack.
 
 use coco_compiler::circuit::{Circuit, Tape};
 use coco_compiler::knowledge::compile;
@@ -104,6 +107,142 @@ fn build(arena: &mut FormulaArena, tree: &Tree) -> FormulaId {
     }
 }
 
+/// A wide junction of parts; a leaf is a random formula over its own block of `n_local` variables.
+#[derive(Clone, Debug)]
+enum Wide {
+    Leaf(Tree, u32),
+    Junction {
+        is_and: bool,
+        negated: bool,
+        parts: Vec<Wide>,
+    },
+}
+
+fn wide() -> impl Strategy<Value = Wide> {
+    let leaf = (tree(), 1u32..=2).prop_map(|(tree, n_local)| Wide::Leaf(tree, n_local));
+    leaf.prop_recursive(3, 8, 6, |inner| {
+        (
+            any::<bool>(),
+            prop::bool::weighted(0.2),
+            prop::collection::vec(inner, 2..=6),
+        )
+            .prop_map(|(is_and, negated, parts)| Wide::Junction {
+                is_and,
+                negated,
+                parts,
+            })
+    })
+}
+
+/// The arena's variables are handed out block by block, wrapping around when a large shape runs out (the
+/// parts then share variables, which the compiler must handle too).
+fn build_wide(arena: &mut FormulaArena, wide: &Wide, next_var: &mut u32) -> FormulaId {
+    match wide {
+        Wide::Leaf(tree, n_local) => {
+            let n_vars = arena.vars().len() as u32;
+            let base = *next_var;
+            *next_var = (*next_var + n_local) % n_vars;
+            let local = relabel(tree, base, *n_local, n_vars);
+            build(arena, &local)
+        }
+        Wide::Junction {
+            is_and,
+            negated,
+            parts,
+        } => {
+            let parts: Vec<FormulaId> = parts
+                .iter()
+                .map(|part| build_wide(arena, part, next_var))
+                .collect();
+            let junction = if *is_and {
+                arena.and(parts)
+            } else {
+                arena.or(parts)
+            };
+            if *negated {
+                arena.not(junction)
+            } else {
+                junction
+            }
+        }
+    }
+}
+
+/// The tree with every atom's variable moved into the block `base .. base + n_local` (mod `n_vars`).
+fn relabel(tree: &Tree, base: u32, n_local: u32, n_vars: u32) -> Tree {
+    match tree {
+        Tree::Atom(var, value) => Tree::Atom((base + var % n_local) % n_vars, *value),
+        Tree::Const(value) => Tree::Const(*value),
+        Tree::Not(child) => Tree::Not(Box::new(relabel(child, base, n_local, n_vars))),
+        Tree::And(children) => Tree::And(
+            children
+                .iter()
+                .map(|child| relabel(child, base, n_local, n_vars))
+                .collect(),
+        ),
+        Tree::Or(children) => Tree::Or(
+            children
+                .iter()
+                .map(|child| relabel(child, base, n_local, n_vars))
+                .collect(),
+        ),
+    }
+}
+
+/// Compiles the roots and compares every root with enumeration, directly and through the tape.
+fn check_against_enumeration(
+    arena: &FormulaArena,
+    roots: &[FormulaId],
+    inputs: &[f64],
+) -> Result<(), TestCaseError> {
+    let circuit = compile(arena, roots);
+    prop_assert_eq!(circuit.check_properties(), Ok(()));
+    let values = circuit.evaluate(inputs);
+    let tape = Tape::new(&circuit);
+    let columns: Vec<&[f64]> = inputs.iter().map(std::slice::from_ref).collect();
+    let (mut scratch, mut tape_values) = (Vec::new(), Vec::new());
+    tape.evaluate_chunk(&columns, 1, &mut scratch, &mut tape_values);
+    for (root_idx, root) in roots.iter().enumerate() {
+        let expected = probability_by_enumeration(arena, *root, inputs);
+        let actual = values.get(root_idx).copied().unwrap_or(f64::NAN);
+        prop_assert!(
+            (actual - expected).abs() <= 1e-12,
+            "root {}: {} vs {}",
+            root_idx,
+            actual,
+            expected
+        );
+        let from_tape = tape_values.get(root_idx).copied().unwrap_or(f64::NAN);
+        prop_assert!((from_tape - expected.clamp(0.0, 1.0)).abs() <= 1e-12);
+    }
+    prop_assert_eq!(Circuit::from_text(&circuit.to_text()), Ok(circuit));
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+
+    #[test]
+    fn wide_disjoint_junctions_equal_enumeration(
+        specs in prop::collection::vec(var_spec(), 4..=11),
+        shapes in prop::collection::vec(wide(), 1..=2),
+        p in 0.0f64..=1.0,
+        mu in -1.0f64..1.0,
+        sigma in 0.1f64..2.0,
+    ) {
+        let mut arena = FormulaArena::new();
+        for (idx, (kind, raw)) in specs.iter().enumerate() {
+            arena.add_var(make_var(idx, *kind, raw));
+        }
+        let mut next_var = 0;
+        let roots: Vec<FormulaId> = shapes
+            .iter()
+            .map(|shape| build_wide(&mut arena, shape, &mut next_var))
+            .collect();
+        check_against_enumeration(&arena, &roots, &[p, mu, sigma])?;
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
 
@@ -120,22 +259,7 @@ proptest! {
             arena.add_var(make_var(idx, *kind, raw));
         }
         let roots: Vec<FormulaId> = trees.iter().map(|tree| build(&mut arena, tree)).collect();
-        let circuit = compile(&arena, &roots);
-        prop_assert_eq!(circuit.check_properties(), Ok(()));
-        let inputs = [p, mu, sigma];
-        let values = circuit.evaluate(&inputs);
-        let tape = Tape::new(&circuit);
-        let columns: Vec<&[f64]> = inputs.iter().map(std::slice::from_ref).collect();
-        let (mut scratch, mut tape_values) = (Vec::new(), Vec::new());
-        tape.evaluate_chunk(&columns, 1, &mut scratch, &mut tape_values);
-        for (root_idx, root) in roots.iter().enumerate() {
-            let expected = probability_by_enumeration(&arena, *root, &inputs);
-            let actual = values.get(root_idx).copied().unwrap_or(f64::NAN);
-            prop_assert!((actual - expected).abs() <= 1e-12, "root {}: {} vs {}", root_idx, actual, expected);
-            let from_tape = tape_values.get(root_idx).copied().unwrap_or(f64::NAN);
-            prop_assert!((from_tape - expected.clamp(0.0, 1.0)).abs() <= 1e-12);
-        }
-        prop_assert_eq!(Circuit::from_text(&circuit.to_text()), Ok(circuit));
+        check_against_enumeration(&arena, &roots, &[p, mu, sigma])?;
     }
 }
 
@@ -185,4 +309,30 @@ fn noisy_or_compiles_linearly() {
         assert!((values[0] - expected_plain).abs() < 1e-12);
         assert!((values[1] - expected_noisy).abs() < 1e-12);
     }
+}
+
+/// A disjunction and a conjunction of 100,000 facts compile on the test thread's ordinary stack (the chain
+/// is built iteratively) to circuits of a few nodes per fact with the right values.
+#[test]
+fn hundred_thousand_facts_do_not_overflow_the_stack() {
+    let k = 100_000;
+    let mut arena = FormulaArena::new();
+    let facts: Vec<FormulaId> = (0..k)
+        .map(|idx| {
+            let var = arena.add_var(RandomVar::boolean(format!("f{idx}"), 0.00001));
+            arena.boolean(var)
+        })
+        .collect();
+    let any = arena.or(facts.clone());
+    let negated: Vec<FormulaId> = facts.iter().map(|fact| arena.not(*fact)).collect();
+    let none = arena.and(negated);
+    let circuit = compile(&arena, &[any, none]);
+    assert!(circuit.n_nodes() <= 10 * k, "{} nodes", circuit.n_nodes());
+    let values = circuit.evaluate(&[]);
+    let expected_none = 0.99999f64.powi(k as i32);
+    assert!(
+        (values[0] - (1.0 - expected_none)).abs() < 1e-9,
+        "{values:?}"
+    );
+    assert!((values[1] - expected_none).abs() < 1e-9, "{values:?}");
 }

@@ -31,11 +31,13 @@ pub(crate) struct CircuitBuilder {
 }
 
 impl CircuitBuilder {
-    pub(crate) fn new(vars: Vec<RandomVar>) -> CircuitBuilder {
+    /// A builder with room for about `n_nodes` nodes (a guess; growing past it is fine, but each growth
+    /// rehashes every key).
+    pub(crate) fn with_capacity(vars: Vec<RandomVar>, n_nodes: usize) -> CircuitBuilder {
         CircuitBuilder {
             vars,
-            nodes: Vec::new(),
-            index: HashMap::new(),
+            nodes: Vec::with_capacity(n_nodes),
+            index: HashMap::with_capacity(n_nodes),
         }
     }
 
