@@ -219,6 +219,7 @@ pub fn self_check() -> Result<(), String> {
         &[Answer {
             atom: "a".to_string(),
             probability: 0.5 + 2e-9,
+            estimate_samples: None,
         }],
     )
     .err()

@@ -43,6 +43,7 @@ fn compile(text: &str, queries: &[&str]) -> Option<CompiledProgram> {
     let request = QueryRequest {
         queries: queries.iter().map(|q| q.to_string()).collect(),
         evidence: Vec::new(),
+        ..QueryRequest::default()
     };
     match query::compile(text, &request) {
         Ok((Some(compiled), _)) => Some(compiled),
