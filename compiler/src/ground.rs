@@ -323,15 +323,6 @@ pub fn ground(
             }
             idx += 1;
         }
-        if std::env::var_os("COCO_DEBUG_GROUND").is_some() {
-            let grew: Vec<String> = grounder
-                .grew_in_pass
-                .iter()
-                .filter_map(|&i| grounder.tables.get(i))
-                .map(|t| term::term_text(&grounder.interner, &t.call))
-                .collect();
-            eprintln!("pass {passes}: grew {grew:?}");
-        }
         grounder.grew_in_pass.clear();
         if grounder.overflow || passes >= input.limits.max_passes {
             let span = input.queries.first().map_or(Span::default(), |q| q.2);
@@ -348,13 +339,6 @@ pub fn ground(
         if !changed {
             break;
         }
-    }
-    if std::env::var_os("COCO_DEBUG_GROUND").is_some() {
-        eprintln!(
-            "passes {passes} tables {} atoms {}",
-            grounder.tables.len(),
-            grounder.atoms.len()
-        );
     }
 
     let mut queries = Vec::new();
