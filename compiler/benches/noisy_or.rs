@@ -5,6 +5,9 @@
 //! Both should grow linearly in k. Measurement times are short (ten samples), so the whole run takes well
 //! under a minute: `cargo bench -p coco-compiler --bench noisy_or`.
 
+// Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
+#![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
+
 use coco_compiler::knowledge::compile;
 use coco_compiler::logic::{FormulaArena, FormulaId, RandomVar};
 use std::time::Duration;

@@ -17,6 +17,8 @@ mod safety;
 mod structure;
 mod symbols;
 #[cfg(test)]
+#[allow(clippy::disallowed_methods)]
+// The data-driven tests read their files; the checker does not.
 mod tests;
 
 pub use symbols::{

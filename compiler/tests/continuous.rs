@@ -2,6 +2,8 @@
 //! exact linear combinations of independent normals, the paper's testbed constitution computed by hand,
 //! and the seeded Monte Carlo fallback (deterministic for a seed, close to the exact value).
 
+// Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
+#![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
 use coco_compiler::inference::{self, InferenceConfig};

@@ -6,6 +6,9 @@
 //! the compiler), each part a small random formula over its own variables. Large noisy-ors and conjunctions
 //! check linear size and that compiling 100,000 facts does not overflow the test thread's stack.
 
+// Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
+#![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
+
 use coco_compiler::circuit::{Circuit, Tape};
 use coco_compiler::knowledge::compile;
 use coco_compiler::logic::{

@@ -4,6 +4,8 @@
 //! possible world of the choices and computes each world's stratified least model directly from the
 //! generated structure. The two must agree to 1e-9.
 
+// Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
+#![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
 use coco_compiler::inference::{self, InferenceConfig};
