@@ -6,6 +6,8 @@
 
 pub mod batch;
 pub mod grid;
+pub mod map;
 pub mod pipeline;
 pub mod query;
 pub mod render;
+pub mod starmap;

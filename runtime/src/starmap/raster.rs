@@ -1,0 +1,310 @@
+//! The deterministic relations on one sampled copy of a map, one grid row at a time.
+//!
+//! `over`: a scanline fill. For the row's centre line `y`, every edge `(a, b)` of a polygon's rings with
+//! `(a.y > y) != (b.y > y)` crosses it at one `x`; sorted, the crossings pair up into the spans inside the
+//! polygon (even-odd rule, so holes are outside), and the cells whose centres lie in `[x_start, x_end)`
+//! are inside. This is the crossing-number point-in-polygon test for every centre of the row at once, in
+//! time proportional to the edges that cross the row plus the cells covered. Polygons of one tag are
+//! filled one by one into the same row (their union), so overlapping features do not cancel.
+//!
+//! `distance`: 0 inside a polygon of the tag, else the Euclidean distance from the cell centre to the
+//! nearest primitive of the tag (polygon edges, line segments, points). A tag with few primitives is
+//! searched by brute force; above [`INDEX_THRESHOLD`] an R-tree (rstar) over the primitives answers the
+//! nearest-neighbour query. `depth`: the depth property of the polygon under the cell centre (the largest
+//! where polygons overlap), 0 outside.
+
+use super::sample::SampledFeature;
+use crate::grid::Grid;
+use crate::map::Part;
+use rstar::{PointDistance, RTree, RTreeObject, AABB};
+
+/// From this many primitives on, the nearest primitive is found through an R-tree.
+pub const INDEX_THRESHOLD: usize = 48;
+
+/// A piece whose distance to a point is measured: a segment or a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Primitive {
+    Segment([f64; 2], [f64; 2]),
+    Point([f64; 2]),
+}
+
+impl Primitive {
+    pub fn distance_2(&self, [px, py]: [f64; 2]) -> f64 {
+        match *self {
+            Primitive::Point([x, y]) => (px - x) * (px - x) + (py - y) * (py - y),
+            Primitive::Segment([ax, ay], [bx, by]) => {
+                let (dx, dy) = (bx - ax, by - ay);
+                let length_2 = dx * dx + dy * dy;
+                let t = if length_2 > 0.0 {
+                    (((px - ax) * dx + (py - ay) * dy) / length_2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let (ex, ey) = (px - (ax + t * dx), py - (ay + t * dy));
+                ex * ex + ey * ey
+            }
+        }
+    }
+}
+
+impl RTreeObject for Primitive {
+    type Envelope = AABB<[f64; 2]>;
+
+    fn envelope(&self) -> Self::Envelope {
+        match *self {
+            Primitive::Point(p) => AABB::from_point(p),
+            Primitive::Segment(a, b) => AABB::from_corners(a, b),
+        }
+    }
+}
+
+impl PointDistance for Primitive {
+    fn distance_2(&self, point: &[f64; 2]) -> f64 {
+        Primitive::distance_2(self, *point)
+    }
+}
+
+/// One polygon of a sampled copy, with its y extent for skipping rows and its depth property.
+#[derive(Clone, Debug)]
+struct Polygon {
+    rings: Vec<Vec<[f64; 2]>>,
+    y_min: f64,
+    y_max: f64,
+    depth: f64,
+}
+
+/// Everything of one tag in one sampled copy that the row kernels read.
+#[derive(Debug)]
+pub struct TagGeometry {
+    polygons: Vec<Polygon>,
+    primitives: Vec<Primitive>,
+    index: Option<RTree<Primitive>>,
+}
+
+impl TagGeometry {
+    /// The geometry of the features with tag index `tag`.
+    pub fn new(features: &[SampledFeature], tag: usize) -> TagGeometry {
+        let mut polygons = Vec::new();
+        let mut primitives = Vec::new();
+        for feature in features.iter().filter(|feature| feature.tag == tag) {
+            for part in &feature.parts {
+                match part {
+                    Part::Polygon(rings) => {
+                        let (y_min, y_max) = rings
+                            .iter()
+                            .flatten()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                                (lo.min(p[1]), hi.max(p[1]))
+                            });
+                        for ring in rings {
+                            let next = ring.iter().cycle().skip(1);
+                            for (a, b) in ring.iter().zip(next) {
+                                primitives.push(Primitive::Segment(*a, *b));
+                            }
+                        }
+                        polygons.push(Polygon {
+                            rings: rings.clone(),
+                            y_min,
+                            y_max,
+                            depth: feature.depth.unwrap_or(0.0),
+                        });
+                    }
+                    Part::Line(line) => {
+                        for pair in line.windows(2) {
+                            if let [a, b] = pair {
+                                primitives.push(Primitive::Segment(*a, *b));
+                            }
+                        }
+                    }
+                    Part::Point(p) => primitives.push(Primitive::Point(*p)),
+                }
+            }
+        }
+        let index =
+            (primitives.len() >= INDEX_THRESHOLD).then(|| RTree::bulk_load(primitives.clone()));
+        TagGeometry {
+            polygons,
+            primitives,
+            index,
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.primitives.is_empty()
+    }
+
+    /// Marks the cells of row `iy` whose centres lie inside a polygon (`inside`), and, when asked, writes
+    /// the depth property of the covering polygon (`depth`, the largest where polygons overlap; 0 outside).
+    pub fn fill_row(
+        &self,
+        grid: &Grid,
+        iy: usize,
+        inside: &mut [bool],
+        mut depth: Option<&mut [f64]>,
+        crossings: &mut Vec<f64>,
+    ) {
+        inside.fill(false);
+        if let Some(depth) = depth.as_deref_mut() {
+            depth.fill(0.0);
+        }
+        let width = grid.cell_width();
+        let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
+        for polygon in &self.polygons {
+            if y < polygon.y_min || y > polygon.y_max {
+                continue;
+            }
+            crossings.clear();
+            for ring in &polygon.rings {
+                let next = ring.iter().cycle().skip(1);
+                for (a, b) in ring.iter().zip(next) {
+                    if (a[1] > y) != (b[1] > y) {
+                        crossings.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+                    }
+                }
+            }
+            crossings.sort_by(f64::total_cmp);
+            for span in crossings.chunks_exact(2) {
+                let [x_start, x_end] = [span[0], span[1]];
+                let first = first_centre_at_or_after(x_start, grid.x_min, width, grid.n_x);
+                let end = first_centre_at_or_after(x_end, grid.x_min, width, grid.n_x);
+                if let Some(cells) = inside.get_mut(first..end) {
+                    cells.fill(true);
+                }
+                if let Some(cells) = depth.as_deref_mut().and_then(|d| d.get_mut(first..end)) {
+                    for cell in cells {
+                        *cell = if *cell == 0.0 {
+                            polygon.depth
+                        } else {
+                            cell.max(polygon.depth)
+                        };
+                    }
+                }
+            }
+        }
+    }
+
+    /// Distances of row `iy`'s cell centres to the tag (0 where `inside`); `f64::INFINITY` for a tag
+    /// without features.
+    pub fn distance_row(&self, grid: &Grid, iy: usize, inside: &[bool], out: &mut [f64]) {
+        let width = grid.cell_width();
+        let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
+        for (ix, (value, &is_inside)) in out.iter_mut().zip(inside).enumerate() {
+            if is_inside {
+                *value = 0.0;
+                continue;
+            }
+            let point = [grid.x_min + (ix as f64 + 0.5) * width, y];
+            let distance_2 = match &self.index {
+                Some(index) => index
+                    .nearest_neighbor_with_distance_2(point)
+                    .map_or(f64::INFINITY, |(_, d2)| d2),
+                None => self
+                    .primitives
+                    .iter()
+                    .map(|primitive| primitive.distance_2(point))
+                    .fold(f64::INFINITY, f64::min),
+            };
+            *value = distance_2.sqrt();
+        }
+    }
+}
+
+/// The first column whose centre `x_min + (ix + 0.5) * width` is at or after `x`, clamped to `[0, n_x]`.
+fn first_centre_at_or_after(x: f64, x_min: f64, width: f64, n_x: usize) -> usize {
+    let position = ((x - x_min) / width - 0.5).ceil();
+    if position <= 0.0 {
+        0
+    } else if position >= n_x as f64 {
+        n_x
+    } else {
+        position as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::GridError;
+
+    fn feature(parts: Vec<Part>, depth: Option<f64>) -> SampledFeature {
+        SampledFeature {
+            tag: 0,
+            parts,
+            depth,
+        }
+    }
+
+    /// A 10 x 10 grid of unit cells over [0, 10]^2: centres at 0.5, 1.5, ..., 9.5.
+    fn grid() -> Result<Grid, GridError> {
+        Grid::new([0.0, 0.0, 10.0, 10.0], 10, 10)
+    }
+
+    #[test]
+    fn square_with_a_hole_and_distances() -> Result<(), GridError> {
+        let grid = grid()?;
+        let outer = vec![[2.0, 2.0], [8.0, 2.0], [8.0, 8.0], [2.0, 8.0]];
+        let hole = vec![[4.0, 4.0], [6.0, 4.0], [6.0, 6.0], [4.0, 6.0]];
+        let geometry = TagGeometry::new(
+            &[feature(vec![Part::Polygon(vec![outer, hole])], Some(3.0))],
+            0,
+        );
+        let (mut inside, mut depth, mut distance) = (vec![false; 10], vec![0.0; 10], vec![0.0; 10]);
+        let mut scratch = Vec::new();
+        // Row 4 (y = 4.5) crosses the hole: inside for x in (2, 4) and (6, 8).
+        geometry.fill_row(&grid, 4, &mut inside, Some(&mut depth), &mut scratch);
+        let expected = [
+            false, false, true, true, false, false, true, true, false, false,
+        ];
+        assert_eq!(inside, expected);
+        assert_eq!(depth, [0.0, 0.0, 3.0, 3.0, 0.0, 0.0, 3.0, 3.0, 0.0, 0.0]);
+        geometry.distance_row(&grid, 4, &inside, &mut distance);
+        // Centre (0.5, 4.5) is 1.5 from the left edge; (4.5, 4.5) is 0.5 from the hole's left edge.
+        assert_eq!(distance, [1.5, 0.5, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.5, 1.5]);
+        // Row 0 (y = 0.5): the corner (2, 2) is nearest to (0.5, 0.5): sqrt(1.5^2 + 1.5^2).
+        geometry.fill_row(&grid, 0, &mut inside, None, &mut scratch);
+        assert!(inside.iter().all(|cell| !cell));
+        geometry.distance_row(&grid, 0, &inside, &mut distance);
+        assert!((distance[0] - 4.5_f64.sqrt()).abs() < 1e-12);
+        assert!((distance[4] - 1.5).abs() < 1e-12);
+        Ok(())
+    }
+
+    #[test]
+    fn lines_points_and_the_index_agree_with_brute_force() -> Result<(), GridError> {
+        let grid = grid()?;
+        let line = Part::Line(vec![[0.0, 5.0], [10.0, 5.0]]);
+        let geometry = TagGeometry::new(&[feature(vec![line, Part::Point([1.0, 1.0])], None)], 0);
+        let inside = vec![false; 10];
+        let mut distance = vec![0.0; 10];
+        geometry.distance_row(&grid, 0, &inside, &mut distance);
+        assert!((distance[0] - 0.5_f64.sqrt()).abs() < 1e-12);
+        assert_eq!(distance[5], 4.5);
+        // Many small squares: the R-tree answers, and must agree with the brute-force minimum.
+        let squares: Vec<SampledFeature> = (0..30)
+            .map(|k| {
+                let (x, y) = ((k % 6) as f64 * 1.7 + 0.1, (k / 6) as f64 * 1.9 + 0.2);
+                let ring = vec![[x, y], [x + 0.3, y], [x + 0.3, y + 0.4], [x, y + 0.4]];
+                feature(vec![Part::Polygon(vec![ring])], None)
+            })
+            .collect();
+        let indexed = TagGeometry::new(&squares, 0);
+        assert!(indexed.index.is_some());
+        for iy in 0..10 {
+            indexed.distance_row(&grid, iy, &inside, &mut distance);
+            for (ix, value) in distance.iter().enumerate() {
+                let point = grid.centre(iy * 10 + ix);
+                let brute = indexed
+                    .primitives
+                    .iter()
+                    .map(|primitive| primitive.distance_2(point))
+                    .fold(f64::INFINITY, f64::min)
+                    .sqrt();
+                assert!((value - brute).abs() < 1e-12);
+            }
+        }
+        let empty = TagGeometry::new(&[], 0);
+        empty.distance_row(&grid, 0, &inside, &mut distance);
+        assert!(distance.iter().all(|d| d.is_infinite()));
+        Ok(())
+    }
+}
