@@ -6,6 +6,8 @@
 
 pub mod batch;
 pub mod grid;
+pub mod landscape;
+pub mod landscape_output;
 pub mod map;
 pub mod pipeline;
 pub mod query;

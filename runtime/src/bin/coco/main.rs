@@ -6,8 +6,10 @@
 
 mod check;
 mod compile;
+mod eval;
 mod output;
 mod query;
+mod starmap;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,6 +32,10 @@ enum Command {
     Compile(compile::CompileArgs),
     /// Print a compiler stage as stable text: the relevant ground program or the circuit.
     Emit(compile::EmitArgs),
+    /// Evaluate the compliance landscape P(constitution | x) over a grid of a map into .npy/.tif/.csv/.png.
+    Eval(eval::EvalArgs),
+    /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
+    Starmap(starmap::StarmapArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +45,8 @@ fn main() -> ExitCode {
         Command::Query(args) => query::run(&args),
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
+        Command::Eval(args) => eval::run(&args),
+        Command::Starmap(args) => starmap::run(&args),
     };
     outcome.exit_code()
 }

@@ -1,0 +1,219 @@
+//! `coco eval FILE --map MAP [--grid WxH] [--samples N] [--seed S] [--query ATOM] [--set CLAUSE]... -o OUT`:
+//! the compliance landscape `P(query | x)` over a grid.
+//!
+//! The program is compiled once (`landscape::prepare`: `--set` clauses replace the file's clauses with
+//! the same head, `constitution/2` is required), the StaR Map of exactly the relations it reads is built
+//! from the map (or read from a `.star` file made by `coco starmap`), and the circuit is evaluated in batch
+//! over all cells. The output format follows the extension of OUT (`.npy`, `.tif`, `.csv`, `.png`) and
+//! the file is written atomically. A tag the program reads but the map lacks is a warning naming the
+//! relation and the value it then has. A summary with the timings goes to stderr.
+
+use crate::check::read_source;
+use crate::output::{use_color, write, write_line, Outcome, Stream};
+use crate::query::parse_evidence;
+use crate::starmap::{build_starmap, grid_for, load_map, Failure, MapArgs};
+use coco_grammar::diagnostic::has_errors;
+use coco_runtime::landscape::{self, EvalRequest, Prepared};
+use coco_runtime::landscape_output::{self, LandscapeMeta, Overlay, OverlayShape};
+use coco_runtime::map::{Map, Part};
+use coco_runtime::render::render_text;
+use coco_runtime::starmap::{self, Relation, StarMap};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// The constitution (`.coco`).
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// The map: `.geojson`/`.json`, a `.csv` of detected boxes, or a `.star` StaR Map from `coco starmap`.
+    #[arg(long, value_name = "MAP")]
+    map: PathBuf,
+    /// The query, its first argument the location (default: the file's query, else `constitution(X, z)`).
+    #[arg(long, value_name = "ATOM")]
+    query: Option<String>,
+    /// A clause replacing the file's clauses with the same head, e.g. 'velocity(z) ~ normal(0.5, 0.1).'.
+    #[arg(long = "set", value_name = "CLAUSE")]
+    set_clauses: Vec<String>,
+    /// Evidence `ATOM=true` or `ATOM=false`. Repeatable.
+    #[arg(long = "evidence", value_name = "ATOM=BOOL")]
+    evidence: Vec<String>,
+    /// Floor on the sigma of distance and depth (metres), so a relation every copy agrees on stays normal.
+    #[arg(long, value_name = "SIGMA", default_value_t = starmap::DEFAULT_MIN_SIGMA)]
+    min_sigma: f64,
+    #[command(flatten)]
+    map_args: MapArgs,
+    /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+}
+
+/// Reads and compiles a program for a landscape, printing its diagnostics; `None` when it has errors.
+pub fn prepare_program(
+    path: &Path,
+    query: Option<String>,
+    set_clauses: &[String],
+) -> Result<Option<Prepared>, Failure> {
+    prepare_with(path, query, set_clauses, Vec::new())
+}
+
+fn prepare_with(
+    path: &Path,
+    query: Option<String>,
+    set_clauses: &[String],
+    evidence: Vec<(String, bool)>,
+) -> Result<Option<Prepared>, Failure> {
+    let name = path.display().to_string();
+    let text = read_source(path)
+        .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
+    let request = EvalRequest {
+        query,
+        set_clauses: set_clauses.to_vec(),
+        evidence,
+    };
+    let preparation = landscape::prepare(&text, &request).map_err(Failure::input)?;
+    if !preparation.diagnostics.is_empty() {
+        let color = use_color(Stream::Stderr);
+        write(
+            Stream::Stderr,
+            &render_text(&preparation.diagnostics, &name, &preparation.text, color),
+        );
+    }
+    Ok(preparation
+        .prepared
+        .filter(|_| !has_errors(&preparation.diagnostics)))
+}
+
+/// Warns about every relation whose tag the map does not have, saying what value it gets.
+pub fn warn_missing_tags(prepared: &Prepared, map: &Map) {
+    for key in landscape::missing_tags(prepared, &map.tags()) {
+        let value = match key.relation {
+            Relation::Over => "0 everywhere".to_string(),
+            Relation::Distance => format!("infinitely far ({:e} m) everywhere", starmap::FAR),
+            Relation::Depth => "0 everywhere".to_string(),
+        };
+        write_line(
+            Stream::Stderr,
+            &format!(
+                "warning: the map has no feature tagged `{}`, so `{key}` is {value}",
+                key.tag
+            ),
+        );
+    }
+}
+
+/// The map's features as outlines for the PNG.
+fn overlay_of(map: &Map) -> Overlay {
+    let mut shapes = Vec::new();
+    for feature in &map.features {
+        for part in &feature.parts {
+            let (rings, closed) = match part {
+                Part::Polygon(rings) => (rings.clone(), true),
+                Part::Line(line) => (vec![line.clone()], false),
+                Part::Point(point) => (vec![vec![*point]], false),
+            };
+            shapes.push(OverlayShape {
+                tag: feature.tag.clone(),
+                rings,
+                closed,
+            });
+        }
+    }
+    Overlay { shapes }
+}
+
+pub fn run(args: &EvalArgs) -> Outcome {
+    match run_inner(args) {
+        Ok(outcome) => outcome,
+        Err(failure) => failure.report(),
+    }
+}
+
+fn run_inner(args: &EvalArgs) -> Result<Outcome, Failure> {
+    let start = Instant::now();
+    if landscape_output::LandscapeFormat::from_path(&args.output).is_none() {
+        return Err(Failure::usage(format!(
+            "cannot tell the format of '{}': use .npy, .tif, .csv or .png",
+            args.output.display()
+        )));
+    }
+    if !(args.min_sigma.is_finite() && args.min_sigma > 0.0) {
+        return Err(Failure::usage("--min-sigma must be a positive number"));
+    }
+    let evidence = args
+        .evidence
+        .iter()
+        .map(|text| parse_evidence(text))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(Failure::usage)?;
+    let Some(prepared) = prepare_with(&args.file, args.query.clone(), &args.set_clauses, evidence)?
+    else {
+        return Ok(Outcome::InputErrors);
+    };
+    let compiled_at = Instant::now();
+    let is_star = args
+        .map
+        .extension()
+        .is_some_and(|extension| extension.eq_ignore_ascii_case("star"));
+    let (star_map, overlay) = if is_star {
+        (read_star(&args.map, &args.map_args)?, Overlay::default())
+    } else {
+        let (map, config) = load_map(&args.map, &args.map_args)?;
+        warn_missing_tags(&prepared, &map);
+        let grid = grid_for(&map, &args.map_args)?;
+        let star_map = build_starmap(&map, &config, &grid, &prepared.keys, &args.map_args)?;
+        (star_map, overlay_of(&map))
+    };
+    let sampled_at = Instant::now();
+    let values =
+        landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
+    let evaluated_at = Instant::now();
+    let meta = LandscapeMeta {
+        title: args
+            .file
+            .file_name()
+            .map(|name| name.to_string_lossy().to_string())
+            .unwrap_or_default(),
+        query: format!("P({})", prepared.query),
+    };
+    landscape_output::write_landscape(&args.output, &star_map.grid, &values, &overlay, &meta)
+        .map_err(|error| Failure::usage(error.to_string()))?;
+    let (low, high) = values
+        .iter()
+        .filter(|value| !value.is_nan())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let seconds = |from: Instant, to: Instant| (to - from).as_secs_f64();
+    write_line(
+        Stream::Stderr,
+        &format!(
+            "wrote {}: P({}) over {}x{} cells, min {low:.3}, max {high:.3}; compile {:.3} s, StaR Map {:.3} s ({} samples, {} relations), circuit {:.3} s, total {:.3} s",
+            args.output.display(),
+            prepared.query,
+            star_map.grid.n_x,
+            star_map.grid.n_y,
+            seconds(start, compiled_at),
+            seconds(compiled_at, sampled_at),
+            star_map.n_samples,
+            prepared.keys.len(),
+            seconds(sampled_at, evaluated_at),
+            seconds(start, Instant::now()),
+        ),
+    );
+    Ok(Outcome::Success)
+}
+
+/// Reads a `.star` file; `--grid`/`--bbox`/`--samples`/`--seed` cannot change a saved StaR Map.
+fn read_star(path: &Path, args: &MapArgs) -> Result<StarMap, Failure> {
+    let bytes = std::fs::read(path)
+        .map_err(|error| Failure::usage(format!("cannot read '{}': {error}", path.display())))?;
+    let star_map = starmap::file::from_bytes(&bytes)
+        .map_err(|reason| Failure::input(format!("'{}': {reason}", path.display())))?;
+    if args.bbox.is_some() {
+        return Err(Failure::usage(
+            "--bbox cannot change a saved StaR Map; build a new one with `coco starmap`",
+        ));
+    }
+    Ok(star_map)
+}
