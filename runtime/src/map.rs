@@ -212,4 +212,34 @@ mod tests {
         assert_eq!(map.tags().into_iter().collect::<Vec<_>>(), ["a", "b"]);
         assert_eq!(Map::default().bbox(), None);
     }
+
+    /// The real testbed's box CSV (shared data beside the repository, when present) loads: 25 rows minus
+    /// the duplicate detections, every colour of the experiment, within a few pixels of the 3.67 m x 2.94 m field.
+    #[test]
+    fn the_real_testbed_csv_loads_when_present() -> Result<(), MapError> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../shared/data/coco-testbed/bounding_boxes.csv");
+        if !path.is_file() {
+            return Ok(());
+        }
+        let config = MapConfig {
+            pixel_scale: Some([0.002989, 0.002941]),
+            image_height: Some(1000.0),
+            ..MapConfig::default()
+        };
+        let (map, _) = load(&path, &config)?;
+        assert!(
+            (20..=25).contains(&map.features.len()),
+            "{}",
+            map.features.len()
+        );
+        let tags: Vec<String> = map.tags().into_iter().collect();
+        assert_eq!(tags, ["blue", "green", "red", "yellow"]);
+        let [x0, y0, x1, y1] = map.bbox().unwrap_or_default();
+        assert!(
+            x0 >= 0.0 && y0 >= 0.0 && x1 <= 3.75 && y1 <= 3.0,
+            "{x0} {y0} {x1} {y1}"
+        );
+        Ok(())
+    }
 }
