@@ -188,6 +188,9 @@ impl TagGeometry {
     pub fn distance_row(&self, grid: &Grid, iy: usize, inside: &[bool], out: &mut [f64]) {
         let width = grid.cell_width();
         let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
+        // The nearest primitive of the previous cell bounds the distance of the next one from above
+        // (neighbouring centres are close), so the R-tree is only asked for the few primitives within it.
+        let mut previous: Option<Primitive> = None;
         for (ix, (value, &is_inside)) in out.iter_mut().zip(inside).enumerate() {
             if is_inside {
                 *value = 0.0;
@@ -195,9 +198,29 @@ impl TagGeometry {
             }
             let point = [grid.x_min + (ix as f64 + 0.5) * width, y];
             let distance_2 = match &self.index {
-                Some(index) => index
-                    .nearest_neighbor_with_distance_2(point)
-                    .map_or(f64::INFINITY, |(_, d2)| d2),
+                Some(index) => {
+                    let nearest = match previous {
+                        Some(candidate) => {
+                            let bound = candidate.distance_2(point);
+                            index
+                                .locate_within_distance(point, bound)
+                                .map(|primitive| (primitive.distance_2(point), *primitive))
+                                .fold((bound, candidate), |best, next| {
+                                    if next.0 < best.0 {
+                                        next
+                                    } else {
+                                        best
+                                    }
+                                })
+                        }
+                        None => match index.nearest_neighbor_with_distance_2(point) {
+                            Some((primitive, d2)) => (d2, *primitive),
+                            None => (f64::INFINITY, Primitive::Point(point)),
+                        },
+                    };
+                    previous = Some(nearest.1);
+                    nearest.0
+                }
                 None => self
                     .primitives
                     .iter()
