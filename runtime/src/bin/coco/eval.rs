@@ -204,15 +204,16 @@ fn run_inner(args: &EvalArgs) -> Result<Outcome, Failure> {
     Ok(Outcome::Success)
 }
 
-/// Reads a `.star` file; `--grid`/`--bbox`/`--samples`/`--seed` cannot change a saved StaR Map.
+/// Reads a `.star` file; `--grid` and `--bbox` cannot change a saved StaR Map (and `--samples`,
+/// `--seed` and the uncertainty flags have no effect on it).
 fn read_star(path: &Path, args: &MapArgs) -> Result<StarMap, Failure> {
     let bytes = std::fs::read(path)
         .map_err(|error| Failure::usage(format!("cannot read '{}': {error}", path.display())))?;
     let star_map = starmap::file::from_bytes(&bytes)
         .map_err(|reason| Failure::input(format!("'{}': {reason}", path.display())))?;
-    if args.bbox.is_some() {
+    if args.bbox.is_some() || args.grid.is_some() {
         return Err(Failure::usage(
-            "--bbox cannot change a saved StaR Map; build a new one with `coco starmap`",
+            "--grid and --bbox cannot change a saved StaR Map; build a new one with `coco starmap`",
         ));
     }
     Ok(star_map)

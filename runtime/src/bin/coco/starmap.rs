@@ -17,6 +17,9 @@ use coco_runtime::starmap::{self, Relation, RelationKey, SampleConfig, StarMap};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
+/// The grid when `--grid` is not given.
+pub const DEFAULT_GRID: &str = "300x300";
+
 /// Cell-samples (cells x samples) above which a StaR Map is refused without `--force`.
 pub const MAX_WORK: usize = 2_000_000_000;
 
@@ -43,9 +46,9 @@ pub struct MapArgs {
     /// Isotropic positional uncertainty of a tag: `TAG=SIGMA` in metres (`*=SIGMA` for all). Repeatable.
     #[arg(long = "sigma", value_name = "TAG=SIGMA")]
     pub sigmas: Vec<String>,
-    /// Grid size, columns x rows.
-    #[arg(long, value_name = "WxH", default_value = "300x300")]
-    pub grid: String,
+    /// Grid size, columns x rows [default: 300x300].
+    #[arg(long, value_name = "WxH")]
+    pub grid: Option<String>,
     /// Grid extent `x_min,y_min,x_max,y_max` in metres (default: the map's bounding box).
     #[arg(long, value_name = "X0,Y0,X1,Y1")]
     pub bbox: Option<String>,
@@ -181,7 +184,8 @@ pub fn load_map(path: &Path, args: &MapArgs) -> Result<(Map, MapConfig), Failure
 
 /// The grid of `--grid` and `--bbox` (default: the map's bounding box), within the size limit.
 pub fn grid_for(map: &Map, args: &MapArgs) -> Result<Grid, Failure> {
-    let (n_x, n_y) = parse_grid_size(&args.grid).map_err(Failure::usage)?;
+    let size = args.grid.as_deref().unwrap_or(DEFAULT_GRID);
+    let (n_x, n_y) = parse_grid_size(size).map_err(Failure::usage)?;
     let bbox = match &args.bbox {
         Some(text) => parse_bbox(text).map_err(Failure::usage)?,
         None => map
