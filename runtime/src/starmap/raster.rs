@@ -19,7 +19,7 @@ use crate::map::Part;
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 /// From this many primitives on, the nearest primitive is found through an R-tree.
-pub const INDEX_THRESHOLD: usize = 48;
+pub const INDEX_THRESHOLD: usize = 64;
 
 /// A piece whose distance to a point is measured: a segment or a point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,6 +79,61 @@ pub struct TagGeometry {
     polygons: Vec<Polygon>,
     primitives: Vec<Primitive>,
     index: Option<RTree<Primitive>>,
+    segments: Segments,
+}
+
+/// The primitives as segments `a + t d`, `t` in `[0, 1]` (a point has `d = 0`), structure of arrays with
+/// `1 / |d|^2` precomputed, so the brute-force loop has no division and no branch per primitive.
+#[derive(Debug, Default)]
+struct Segments {
+    ax: Vec<f64>,
+    ay: Vec<f64>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    inverse_length_2: Vec<f64>,
+}
+
+impl Segments {
+    fn new(primitives: &[Primitive]) -> Segments {
+        let mut segments = Segments::default();
+        for primitive in primitives {
+            let (a, b) = match *primitive {
+                Primitive::Segment(a, b) => (a, b),
+                Primitive::Point(p) => (p, p),
+            };
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let length_2 = dx * dx + dy * dy;
+            segments.ax.push(a[0]);
+            segments.ay.push(a[1]);
+            segments.dx.push(dx);
+            segments.dy.push(dy);
+            segments
+                .inverse_length_2
+                .push(if length_2 > 0.0 { 1.0 / length_2 } else { 0.0 });
+        }
+        segments
+    }
+
+    /// The squared distance from `(px, py)` to the nearest segment; `ry[i] = py - ay[i]`.
+    fn nearest_2(&self, px: f64, ry: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        let columns = self
+            .ax
+            .iter()
+            .zip(ry)
+            .zip(self.dx.iter().zip(&self.dy))
+            .zip(&self.inverse_length_2);
+        for (((ax, ry), (dx, dy)), inverse) in columns {
+            let rx = px - ax;
+            let t = ((rx * dx + ry * dy) * inverse).clamp(0.0, 1.0);
+            let (ex, ey) = (rx - t * dx, ry - t * dy);
+            let distance_2 = ex * ex + ey * ey;
+            if distance_2 < best {
+                best = distance_2;
+            }
+        }
+        best
+    }
 }
 
 impl TagGeometry {
@@ -122,10 +177,16 @@ impl TagGeometry {
         }
         let index =
             (primitives.len() >= INDEX_THRESHOLD).then(|| RTree::bulk_load(primitives.clone()));
+        let segments = if index.is_none() {
+            Segments::new(&primitives)
+        } else {
+            Segments::default()
+        };
         TagGeometry {
             polygons,
             primitives,
             index,
+            segments,
         }
     }
 
@@ -191,6 +252,7 @@ impl TagGeometry {
         // The nearest primitive of the previous cell bounds the distance of the next one from above
         // (neighbouring centres are close), so the R-tree is only asked for the few primitives within it.
         let mut previous: Option<Primitive> = None;
+        let ry: Vec<f64> = self.segments.ay.iter().map(|ay| y - ay).collect();
         for (ix, (value, &is_inside)) in out.iter_mut().zip(inside).enumerate() {
             if is_inside {
                 *value = 0.0;
@@ -221,11 +283,7 @@ impl TagGeometry {
                     previous = Some(nearest.1);
                     nearest.0
                 }
-                None => self
-                    .primitives
-                    .iter()
-                    .map(|primitive| primitive.distance_2(point))
-                    .fold(f64::INFINITY, f64::min),
+                None => self.segments.nearest_2(point[0], &ry),
             };
             *value = distance_2.sqrt();
         }
