@@ -6,8 +6,11 @@
 
 pub mod batch;
 pub mod grid;
+pub mod landscape;
 pub mod landscape_output;
 pub mod lsp;
+pub mod map;
 pub mod pipeline;
 pub mod query;
 pub mod render;
+pub mod starmap;

@@ -6,9 +6,11 @@
 
 mod check;
 mod compile;
+mod eval;
 mod lsp;
 mod output;
 mod query;
+mod starmap;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -33,6 +35,10 @@ enum Command {
     Emit(compile::EmitArgs),
     /// Run the language server on stdin/stdout (for editors: diagnostics, hover, definition, completion).
     Lsp(lsp::LspArgs),
+    /// Evaluate the compliance landscape P(constitution | x) over a grid of a map into .npy/.tif/.csv/.png.
+    Eval(eval::EvalArgs),
+    /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
+    Starmap(starmap::StarmapArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +49,8 @@ fn main() -> ExitCode {
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
         Command::Lsp(args) => lsp::run(&args),
+        Command::Eval(args) => eval::run(&args),
+        Command::Starmap(args) => starmap::run(&args),
     };
     outcome.exit_code()
 }

@@ -1,0 +1,311 @@
+//! `coco starmap MAP [--program FILE] [--grid WxH] [--samples N] [--seed S] -o OUT.star`, and the map and
+//! grid options that `coco eval` shares with it.
+//!
+//! The map is read with its config layered as defaults < the GeoJSON's embedded `coco` member <
+//! `--map-config FILE` < flags (`--tag-property`, `--frame`, `--pixel-scale`, `--image-height`,
+//! `--sigma TAG=S`). The grid covers the map's bounding box unless `--bbox` says otherwise; grids above
+//! `grid::MAX_CELLS` cells, or StaR Maps above `MAX_WORK` cell-samples, are refused unless `--force`.
+//! With `--program`, only the relations the program reads are computed; without, `over` and `distance` of
+//! every tag of the map (and `depth` of the tags that have the depth property). The StaR Map is written
+//! atomically, so a failed run leaves no half-written `.star` file. A progress bar appears on stderr for
+//! long work when stderr is a terminal.
+
+use crate::output::{write_file_atomically, write_line, Outcome, Stream};
+use coco_runtime::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
+use coco_runtime::map::{self, Map, MapConfig, TagUncertainty};
+use coco_runtime::starmap::{self, Relation, RelationKey, SampleConfig, StarMap};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// The grid when `--grid` is not given.
+pub const DEFAULT_GRID: &str = "300x300";
+
+/// Cell-samples (cells x samples) above which a StaR Map is refused without `--force`.
+pub const MAX_WORK: usize = 2_000_000_000;
+
+/// Cell-samples-relations from which a progress bar is shown.
+const PROGRESS_WORK: usize = 20_000_000;
+
+#[derive(Debug, clap::Args)]
+pub struct MapArgs {
+    /// Map config (TOML or JSON): tag property, frame, pixel scale, per-tag uncertainty.
+    #[arg(long, value_name = "FILE")]
+    pub map_config: Option<PathBuf>,
+    /// The feature property holding the tag (default `tag`; `color` for a box CSV).
+    #[arg(long, value_name = "NAME")]
+    pub tag_property: Option<String>,
+    /// Coordinate frame of a GeoJSON map: `metric` (local metres) or `lonlat` (WGS84, projected locally).
+    #[arg(long, value_name = "FRAME")]
+    pub frame: Option<String>,
+    /// Metres per pixel of a box CSV, `SX,SY` (or one number for both).
+    #[arg(long, value_name = "SX,SY")]
+    pub pixel_scale: Option<String>,
+    /// Image height in pixels of a box CSV (image y grows downwards).
+    #[arg(long, value_name = "PX")]
+    pub image_height: Option<f64>,
+    /// Isotropic positional uncertainty of a tag: `TAG=SIGMA` in metres (`*=SIGMA` for all). Repeatable.
+    #[arg(long = "sigma", value_name = "TAG=SIGMA")]
+    pub sigmas: Vec<String>,
+    /// Grid size, columns x rows [default: 300x300].
+    #[arg(long, value_name = "WxH")]
+    pub grid: Option<String>,
+    /// Grid extent `x_min,y_min,x_max,y_max` in metres (default: the map's bounding box).
+    #[arg(long, value_name = "X0,Y0,X1,Y1")]
+    pub bbox: Option<String>,
+    /// Number of sampled map copies.
+    #[arg(long, value_name = "N", default_value_t = 25)]
+    pub samples: usize,
+    /// Seed of the map sampling.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Allow grids and StaR Maps beyond the size limits.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct StarmapArgs {
+    /// The map (`.geojson`, `.json`, or a `.csv` of detected boxes).
+    #[arg(value_name = "MAP")]
+    map: PathBuf,
+    /// Compute only the relations this program reads.
+    #[arg(long, value_name = "FILE")]
+    program: Option<PathBuf>,
+    /// With --program: the query whose relations are computed (as for `coco eval`).
+    #[arg(long, value_name = "ATOM")]
+    query: Option<String>,
+    #[command(flatten)]
+    map_args: MapArgs,
+    /// Output StaR Map file.
+    #[arg(short, long, value_name = "OUT.star")]
+    output: PathBuf,
+}
+
+/// A map problem for the user: the message and the exit it deserves.
+pub struct Failure {
+    pub message: String,
+    pub outcome: Outcome,
+}
+
+impl Failure {
+    pub fn input(message: impl Into<String>) -> Failure {
+        Failure {
+            message: message.into(),
+            outcome: Outcome::InputErrors,
+        }
+    }
+
+    pub fn usage(message: impl Into<String>) -> Failure {
+        Failure {
+            message: message.into(),
+            outcome: Outcome::Trouble,
+        }
+    }
+
+    pub fn report(&self) -> Outcome {
+        write_line(Stream::Stderr, &format!("error: {}", self.message));
+        self.outcome
+    }
+}
+
+/// The config from `--map-config` and the flags.
+fn flag_config(args: &MapArgs) -> Result<MapConfig, Failure> {
+    let file_config = match &args.map_config {
+        Some(path) if !path.is_file() => {
+            return Err(Failure::usage(format!(
+                "cannot read map config '{}': no such file",
+                path.display()
+            )))
+        }
+        Some(path) => MapConfig::from_file(path).map_err(|e| Failure::input(e.message))?,
+        None => MapConfig::default(),
+    };
+    let pixel_scale = match &args.pixel_scale {
+        None => None,
+        Some(text) => {
+            let numbers: Vec<f64> = text
+                .split(',')
+                .map(|n| n.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| Failure::usage(format!("--pixel-scale `{text}` is not SX,SY")))?;
+            match numbers.as_slice() {
+                [s] => Some([*s, *s]),
+                [sx, sy] => Some([*sx, *sy]),
+                _ => {
+                    return Err(Failure::usage(format!(
+                        "--pixel-scale `{text}` is not SX,SY"
+                    )))
+                }
+            }
+        }
+    };
+    let mut uncertainty = std::collections::BTreeMap::new();
+    for text in &args.sigmas {
+        let parsed = text
+            .split_once('=')
+            .and_then(|(tag, sigma)| Some((tag.trim(), sigma.trim().parse::<f64>().ok()?)));
+        let Some((tag, sigma)) = parsed.filter(|(tag, _)| !tag.is_empty()) else {
+            return Err(Failure::usage(format!(
+                "--sigma `{text}` must be TAG=SIGMA, e.g. yellow=0.05"
+            )));
+        };
+        uncertainty.insert(
+            tag.to_string(),
+            TagUncertainty {
+                sigma: Some(sigma),
+                ..TagUncertainty::default()
+            },
+        );
+    }
+    let flags = MapConfig {
+        tag_property: args.tag_property.clone(),
+        frame: args.frame.clone(),
+        depth_property: None,
+        pixel_scale,
+        image_height: args.image_height,
+        uncertainty,
+    };
+    let config = file_config.overlay(&flags);
+    config.validate().map_err(|e| Failure::usage(e.message))?;
+    Ok(config)
+}
+
+/// Reads the map with its layered config.
+pub fn load_map(path: &Path, args: &MapArgs) -> Result<(Map, MapConfig), Failure> {
+    if !path.is_file() {
+        return Err(Failure::usage(format!(
+            "cannot read map '{}': no such file",
+            path.display()
+        )));
+    }
+    let config = flag_config(args)?;
+    map::load(path, &config).map_err(|error| Failure::input(error.message))
+}
+
+/// The grid of `--grid` and `--bbox` (default: the map's bounding box), within the size limit.
+pub fn grid_for(map: &Map, args: &MapArgs) -> Result<Grid, Failure> {
+    let size = args.grid.as_deref().unwrap_or(DEFAULT_GRID);
+    let (n_x, n_y) = parse_grid_size(size).map_err(Failure::usage)?;
+    let bbox = match &args.bbox {
+        Some(text) => parse_bbox(text).map_err(Failure::usage)?,
+        None => map
+            .bbox()
+            .ok_or_else(|| Failure::input("the map has no coordinates"))?,
+    };
+    let grid = Grid::new(bbox, n_x, n_y).map_err(|error| {
+        Failure::input(format!(
+            "{error} (give the grid extent with --bbox x_min,y_min,x_max,y_max)"
+        ))
+    })?;
+    if grid.n_cells() > MAX_CELLS && !args.force {
+        return Err(Failure::usage(format!(
+            "a {n_x}x{n_y} grid has {} cells, more than the limit of {MAX_CELLS}; pass --force to evaluate it anyway",
+            grid.n_cells()
+        )));
+    }
+    Ok(grid)
+}
+
+/// Builds the StaR Map of `keys`, with a progress bar on long work.
+pub fn build_starmap(
+    map: &Map,
+    config: &MapConfig,
+    grid: &Grid,
+    keys: &[RelationKey],
+    args: &MapArgs,
+) -> Result<StarMap, Failure> {
+    if args.samples == 0 {
+        return Err(Failure::usage("--samples must be at least 1"));
+    }
+    let work = grid.n_cells().saturating_mul(args.samples);
+    if work > MAX_WORK && !args.force {
+        return Err(Failure::usage(format!(
+            "{} cells x {} samples is more than the limit of {MAX_WORK} cell-samples; pass --force to sample anyway",
+            grid.n_cells(),
+            args.samples
+        )));
+    }
+    let sample_config = SampleConfig {
+        n_samples: args.samples,
+        seed: args.seed,
+    };
+    let show =
+        work.saturating_mul(keys.len().max(1)) >= PROGRESS_WORK && std::io::stderr().is_terminal();
+    let bar = if show {
+        indicatif::ProgressBar::new(grid.n_y as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_message("sampling StaR Map rows");
+    let result = starmap::build(map, config, grid, keys, &sample_config, &|| bar.inc(1));
+    bar.finish_and_clear();
+    result.map_err(|error| Failure::input(error.message))
+}
+
+/// Every relation of every tag (depth only where a feature has the depth property).
+fn all_keys(map: &Map, config: &MapConfig) -> Vec<RelationKey> {
+    let mut keys = Vec::new();
+    for tag in map.tags() {
+        keys.push(RelationKey {
+            relation: Relation::Over,
+            tag: tag.clone(),
+        });
+        keys.push(RelationKey {
+            relation: Relation::Distance,
+            tag: tag.clone(),
+        });
+        let has_depth = map.features.iter().any(|feature| {
+            feature.tag == tag && feature.properties.contains_key(config.depth_property())
+        });
+        if has_depth {
+            keys.push(RelationKey {
+                relation: Relation::Depth,
+                tag,
+            });
+        }
+    }
+    keys
+}
+
+pub fn run(args: &StarmapArgs) -> Outcome {
+    match run_inner(args) {
+        Ok(outcome) => outcome,
+        Err(failure) => failure.report(),
+    }
+}
+
+fn run_inner(args: &StarmapArgs) -> Result<Outcome, Failure> {
+    let (map, config) = load_map(&args.map, &args.map_args)?;
+    let keys = match &args.program {
+        Some(program) => {
+            let Some(prepared) = crate::eval::prepare_program(program, args.query.clone(), &[])?
+            else {
+                return Ok(Outcome::InputErrors);
+            };
+            crate::eval::warn_missing_tags(&prepared, &map);
+            prepared.keys
+        }
+        None => all_keys(&map, &config),
+    };
+    let grid = grid_for(&map, &args.map_args)?;
+    let star_map = build_starmap(&map, &config, &grid, &keys, &args.map_args)?;
+    write_file_atomically(&args.output, &starmap::file::to_bytes(&star_map)).map_err(|reason| {
+        Failure::usage(format!(
+            "cannot write '{}': {reason}",
+            args.output.display()
+        ))
+    })?;
+    let names: Vec<String> = keys.iter().map(ToString::to_string).collect();
+    write_line(
+        Stream::Stderr,
+        &format!(
+            "wrote {}: {}x{} cells, {} samples, {}",
+            args.output.display(),
+            grid.n_x,
+            grid.n_y,
+            star_map.n_samples,
+            names.join(", ")
+        ),
+    );
+    Ok(Outcome::Success)
+}
