@@ -37,6 +37,27 @@ pub(super) const TAG_COLOURS: [Rgb<u8>; 8] = [
     Rgb([255, 0, 255]),
 ];
 
+/// A tag that names a colour (the testbed's `red`, `green`, `blue`, `yellow` blocks) is drawn in it, so
+/// the legend reads as the map does; other tags take the palette.
+pub(super) fn named(tag: &str) -> Option<Rgb<u8>> {
+    Some(Rgb(match tag.to_ascii_lowercase().as_str() {
+        "red" => [228, 26, 28],
+        "green" => [0, 160, 60],
+        "blue" => [30, 100, 255],
+        "yellow" => [255, 221, 0],
+        "orange" => [255, 127, 0],
+        "purple" | "violet" => [152, 78, 163],
+        "pink" => [247, 104, 161],
+        "brown" => [166, 86, 40],
+        "black" => [0, 0, 0],
+        "white" => [255, 255, 255],
+        "grey" | "gray" => [110, 110, 110],
+        "cyan" => [0, 255, 255],
+        "magenta" => [255, 0, 255],
+        _ => return None,
+    }))
+}
+
 /// The colour of `value` (a probability); NaN is `NO_DATA`.
 pub(super) fn colour(value: f64) -> Rgb<u8> {
     if value.is_nan() {

@@ -62,8 +62,8 @@ fn tag_colours(overlay: &Overlay) -> BTreeMap<String, Rgb<u8>> {
         .iter()
         .map(|shape| (shape.tag.clone(), BACKGROUND))
         .collect();
-    for (index, colour) in tags.values_mut().enumerate() {
-        *colour = TAG_COLOURS[index % TAG_COLOURS.len()];
+    for (index, (tag, colour)) in tags.iter_mut().enumerate() {
+        *colour = colour_map::named(tag).unwrap_or(TAG_COLOURS[index % TAG_COLOURS.len()]);
     }
     tags
 }
