@@ -1154,7 +1154,8 @@ impl Grounder<'_> {
     }
 }
 
-fn compare(op: CompareOp, a: f64, b: f64) -> bool {
+/// `a op b` on numbers.
+pub(crate) fn compare(op: CompareOp, a: f64, b: f64) -> bool {
     match op {
         CompareOp::Lt => a < b,
         CompareOp::Gt => a > b,

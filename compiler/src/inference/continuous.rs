@@ -329,14 +329,7 @@ pub(crate) fn build(
             0 => {
                 // No random variable left (e.g. `X - X > 0`): a constant truth value.
                 let c = form.constant;
-                let holds = match op {
-                    CompareOp::Lt => c < 0.0,
-                    CompareOp::Gt => c > 0.0,
-                    CompareOp::Le => c <= 0.0,
-                    CompareOp::Ge => c >= 0.0,
-                    CompareOp::Eq => c == 0.0,
-                    CompareOp::Ne => c != 0.0,
-                };
+                let holds = crate::ground::compare(op, c, 0.0);
                 continuous.formulas.insert(
                     id,
                     ComparisonFormula {

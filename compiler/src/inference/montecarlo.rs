@@ -107,7 +107,9 @@ pub(crate) fn sample(
                 builtins::eval(&program.interner, &lhs, &|_| false),
                 builtins::eval(&program.interner, &rhs, &|_| false),
             ) {
-                (Ok(a), Ok(b)) => compare(comparison.op.op(), a.as_f64(), b.as_f64()),
+                (Ok(a), Ok(b)) => {
+                    crate::ground::compare(comparison.op.op(), a.as_f64(), b.as_f64())
+                }
                 // Undefined arithmetic in a draw (a log of a negative draw): the comparison fails there.
                 _ => false,
             };
@@ -142,17 +144,5 @@ fn substitute(
                 .collect(),
         ),
         other => other.clone(),
-    }
-}
-
-fn compare(op: coco_grammar::ast::CompareOp, a: f64, b: f64) -> bool {
-    use coco_grammar::ast::CompareOp;
-    match op {
-        CompareOp::Lt => a < b,
-        CompareOp::Gt => a > b,
-        CompareOp::Le => a <= b,
-        CompareOp::Ge => a >= b,
-        CompareOp::Eq => a == b,
-        CompareOp::Ne => a != b,
     }
 }
