@@ -91,6 +91,15 @@ pub fn run(args: &QueryArgs) -> Outcome {
     let Some(compiled) = compiled.filter(|_| !has_errors(&diagnostics)) else {
         return Outcome::InputErrors;
     };
+    if compiled.queries.is_empty() {
+        write_line(
+            Stream::Stderr,
+            &format!(
+                "error: '{name}' has no `query/1` directive and no --query was given (e.g. --query 'constitution(x, z)')"
+            ),
+        );
+        return Outcome::Trouble;
+    }
     match query::answer(&compiled) {
         Ok(answers) => {
             let mut out = String::new();
