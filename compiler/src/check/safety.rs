@@ -178,9 +178,19 @@ fn check_clause<'a>(
     calls: &mut Vec<Call<'a>>,
 ) {
     let mut bindings = Bindings::default();
-    if let (Some(_), ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. }) =
-        (&clause.body, &clause.head)
-    {
+    // Head arguments that every caller passes ground count as bound. An annotated disjunction is called
+    // through one of its heads; an argument that is an input of the head it is called through is bound
+    // there (the grounder reports a call that leaves it unbound, E0407).
+    let head_atoms: Vec<&Term> = match (&clause.body, &clause.head) {
+        (Some(_), ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. }) => {
+            vec![atom]
+        }
+        (Some(_), ast::Head::Disjunction(choices)) => {
+            choices.iter().map(|choice| &choice.atom).collect()
+        }
+        (None, _) => Vec::new(),
+    };
+    for atom in head_atoms {
         let inputs = PredicateKey::of(atom).and_then(|key| modes.get(&key));
         for (arg, input) in atom.args().iter().zip(inputs.into_iter().flatten()) {
             if *input {
@@ -205,6 +215,15 @@ fn walk<'a>(
         BodyKind::Goal(term) => {
             record_call(term, bindings, calls);
             bindings.bind(term);
+        }
+        // `\+ (node(X), node(Y), \+ path(X, Y))`: a negated conjunction or disjunction is its own scope;
+        // its positive goals bind variables for the goals after them inside it (as ProbLog grounds it),
+        // and nothing it binds escapes.
+        BodyKind::Not(inner) if matches!(inner.kind, BodyKind::And(_) | BodyKind::Or(_)) => {
+            let mut local = bindings.clone();
+            walk(inner, &mut local, diagnostics, calls);
+            let reported: Vec<&'a str> = local.reported.iter().copied().collect();
+            bindings.reported.extend(reported);
         }
         BodyKind::Not(inner) => {
             super::symbols::for_each_leaf(inner, true, &mut |leaf, _| {
