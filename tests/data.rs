@@ -9,6 +9,7 @@
 //! - `tests/programs/*.pl|*.coco`: exact inference gives ProbLog 2's answers (the sibling `.out`), and the
 //!   circuit is well formed and survives the compiled-program file format (`programs.rs`);
 //!   `tests/programs/unsupported/` and `tests/programs/fixme/`: inline expectations, as for diagnostics.
+//! - `tests/repl/*.session`: typed lines and the exact text the REPL session prints (`repl.rs`).
 //! - `harness/...`: checks of the expectation matcher itself, and a property trial that checking and
 //!   rendering never panic (`render_fuzz.rs`).
 //!
@@ -20,6 +21,7 @@ mod expectations;
 mod files;
 mod programs;
 mod render_fuzz;
+mod repl;
 
 use coco_runtime::pipeline::{check_source, CheckConfig};
 use coco_runtime::render::render_text;
@@ -56,6 +58,12 @@ fn main() {
         for path in programs::program_files(&root.join(folder)) {
             trials.push(trial(&path, diagnostics));
         }
+    }
+    for path in files::files_with_extension(&root.join("tests/repl"), "session") {
+        let name = files::trial_name(&path);
+        trials.push(Trial::test(name, move || {
+            repl::run(&path).map_err(Failed::from)
+        }));
     }
     trials.push(Trial::test("harness/programs/out_format", || {
         programs::self_check().map_err(Failed::from)

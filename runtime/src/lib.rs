@@ -13,4 +13,5 @@ pub mod map;
 pub mod pipeline;
 pub mod query;
 pub mod render;
+pub mod repl;
 pub mod starmap;

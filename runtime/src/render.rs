@@ -122,6 +122,23 @@ fn positions(line_index: &LineIndex, span: Span) -> (usize, usize, usize, usize)
 
 fn render_one(diagnostic: &Diagnostic, file_name: &str, source: &str, color: bool) -> String {
     let header = header_line(diagnostic, color);
+    // A diagnostic about the whole run (evidence given on the command line is impossible, a file lacks an
+    // entry clause) has no place: an empty span at the start and no label. A snippet of line 1 would
+    // point at something unrelated, so it is the header, the file and its help and notes.
+    if diagnostic.span.start == 0
+        && diagnostic.span.end == 0
+        && diagnostic.label.is_empty()
+        && diagnostic.secondary.is_empty()
+    {
+        let mut out = format!("{header}\n  in {file_name}\n");
+        if let Some(help) = &diagnostic.help {
+            out.push_str(&format!("  help: {}\n", one_line(help)));
+        }
+        for note in &diagnostic.notes {
+            out.push_str(&format!("  note: {}\n", one_line(note)));
+        }
+        return out;
+    }
     let primary = char_range(diagnostic.span, source);
     let (severity_color, secondary_color) = match diagnostic.severity {
         Severity::Error => (Color::Red, Color::Blue),

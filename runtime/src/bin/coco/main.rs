@@ -10,6 +10,7 @@ mod eval;
 mod lsp;
 mod output;
 mod query;
+mod repl;
 mod starmap;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +30,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Exact probabilities of the queries at one point (ProbLog `.pl` files run unchanged).
     Query(query::QueryArgs),
+    /// An interactive session: load a program, add clauses, ask queries.
+    Repl(repl::ReplArgs),
     /// Compile a program into an arithmetic circuit file (`coco-program 1`).
     Compile(compile::CompileArgs),
     /// Print a compiler stage as stable text: the relevant ground program or the circuit.
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Query(args) => query::run(&args),
+        Command::Repl(args) => repl::run(&args),
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
         Command::Lsp(args) => lsp::run(&args),
