@@ -31,6 +31,9 @@ pub struct CompiledQuery {
     pub root: usize,
     /// Span of the `query` directive (or of the command-line query: empty).
     pub span: Span,
+    /// True when the probability depends on a sampled comparison (a Monte Carlo estimate); false when it
+    /// is exact even though other queries of the program are estimated.
+    pub estimated: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -181,6 +184,58 @@ pub fn compile(
     (compiled, diagnostics)
 }
 
+/// The variables that read a sample column (inputs from `first_input` on), when there are samples.
+fn arena_sampled_vars(
+    arena: &FormulaArena,
+    first_input: u32,
+    sampling: bool,
+) -> std::collections::BTreeSet<crate::logic::VarId> {
+    if !sampling {
+        return std::collections::BTreeSet::new();
+    }
+    arena
+        .vars()
+        .iter()
+        .enumerate()
+        .filter(|(_, var)| {
+            var.weights.iter().any(|weight| {
+                weight
+                    .max_input()
+                    .is_some_and(|input| input.0 >= first_input)
+            })
+        })
+        .map(|(idx, _)| crate::logic::VarId(idx as u32))
+        .collect()
+}
+
+/// Whether the formula mentions any of the variables.
+fn mentions_any(
+    arena: &FormulaArena,
+    root: crate::logic::FormulaId,
+    vars: &std::collections::BTreeSet<crate::logic::VarId>,
+) -> bool {
+    use crate::logic::Formula;
+    if vars.is_empty() {
+        return false;
+    }
+    let mut stack = vec![root];
+    let mut seen = std::collections::HashSet::new();
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        match arena.formula(id) {
+            Formula::Value(var, _) if vars.contains(var) => return true,
+            Formula::Not(child) => stack.push(*child),
+            Formula::And(children) | Formula::Or(children) => {
+                stack.extend(children.iter().copied())
+            }
+            _ => {}
+        }
+    }
+    false
+}
+
 /// Draws of the Monte Carlo fallback when the caller does not say.
 pub const DEFAULT_SAMPLES: usize = 10_000;
 
@@ -233,6 +288,10 @@ fn compile_ground(
     }
     let mut continuous = continuous;
     let samples = continuous.samples.take();
+    // The variables whose weights are draws of the Monte Carlo fallback.
+    let first_sample_input = sampling.first_input;
+    let sampled_vars: std::collections::BTreeSet<crate::logic::VarId> =
+        arena_sampled_vars(&arena, first_sample_input, samples.is_some());
     let mut builder = formula::FormulaBuilder::new(program, arena, continuous);
     let mut evidence_parts = Vec::new();
     for (atom, value, _) in &program.evidence {
@@ -273,10 +332,12 @@ fn compile_ground(
         for (_, atom) in answers {
             let formula = builder.atom(atom);
             let joint = builder.arena.and([formula, evidence_formula]);
+            let estimated = mentions_any(&builder.arena, joint, &sampled_vars);
             queries.push(CompiledQuery {
                 text: program.atom_text(atom),
                 root: roots.len(),
                 span: query.span,
+                estimated,
             });
             roots.push(joint);
         }

@@ -133,3 +133,26 @@ fn nonlinear_comparisons_fall_back_to_seeded_sampling() {
     );
     assert_ne!(first, other_seed);
 }
+
+#[test]
+fn only_queries_that_depend_on_draws_are_estimates() {
+    let source = "a ~ normal(0, 1).\nb ~ normal(0, 1).\nd ~ normal(3, 1).\np :- a * b > 0.5.\ns :- d > 2, d < 5.\n0.5::coin.\nquery(p).\nquery(s).\nquery(coin).\n";
+    let (file, _) = coco_grammar::parse(source);
+    let (compiled, diagnostics) =
+        inference::compile(&file, &BTreeMap::new(), &InferenceConfig::default());
+    let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
+    assert!(compiled.samples.is_some());
+    let estimated: Vec<(String, bool)> = compiled
+        .queries
+        .iter()
+        .map(|q| (q.text.clone(), q.estimated))
+        .collect();
+    assert_eq!(
+        estimated,
+        vec![
+            ("p".to_string(), true),
+            ("s".to_string(), false),
+            ("coin".to_string(), false)
+        ]
+    );
+}

@@ -182,7 +182,7 @@ pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>
         .map(|(query, probability)| Answer {
             atom: query.text.clone(),
             probability,
-            estimate_samples,
+            estimate_samples: estimate_samples.filter(|_| query.estimated),
         })
         .collect())
 }

@@ -74,6 +74,7 @@ impl CompiledProgram {
                     let root = parse_root(words.next(), number)?;
                     let text: Vec<&str> = words.collect();
                     queries.push(CompiledQuery {
+                        estimated: false,
                         text: text.join(" "),
                         root,
                         span: Span::default(),

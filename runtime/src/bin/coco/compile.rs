@@ -92,6 +92,13 @@ pub fn run_compile(args: &CompileArgs) -> Outcome {
         Ok(compiled) => compiled,
         Err(outcome) => return outcome,
     };
+    if compiled.samples.is_some() {
+        write_line(
+            Stream::Stderr,
+            "error: this program needs Monte Carlo draws (warning W0404), which the circuit file cannot hold yet",
+        );
+        return Outcome::InputErrors;
+    }
     if let Err(reason) = write_file_atomically(&args.output, compiled.to_text().as_bytes()) {
         write_line(
             Stream::Stderr,
