@@ -191,8 +191,8 @@ pub struct Limits {
 impl Default for Limits {
     fn default() -> Limits {
         Limits {
-            max_atoms: 2_000_000,
-            max_tables: 200_000,
+            max_atoms: 5_000_000,
+            max_tables: 2_000_000,
             max_passes: 10_000,
         }
     }

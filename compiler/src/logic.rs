@@ -112,6 +112,9 @@ pub enum Formula {
     Or(Vec<FormulaId>),
 }
 
+/// Children of a nested junction of the same kind are merged into the parent up to this many.
+const FLATTEN_LIMIT: usize = 64;
+
 /// The hash-consed store of formulas and of the random variables they mention.
 #[derive(Clone, Debug)]
 pub struct FormulaArena {
@@ -235,8 +238,15 @@ impl FormulaArena {
         let mut flat: Vec<FormulaId> = Vec::new();
         for child in children {
             match self.formula(child) {
-                Formula::And(grand) if is_and => flat.extend_from_slice(grand),
-                Formula::Or(grand) if !is_and => flat.extend_from_slice(grand),
+                // Flattening a large child would copy it into every formula built on top of it: a chain of
+                // k nested conjunctions (a derivation k steps deep) would cost O(k^2) memory. Large
+                // children stay nested; the knowledge compiler decomposes nested junctions all the same.
+                Formula::And(grand) if is_and && grand.len() <= FLATTEN_LIMIT => {
+                    flat.extend_from_slice(grand)
+                }
+                Formula::Or(grand) if !is_and && grand.len() <= FLATTEN_LIMIT => {
+                    flat.extend_from_slice(grand)
+                }
                 _ if child == zero => return zero,
                 _ if child == unit => {}
                 _ => flat.push(child),
