@@ -3,7 +3,8 @@
 //! Every circuit node gets a *slot*. The leaf stage fills the first slots, one per indicator or constant,
 //! with weights computed from the input columns; then a list of sum/product ops in topological order
 //! fills one slot each from earlier slots; the roots are slot indices. The kernel, `evaluate_chunk`, works
-//! on a chunk of cells at once in structure-of-arrays form (slot-major scratch, `n_cells` values per slot),
+//! on a chunk of cells at once in structure-of-arrays form (slot-major scratch, `n_cells` values per slot;
+//! each leaf is written by `Weight::fill`, a tight loop over the input columns it reads),
 //! so the loop over cells is the inner loop of every leaf and op. The per-cell arithmetic does not depend
 //! on how cells are grouped into chunks (each cell sees the same operations in the same order), which is why
 //! batch evaluation equals single-point evaluation bit for bit. The tape is pure data; threading is the
@@ -138,13 +139,12 @@ impl Tape {
     ) {
         scratch.clear();
         scratch.resize(self.n_slots() * n_cells, 0.0);
-        let mut row = vec![f64::NAN; self.n_inputs];
         for (leaf, values) in self
             .leaves
             .iter()
             .zip(scratch.chunks_exact_mut(n_cells.max(1)))
         {
-            fill_leaf(leaf, columns, &mut row, values);
+            leaf.fill(columns, values);
         }
         let n_leaves = self.leaves.len();
         for (op_idx, op) in self.ops.iter().enumerate() {
@@ -177,36 +177,6 @@ impl Tape {
             match scratch.get(start..start + n_cells) {
                 Some(values) => out.extend(values.iter().map(|value| value.clamp(0.0, 1.0))),
                 None => out.resize(out.len() + n_cells, f64::NAN),
-            }
-        }
-    }
-}
-
-/// Writes one leaf's weight for every cell of the chunk.
-fn fill_leaf(leaf: &Weight, columns: &[&[f64]], row: &mut [f64], values: &mut [f64]) {
-    let column = |id: u32| columns.get(id as usize).copied().unwrap_or(&[]);
-    match leaf {
-        Weight::Const(value) => values.fill(*value),
-        Weight::Input(id) => {
-            for (cell, value) in values.iter_mut().enumerate() {
-                *value = column(id.0).get(cell).copied().unwrap_or(f64::NAN);
-            }
-        }
-        Weight::OneMinusInput(id) => {
-            for (cell, value) in values.iter_mut().enumerate() {
-                *value = 1.0 - column(id.0).get(cell).copied().unwrap_or(f64::NAN);
-            }
-        }
-        Weight::Interval { .. } => {
-            for (cell, value) in values.iter_mut().enumerate() {
-                for (k, input) in row.iter_mut().enumerate() {
-                    *input = columns
-                        .get(k)
-                        .and_then(|column| column.get(cell))
-                        .copied()
-                        .unwrap_or(f64::NAN);
-                }
-                *value = leaf.value(row);
             }
         }
     }

@@ -35,18 +35,43 @@ impl Weight {
         }
     }
 
+    /// Writes this weight for every cell of a chunk: `columns[k]` is input column `k` for these cells (a
+    /// missing column or cell reads as NaN). Per cell this is exactly [`Weight::value`], without copying
+    /// the cell's inputs into a row.
+    pub fn fill(&self, columns: &[&[f64]], out: &mut [f64]) {
+        let column = |id: InputId| columns.get(id.0 as usize).copied().unwrap_or(&[]);
+        let param = |scalar: Scalar| match scalar {
+            Scalar::Const(value) => Param::Const(value),
+            Scalar::Input(id) => Param::Column(column(id)),
+        };
+        match self {
+            Weight::Const(value) => out.fill(*value),
+            Weight::Input(id) => {
+                let values = column(*id);
+                for (cell, value) in out.iter_mut().enumerate() {
+                    *value = values.get(cell).copied().unwrap_or(f64::NAN);
+                }
+            }
+            Weight::OneMinusInput(id) => {
+                let values = column(*id);
+                for (cell, value) in out.iter_mut().enumerate() {
+                    *value = 1.0 - values.get(cell).copied().unwrap_or(f64::NAN);
+                }
+            }
+            Weight::Interval { dist, lo, hi } => {
+                let (a, b) = dist.params();
+                dist.fill_interval(*lo, *hi, param(a), param(b), out);
+            }
+        }
+    }
+
     /// The largest input column this weight reads, if any.
     pub fn max_input(&self) -> Option<InputId> {
         match self {
             Weight::Const(_) => None,
             Weight::Input(id) | Weight::OneMinusInput(id) => Some(*id),
             Weight::Interval { dist, .. } => {
-                let (a, b) = match dist {
-                    Distribution::Normal { mu, sigma } => (*mu, *sigma),
-                    Distribution::Uniform { lo, hi } => (*lo, *hi),
-                    Distribution::Beta { a, b } => (*a, *b),
-                    Distribution::Exponential { rate } => (*rate, *rate),
-                };
+                let (a, b) = dist.params();
                 let id = |s: Scalar| match s {
                     Scalar::Input(id) => Some(id),
                     Scalar::Const(_) => None,
@@ -57,26 +82,86 @@ impl Weight {
     }
 }
 
+/// A distribution parameter resolved for a chunk of cells: one constant, or one value per cell.
+#[derive(Clone, Copy, Debug)]
+enum Param<'a> {
+    Const(f64),
+    Column(&'a [f64]),
+}
+
+impl Param<'_> {
+    /// The value in cell `cell` (NaN past the end of a column).
+    fn at(self, cell: usize) -> f64 {
+        match self {
+            Param::Const(value) => value,
+            Param::Column(values) => values.get(cell).copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
 impl Distribution {
+    /// The two scalar parameters (the exponential's rate twice).
+    pub fn params(&self) -> (Scalar, Scalar) {
+        match self {
+            Distribution::Normal { mu, sigma } => (*mu, *sigma),
+            Distribution::Uniform { lo, hi } => (*lo, *hi),
+            Distribution::Beta { a, b } => (*a, *b),
+            Distribution::Exponential { rate } => (*rate, *rate),
+        }
+    }
+
     /// `P(lo < X <= hi)` for one input row, in `[0, 1]` or NaN for invalid parameters.
     pub fn interval(&self, lo: f64, hi: f64, inputs: &[f64]) -> f64 {
+        let (a, b) = self.params();
+        let mut out = [0.0];
+        self.fill_interval(
+            lo,
+            hi,
+            Param::Const(a.value(inputs)),
+            Param::Const(b.value(inputs)),
+            &mut out,
+        );
+        let [p] = out;
+        p
+    }
+
+    /// Writes `P(lo < X <= hi)` for every cell of a chunk, with the parameters `(a, b)` in the order of
+    /// [`Distribution::params`]. Per cell this is exactly [`Distribution::interval`].
+    fn fill_interval(&self, lo: f64, hi: f64, a: Param, b: Param, out: &mut [f64]) {
         if lo.is_nan() || hi.is_nan() {
-            return f64::NAN;
+            out.fill(f64::NAN);
+            return;
         }
         if hi <= lo {
-            return 0.0;
+            out.fill(0.0);
+            return;
         }
-        let p = match self {
-            Distribution::Normal { mu, sigma } => {
-                normal_interval(mu.value(inputs), sigma.value(inputs), lo, hi)
+        match self {
+            Distribution::Normal { .. } => {
+                fill(out, a, b, |mu, sigma| normal_interval(mu, sigma, lo, hi))
             }
-            Distribution::Uniform { lo: a, hi: b } => {
-                uniform_interval(a.value(inputs), b.value(inputs), lo, hi)
+            Distribution::Uniform { .. } => fill(out, a, b, |a, b| uniform_interval(a, b, lo, hi)),
+            Distribution::Beta { .. } => fill(out, a, b, |a, b| beta_interval(a, b, lo, hi)),
+            Distribution::Exponential { .. } => {
+                fill(out, a, b, |rate, _| exponential_interval(rate, lo, hi));
             }
-            Distribution::Beta { a, b } => beta_interval(a.value(inputs), b.value(inputs), lo, hi),
-            Distribution::Exponential { rate } => exponential_interval(rate.value(inputs), lo, hi),
-        };
-        p.clamp(0.0, 1.0)
+        }
+    }
+}
+
+/// The tight per-cell loop of [`Distribution::fill_interval`], monomorphised per distribution.
+fn fill(out: &mut [f64], a: Param, b: Param, f: impl Fn(f64, f64) -> f64) {
+    match (a, b) {
+        (Param::Column(a), Param::Column(b)) if a.len() >= out.len() && b.len() >= out.len() => {
+            for ((value, a), b) in out.iter_mut().zip(a).zip(b) {
+                *value = f(*a, *b).clamp(0.0, 1.0);
+            }
+        }
+        _ => {
+            for (cell, value) in out.iter_mut().enumerate() {
+                *value = f(a.at(cell), b.at(cell)).clamp(0.0, 1.0);
+            }
+        }
     }
 }
 
