@@ -3,8 +3,8 @@
 //! The inputs are a structure-of-arrays [`InputTable`]: one column of `n_cells` numbers per circuit input
 //! (an over-probability, a distance mean, a distance sigma, ...). The cells are cut into chunks of
 //! `Tape::chunk_len` cells (sized so one chunk's scratch stays in cache), rayon evaluates the chunks in
-//! parallel with one reused scratch buffer per worker, and the per-chunk results are copied into one output
-//! column per root, in cell order. `eval_one` evaluates a single point through the same kernel, and since
+//! parallel with one reused scratch buffer per worker, and each chunk's results are written in place into
+//! its slice of the preallocated output column of each root. `eval_one` evaluates a single point through the same kernel, and since
 //! the kernel's per-cell arithmetic does not depend on the chunking, batch and single-point results are
 //! equal bit for bit. Results are clamped into `[0, 1]`; a NaN input (missing map data) gives NaN.
 
@@ -94,36 +94,40 @@ pub fn evaluate_batch(tape: &Tape, inputs: &InputTable) -> Result<Vec<Vec<f64>>,
     let n_cells = inputs.n_cells;
     let chunk_len = tape.chunk_len();
     let n_chunks = n_cells.div_ceil(chunk_len);
-    let chunks: Vec<Vec<f64>> = (0..n_chunks)
-        .into_par_iter()
-        .map_init(
-            || (Vec::new(), Vec::new()),
-            |(scratch, columns): &mut (Vec<f64>, Vec<&[f64]>), chunk_idx| {
-                let start = chunk_idx * chunk_len;
-                let end = (start + chunk_len).min(n_cells);
-                columns.clear();
-                columns.extend(
-                    inputs
-                        .columns
-                        .iter()
-                        .map(|column| column.get(start..end).unwrap_or(&[])),
-                );
-                let mut out = Vec::new();
-                tape.evaluate_chunk(columns, end - start, scratch, &mut out);
-                out
-            },
-        )
+    let mut results: Vec<Vec<f64>> = (0..tape.n_roots()).map(|_| vec![0.0; n_cells]).collect();
+    // Chunk `i`'s output slices, one per root, so every worker writes its cells in place.
+    let mut targets: Vec<Vec<&mut [f64]>> = (0..n_chunks)
+        .map(|_| Vec::with_capacity(results.len()))
         .collect();
-    let mut results: Vec<Vec<f64>> = (0..tape.n_roots())
-        .map(|_| Vec::with_capacity(n_cells))
-        .collect();
-    for (chunk_idx, chunk) in chunks.iter().enumerate() {
-        let start = chunk_idx * chunk_len;
-        let len = (start + chunk_len).min(n_cells) - start;
-        for (root_values, values) in results.iter_mut().zip(chunk.chunks_exact(len.max(1))) {
-            root_values.extend_from_slice(values);
+    for root_values in &mut results {
+        for (target, values) in targets.iter_mut().zip(root_values.chunks_mut(chunk_len)) {
+            target.push(values);
         }
     }
+    targets.into_par_iter().enumerate().for_each_init(
+        || (Vec::new(), Vec::new(), Vec::new()),
+        |(scratch, columns, out): &mut (Vec<f64>, Vec<&[f64]>, Vec<f64>), (chunk_idx, target)| {
+            let start = chunk_idx * chunk_len;
+            let end = (start + chunk_len).min(n_cells);
+            columns.clear();
+            columns.extend(
+                inputs
+                    .columns
+                    .iter()
+                    .map(|column| column.get(start..end).unwrap_or(&[])),
+            );
+            tape.evaluate_chunk(columns, end - start, scratch, out);
+            for (root_values, values) in target
+                .into_iter()
+                .zip(out.chunks_exact((end - start).max(1)))
+            {
+                root_values
+                    .iter_mut()
+                    .zip(values)
+                    .for_each(|(slot, value)| *slot = *value);
+            }
+        },
+    );
     Ok(results)
 }
 
