@@ -152,6 +152,8 @@ impl Distribution {
 /// The tight per-cell loop of [`Distribution::fill_interval`], monomorphised per distribution.
 fn fill(out: &mut [f64], a: Param, b: Param, f: impl Fn(f64, f64) -> f64) {
     match (a, b) {
+        // Constant parameters: every cell has the same value, computed once.
+        (Param::Const(a), Param::Const(b)) => out.fill(f(a, b).clamp(0.0, 1.0)),
         (Param::Column(a), Param::Column(b)) if a.len() >= out.len() && b.len() >= out.len() => {
             for ((value, a), b) in out.iter_mut().zip(a).zip(b) {
                 *value = f(*a, *b).clamp(0.0, 1.0);
