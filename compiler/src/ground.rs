@@ -149,13 +149,12 @@ pub fn ground(
     let query_tables: Vec<usize> = input
         .queries
         .iter()
-        .map(|(term, n_vars, _)| grounder.table_for(term, *n_vars))
+        .map(|(term, _, _)| grounder.table_for(term))
         .collect();
-    let evidence_tables: Vec<usize> = input
-        .evidence
-        .iter()
-        .map(|(term, _, _)| grounder.table_for(term, 0))
-        .collect();
+    // Evidence atoms are grounded like queries; their truth is read from the rules afterwards.
+    for (term, _, _) in &input.evidence {
+        grounder.table_for(term);
+    }
 
     let mut passes = 0;
     loop {
@@ -214,15 +213,8 @@ pub fn ground(
         });
     }
     let mut evidence = Vec::new();
-    for ((term, value, span), &table) in input.evidence.iter().zip(&evidence_tables) {
+    for (term, value, span) in &input.evidence {
         let atom = grounder.intern_atom(term.clone());
-        let derivable = grounder
-            .tables
-            .get(table)
-            .is_some_and(|t| t.answer_set.contains(&atom));
-        if !derivable && *value {
-            // Evidence true on an atom with no derivation: probability 0, reported at inference.
-        }
         evidence.push((atom, *value, *span));
     }
     let rules = std::mem::take(&mut grounder.rules)
@@ -352,7 +344,7 @@ impl Grounder<'_> {
         id
     }
 
-    fn table_for(&mut self, call: &T, _n_vars: u32) -> usize {
+    fn table_for(&mut self, call: &T) -> usize {
         let key = variant_key(call);
         if let Some(&idx) = self.table_index.get(&key) {
             return idx;
@@ -743,7 +735,7 @@ impl Grounder<'_> {
                 return;
             }
             if self.distributional.contains(&key) {
-                self.table_for(term, 0);
+                self.table_for(term);
                 return;
             }
         }
@@ -767,7 +759,7 @@ impl Grounder<'_> {
                 }
                 out
             }
-            Goal::Not(inner, span) => {
+            Goal::Not(inner, _) => {
                 let mut out = Vec::new();
                 for state in states {
                     let inner_states = self.solve(
@@ -782,7 +774,6 @@ impl Grounder<'_> {
                     if proofs.iter().any(Vec::is_empty) {
                         continue; // The negated goal certainly holds.
                     }
-                    let _ = span;
                     let mut next = state;
                     if !proofs.is_empty() {
                         next.lits.push(Lit::Neg(proofs.into_iter().collect()));
@@ -904,39 +895,37 @@ impl Grounder<'_> {
             );
             return Vec::new();
         };
+        // A distributional predicate or a `normal` builtin names a random variable, not a truth value.
+        if self.is_random(&goal) {
+            let text = self.text(&goal);
+            self.error(
+                Code::InvalidGoal,
+                span,
+                format!("`{text}` is a random variable, not a goal"),
+                Some(format!("compare it with a number, e.g. `{text} > 1.0`")),
+            );
+            return Vec::new();
+        }
         if !self.by_predicate.contains_key(&(sym, arity)) {
-            match self.builtin_kinds.get(&(sym, arity)).copied() {
-                Some(BuiltinKind::Probability) => {
-                    if !goal.is_ground() {
-                        let text = self.text(&goal);
-                        self.error(
-                            Code::NonGroundQuery,
-                            span,
-                            format!("`{text}` must be ground when it runs"),
-                            None,
-                        );
-                        return Vec::new();
-                    }
-                    let name = self.interner.name(sym).to_string();
-                    let args = goal.args().to_vec();
-                    let input = self.input(&name, &args, InputStat::Probability);
-                    let atom = self.intern_atom(goal);
-                    self.input_facts.insert(atom, input);
-                    let mut next = state;
-                    next.lits.push(Lit::Pos(atom));
-                    return vec![next];
-                }
-                Some(BuiltinKind::Normal) => {
+            if self.builtin_kinds.get(&(sym, arity)) == Some(&BuiltinKind::Probability) {
+                if !goal.is_ground() {
                     let text = self.text(&goal);
                     self.error(
-                        Code::InvalidGoal,
+                        Code::NonGroundQuery,
                         span,
-                        format!("`{text}` is a random variable, not a goal"),
-                        Some("compare it with a number, e.g. `distance(X, T) > 1.0`".to_string()),
+                        format!("`{text}` must be ground when it runs"),
+                        None,
                     );
                     return Vec::new();
                 }
-                _ => {}
+                let name = self.interner.name(sym).to_string();
+                let args = goal.args().to_vec();
+                let input = self.input(&name, &args, InputStat::Probability);
+                let atom = self.intern_atom(goal);
+                self.input_facts.insert(atom, input);
+                let mut next = state;
+                next.lits.push(Lit::Pos(atom));
+                return vec![next];
             }
             let name = self.interner.name(sym).to_string();
             let args = goal.args().to_vec();
@@ -965,17 +954,7 @@ impl Grounder<'_> {
                 None => Vec::new(),
             };
         }
-        if self.distributional.contains(&(sym, arity)) {
-            let text = self.text(&goal);
-            self.error(
-                Code::InvalidGoal,
-                span,
-                format!("`{text}` is a random variable, not a goal"),
-                Some("compare it with a number, e.g. `velocity(Z) < 0.8`".to_string()),
-            );
-            return Vec::new();
-        }
-        let table_idx = self.table_for(&goal, 0);
+        let table_idx = self.table_for(&goal);
         let needs_evaluation = self
             .tables
             .get(table_idx)

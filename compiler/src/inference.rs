@@ -92,21 +92,6 @@ impl CompiledProgram {
     }
 }
 
-/// The builtins that grounding treats specially, from the stdlib declarations.
-pub fn builtin_kinds(declarations: &[&ast::BuiltinDecl]) -> BTreeMap<(String, usize), BuiltinKind> {
-    declarations
-        .iter()
-        .map(|decl| {
-            let kind = match decl.kind.as_str() {
-                "probability" => BuiltinKind::Probability,
-                "normal" => BuiltinKind::Normal,
-                _ => BuiltinKind::Deterministic,
-            };
-            ((decl.name.clone(), decl.params.len()), kind)
-        })
-        .collect()
-}
-
 /// Grounds and compiles a program (its stdlib declarations passed in `builtins`). Diagnostics are returned
 /// either way; the program is `None` when an error prevents a correct result.
 pub fn compile(

@@ -150,6 +150,15 @@ impl Builtins {
     }
 }
 
+/// Name/arity to kind of every stdlib builtin: what grounding needs to know of them.
+pub fn builtin_kinds() -> std::collections::BTreeMap<(String, usize), BuiltinKind> {
+    builtins()
+        .decls
+        .values()
+        .map(|decl| ((decl.key.name.clone(), decl.key.arity), decl.kind))
+        .collect()
+}
+
 /// Parses every stdlib file into the builtin table.
 pub fn builtins() -> Builtins {
     let mut table = Builtins::default();

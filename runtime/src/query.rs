@@ -8,12 +8,10 @@
 use crate::batch;
 use crate::pipeline::{self, CheckConfig};
 use coco_compiler::circuit::Tape;
-use coco_compiler::ground::BuiltinKind;
 use coco_compiler::inference::{self, CompiledProgram, InferenceConfig};
 use coco_grammar::ast::{self, Head, Item};
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Code, Diagnostic, Span};
-use std::collections::BTreeMap;
 
 /// What to answer: extra queries and evidence as source text (`burglary`, `calls(john)`).
 #[derive(Clone, Debug, Default)]
@@ -31,22 +29,6 @@ pub struct Answer {
     pub probability: f64,
     /// `Some(n)` when the probability is a Monte Carlo estimate from n draws.
     pub estimate_samples: Option<usize>,
-}
-
-/// The builtin kinds the grounder needs, from the stdlib declarations.
-pub fn builtin_kinds() -> BTreeMap<(String, usize), BuiltinKind> {
-    coco_compiler::stdlib::builtins()
-        .decls
-        .values()
-        .map(|decl| {
-            let kind = match decl.kind {
-                coco_compiler::stdlib::BuiltinKind::Probability => BuiltinKind::Probability,
-                coco_compiler::stdlib::BuiltinKind::Normal => BuiltinKind::Normal,
-                coco_compiler::stdlib::BuiltinKind::Deterministic => BuiltinKind::Deterministic,
-            };
-            ((decl.key.name.clone(), decl.key.arity), kind)
-        })
-        .collect()
 }
 
 /// Parses `text` as one atom (a query or evidence given on the command line).
@@ -110,7 +92,7 @@ pub fn compile_with_large_stack(
     file: &ast::SourceFile,
     config: &InferenceConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
-    let kinds = builtin_kinds();
+    let kinds = coco_compiler::stdlib::builtin_kinds();
     std::thread::scope(|scope| {
         let worker = std::thread::Builder::new()
             .name("coco-compile".to_string())

@@ -11,15 +11,10 @@ use std::collections::BTreeMap;
 /// Index of a ground atom in [`GroundProgram::atoms`].
 pub type AtomId = u32;
 
-/// How a builtin of the stdlib is evaluated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BuiltinKind {
-    /// One probabilistic fact per ground call whose probability is a per-cell input (`over/2`).
-    Probability,
-    /// One normal random variable per ground call whose mean and sigma are per-cell inputs (`distance/2`).
-    Normal,
-    Deterministic,
-}
+/// How a builtin is evaluated: for grounding, `Probability` (`over/2`) is one probabilistic fact per ground
+/// call whose probability is a per-cell input, `Normal` (`distance/2`) one normal random variable whose
+/// mean and sigma are per-cell inputs.
+pub use crate::stdlib::BuiltinKind;
 
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Lit {

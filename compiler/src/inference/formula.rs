@@ -105,18 +105,7 @@ impl<'a> FormulaBuilder<'a> {
         match lit {
             Lit::Pos(atom) => self.atom_in_context(*atom),
             Lit::Neg(proofs) => {
-                let saved = std::mem::take(&mut self.stack);
-                let mut alternatives = Vec::new();
-                for proof in proofs {
-                    let mut parts = Vec::new();
-                    for lit in proof {
-                        let (formula, _) = self.lit(lit);
-                        parts.push(formula);
-                    }
-                    alternatives.push(self.arena.and(parts));
-                }
-                self.stack = saved;
-                let any = self.arena.or(alternatives);
+                let any = self.proofs(proofs);
                 (self.arena.not(any), usize::MAX)
             }
             Lit::Compare(id) => {
@@ -124,7 +113,6 @@ impl<'a> FormulaBuilder<'a> {
                     return (self.arena.fls(), usize::MAX);
                 };
                 let formula = formula.clone();
-                let saved = std::mem::take(&mut self.stack);
                 let mut parts = Vec::new();
                 for (var, values) in &formula.values {
                     let options: Vec<FormulaId> = values
@@ -134,21 +122,28 @@ impl<'a> FormulaBuilder<'a> {
                     parts.push(self.arena.or(options));
                 }
                 for condition in &formula.conditions {
-                    let mut alternatives = Vec::new();
-                    for proof in condition {
-                        let mut conj = Vec::new();
-                        for lit in proof {
-                            let (f, _) = self.lit(lit);
-                            conj.push(f);
-                        }
-                        alternatives.push(self.arena.and(conj));
-                    }
-                    parts.push(self.arena.or(alternatives));
+                    parts.push(self.proofs(condition));
                 }
-                self.stack = saved;
                 (self.arena.and(parts), usize::MAX)
             }
         }
+    }
+
+    /// "One of these proofs holds", built in an empty context: negated goals and the definedness of random
+    /// variables belong to lower strata, so no cut of the current derivation applies to them.
+    fn proofs(&mut self, proofs: &[Vec<Lit>]) -> FormulaId {
+        let saved = std::mem::take(&mut self.stack);
+        let mut alternatives = Vec::with_capacity(proofs.len());
+        for proof in proofs {
+            let mut parts = Vec::with_capacity(proof.len());
+            for lit in proof {
+                let (formula, _) = self.lit(lit);
+                parts.push(formula);
+            }
+            alternatives.push(self.arena.and(parts));
+        }
+        self.stack = saved;
+        self.arena.or(alternatives)
     }
 
     fn choice_var(&mut self, choice: u32) -> VarId {
