@@ -31,6 +31,18 @@ pub struct Answer {
     pub estimate_samples: Option<usize>,
 }
 
+impl std::fmt::Display for Answer {
+    /// `atom: probability` at 12 decimals, with `(Monte Carlo estimate, N draws)` for an estimate: the line
+    /// `coco query` and the REPL print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {:.12}", self.atom, self.probability)?;
+        if let Some(n) = self.estimate_samples {
+            write!(f, " (Monte Carlo estimate, {n} draws)")?;
+        }
+        Ok(())
+    }
+}
+
 /// Parses `text` as one atom (a query or evidence given on the command line).
 pub fn parse_atom(text: &str) -> Result<ast::Term, String> {
     let (file, diagnostics) = coco_grammar::parse(&format!("{text}."));

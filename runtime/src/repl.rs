@@ -213,13 +213,7 @@ impl Session {
             Ok(answers) if answers.is_empty() => format!("no answers\n{note}"),
             Ok(answers) => answers
                 .iter()
-                .map(|answer| match answer.estimate_samples {
-                    None => format!("{}: {:.12}\n", answer.atom, answer.probability),
-                    Some(n) => format!(
-                        "{}: {:.12} (Monte Carlo estimate, {n} draws)\n",
-                        answer.atom, answer.probability
-                    ),
-                })
+                .map(|answer| format!("{answer}\n"))
                 .chain(std::iter::once(note))
                 .collect(),
             Err(diagnostic) => render_text(&[*diagnostic], &self.name(), &self.text, false),

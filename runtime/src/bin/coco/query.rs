@@ -104,13 +104,7 @@ pub fn run(args: &QueryArgs) -> Outcome {
         Ok(answers) => {
             let mut out = String::new();
             for answer in answers {
-                match answer.estimate_samples {
-                    None => out.push_str(&format!("{}: {:.12}\n", answer.atom, answer.probability)),
-                    Some(n) => out.push_str(&format!(
-                        "{}: {:.12} (Monte Carlo estimate, {n} draws)\n",
-                        answer.atom, answer.probability
-                    )),
-                }
+                out.push_str(&format!("{answer}\n"));
             }
             write(Stream::Stdout, &out);
             Outcome::Success
