@@ -159,8 +159,15 @@ pub fn builtin_kinds() -> std::collections::BTreeMap<(String, usize), BuiltinKin
         .collect()
 }
 
-/// Parses every stdlib file into the builtin table.
+/// The builtin table of the embedded stdlib files, parsed once per process: every check, compilation,
+/// REPL line and editor keystroke asks for it.
 pub fn builtins() -> Builtins {
+    static TABLE: std::sync::OnceLock<Builtins> = std::sync::OnceLock::new();
+    TABLE.get_or_init(parse_builtins).clone()
+}
+
+/// Parses every stdlib file into the builtin table.
+fn parse_builtins() -> Builtins {
     let mut table = Builtins::default();
     for (path, text) in FILES {
         let (file, diagnostics) = coco_grammar::parse(text);
