@@ -23,7 +23,8 @@ mod programs;
 mod render_fuzz;
 mod repl;
 
-use coco_runtime::pipeline::{check_source, CheckConfig};
+use coco_compiler::FrontConfig;
+use coco_grammar::{FileId, SourceMap};
 use coco_runtime::render::render_text;
 use libtest_mimic::{Arguments, Failed, Trial};
 use std::path::{Path, PathBuf};
@@ -98,12 +99,11 @@ fn display_name(path: &Path) -> String {
 /// A well-formed file: no syntax diagnostics, the expected tree, and a re-printing that parses back to it.
 fn parse_ok(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
-    let (source_file, diagnostics) = coco_grammar::parse(&source);
+    let (source_file, diagnostics) = coco_grammar::parse(FileId::default(), &source);
     if !diagnostics.is_empty() {
         return Err(render_text(
             &diagnostics,
-            &display_name(path),
-            &source,
+            &SourceMap::single(display_name(path), source),
             false,
         ));
     }
@@ -116,9 +116,13 @@ fn parse_ok(path: &Path) -> Result<(), String> {
     tree_file.assert_eq(&tree);
 
     let printed = coco_grammar::print::program(&source_file);
-    let (reparsed, diagnostics) = coco_grammar::parse(&printed);
+    let (reparsed, diagnostics) = coco_grammar::parse(FileId::default(), &printed);
     if !diagnostics.is_empty() {
-        let report = render_text(&diagnostics, "(re-printed)", &printed, false);
+        let report = render_text(
+            &diagnostics,
+            &SourceMap::single("(re-printed)", printed.clone()),
+            false,
+        );
         return Err(format!(
             "the re-printed program does not parse:\n{printed}\n{report}"
         ));
@@ -135,7 +139,7 @@ fn parse_ok(path: &Path) -> Result<(), String> {
 /// A file with syntax errors: exactly the expected syntax diagnostics.
 fn parse_err(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
-    let (_, diagnostics) = coco_grammar::parse(&source);
+    let (_, diagnostics) = coco_grammar::parse(FileId::default(), &source);
     if diagnostics.is_empty() {
         return Err(
             "the parser reported nothing for a file meant to have syntax errors".to_string(),
@@ -148,7 +152,7 @@ fn parse_err(path: &Path) -> Result<(), String> {
 fn diagnostics(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
     let name = display_name(path);
-    let diagnostics = check_source(&name, &source, &CheckConfig::default());
+    let diagnostics = check_source(&name, &source);
     expectations::match_expectations(&name, &source, &diagnostics)
 }
 
@@ -161,10 +165,20 @@ fn program_answers(path: &Path) -> Result<(), String> {
 fn checks_clean(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
     let name = display_name(path);
-    let diagnostics = check_source(&name, &source, &CheckConfig::default());
+    let diagnostics = check_source(&name, &source);
     if diagnostics.is_empty() {
         Ok(())
     } else {
-        Err(render_text(&diagnostics, &name, &source, false))
+        Err(render_text(
+            &diagnostics,
+            &SourceMap::single(name, source),
+            false,
+        ))
     }
+}
+
+/// Every diagnostic of one file, through the compiler's driver (as `coco check` reports them).
+fn check_source(name: &str, source: &str) -> Vec<coco_grammar::Diagnostic> {
+    let sources = SourceMap::single(name, source);
+    coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics
 }

@@ -88,7 +88,11 @@ pub fn match_expectations(
     if !unexpected.is_empty() {
         report.push_str("produced but not expected:\n");
         let owned: Vec<Diagnostic> = unexpected.into_iter().cloned().collect();
-        report.push_str(&render_text(&owned, file_name, source, false));
+        report.push_str(&render_text(
+            &owned,
+            &coco_grammar::SourceMap::single(file_name, source),
+            false,
+        ));
     }
     Err(report)
 }

@@ -92,14 +92,15 @@ enum Outcome {
 /// Compiles and answers the program; `Err` is a failure unrelated to the expectation (an unreadable file).
 fn run(path: &Path, name: &str) -> Result<(Outcome, Option<CompiledProgram>), String> {
     let text = crate::files::read(path)?;
-    let (compiled, diagnostics) = query::compile(&text, &QueryRequest::default())?;
+    let sources = coco_grammar::SourceMap::single(name, text);
+    let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
     let errors: Vec<_> = diagnostics
         .iter()
         .filter(|diagnostic| diagnostic.severity == coco_grammar::Severity::Error)
         .cloned()
         .collect();
     if let Some(first) = errors.first() {
-        let report = render_text(&errors, name, &text, false);
+        let report = render_text(&errors, &sources, false);
         return Ok((
             Outcome::Error(first.code.as_str().to_string(), report),
             None,

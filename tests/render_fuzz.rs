@@ -5,7 +5,8 @@
 //! It runs inside the libtest-mimic harness through proptest's `TestRunner`, since a `harness = false`
 //! crate has no `#[test]` functions.
 
-use coco_runtime::pipeline::{check_source, CheckConfig};
+use coco_compiler::FrontConfig;
+use coco_grammar::SourceMap;
 use coco_runtime::render::{json_diagnostics, render_json, render_text};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -58,16 +59,17 @@ pub fn render_never_panics() -> Result<(), String> {
     let strategy = proptest::collection::vec(piece(), 0..80).prop_map(|pieces| pieces.concat());
     runner
         .run(&strategy, |source| {
-            let diagnostics = check_source("fuzz.coco", &source, &CheckConfig::default());
-            let text = render_text(&diagnostics, "fuzz.coco", &source, true);
-            let json = render_json(&diagnostics, "fuzz.coco", &source);
+            let sources = SourceMap::single("fuzz.coco", source.clone());
+            let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+            let text = render_text(&diagnostics, &sources, true);
+            let json = render_json(&diagnostics, &sources);
             prop_assert_eq!(diagnostics.is_empty(), text.is_empty());
             prop_assert!(
                 serde_json::from_str::<serde_json::Value>(&json).is_ok(),
                 "invalid JSON: {}",
                 json
             );
-            for record in json_diagnostics(&diagnostics, "fuzz.coco", &source) {
+            for record in json_diagnostics(&diagnostics, &sources) {
                 prop_assert!(
                     record.line >= 1 && record.column >= 1,
                     "position {:?}",

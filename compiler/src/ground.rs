@@ -55,7 +55,7 @@ impl Default for Limits {
 }
 
 /// A recorded rule: body, choice, and the clause's span (start, end); a set of them dedupes instances.
-type RuleKey = (Vec<Lit>, Option<(u32, u32)>, u32, u32);
+type RuleKey = (Vec<Lit>, Option<(u32, u32)>, Span);
 
 struct Table {
     call: T,
@@ -98,7 +98,7 @@ struct Grounder<'a> {
     comparisons: Vec<(Comparison, Span)>,
     comparison_index: HashMap<Comparison, u32>,
     diagnostics: Vec<Diagnostic>,
-    reported: BTreeSet<(u32, Code)>,
+    reported: BTreeSet<(coco_grammar::FileId, u32, Code)>,
     overflow: bool,
     /// The current fixpoint pass (from 1).
     pass: usize,
@@ -222,11 +222,7 @@ pub fn ground(
         .map(|(atom, rules)| {
             let rules = rules
                 .into_iter()
-                .map(|(body, choice, start, end)| Rule {
-                    body,
-                    choice,
-                    span: Span { start, end },
-                })
+                .map(|(body, choice, span)| Rule { body, choice, span })
                 .collect();
             (atom, rules)
         })
@@ -318,7 +314,7 @@ impl Grounder<'_> {
     }
 
     fn error(&mut self, code: Code, span: Span, message: String, help: Option<String>) {
-        if self.reported.insert((span.start, code)) {
+        if self.reported.insert((span.file, span.start, code)) {
             let mut diagnostic = Diagnostic::new(code, span, message);
             if let Some(help) = help {
                 diagnostic = diagnostic.with_help(help);
@@ -590,7 +586,7 @@ impl Grounder<'_> {
         self.rules
             .entry(atom)
             .or_default()
-            .insert((state.lits, choice, span.start, span.end));
+            .insert((state.lits, choice, span));
         let Some(table) = self.tables.get_mut(table_idx) else {
             return false;
         };
@@ -699,8 +695,22 @@ impl Grounder<'_> {
     }
 
     fn input(&mut self, relation: &str, args: &[T], stat: InputStat) -> u32 {
+        let relation = match crate::stdlib::MapRelation::from_name(relation) {
+            Some(relation) => relation,
+            None => {
+                // A stdlib builtin of kind probability or normal that no StaR Map computes: a stdlib bug
+                // (the stdlib test catches it), reported rather than read as some other relation.
+                self.error(
+                    Code::Internal,
+                    Span::default(),
+                    format!("internal error: the map relation `{relation}` has no implementation, please report"),
+                    None,
+                );
+                crate::stdlib::MapRelation::Over
+            }
+        };
         let spec = InputSpec {
-            relation: relation.to_string(),
+            relation,
             args: args
                 .iter()
                 .map(|arg| term::term_text(&self.interner, arg))

@@ -122,12 +122,12 @@ pub fn compile(
     }
     for query in &config.queries {
         let (term, n_vars) = lowerer.standalone(query);
-        queries.push((term, n_vars, Span::default()));
+        queries.push((term, n_vars, query.span));
     }
     for (atom, value) in &config.evidence {
         let (term, _) = lowerer.standalone(atom);
         evidence.retain(|(existing, _, _)| *existing != term);
-        evidence.push((term, *value, Span::default()));
+        evidence.push((term, *value, atom.span));
     }
     let mut diagnostics = Vec::new();
     for (term, _, span) in &evidence {

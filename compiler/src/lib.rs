@@ -6,8 +6,11 @@
 
 pub mod check;
 pub mod circuit;
+pub mod driver;
 pub mod ground;
 pub mod inference;
 pub mod knowledge;
 pub mod logic;
 pub mod stdlib;
+
+pub use driver::{analyse, compile, flag_sources, Analysis, Checked, Flags, FrontConfig};

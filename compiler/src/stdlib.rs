@@ -159,6 +159,40 @@ pub fn builtin_kinds() -> std::collections::BTreeMap<(String, usize), BuiltinKin
         .collect()
 }
 
+/// The map relations: the stdlib builtins of kind `probability` or `normal`, whose value at a location a
+/// StaR Map provides per cell. This is the typed seam between the compiler and the runtime: a circuit input
+/// names one of these, and the runtime's StaR Map computes each (an exhaustive match, so a new variant
+/// without an implementation does not build). A test checks that the stdlib declares exactly these.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum MapRelation {
+    /// `over(X, Tag)`: the probability that X lies inside a feature of the tag.
+    Over,
+    /// `distance(X, Tag)`: a normal random variable, the distance from X to the nearest such feature.
+    Distance,
+    /// `depth(X, Tag)`: a normal random variable, the `depth` property of the feature under X.
+    Depth,
+}
+
+impl MapRelation {
+    pub const ALL: [MapRelation; 3] =
+        [MapRelation::Over, MapRelation::Distance, MapRelation::Depth];
+
+    /// The builtin's name in the stdlib.
+    pub fn name(self) -> &'static str {
+        match self {
+            MapRelation::Over => "over",
+            MapRelation::Distance => "distance",
+            MapRelation::Depth => "depth",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<MapRelation> {
+        MapRelation::ALL
+            .into_iter()
+            .find(|relation| relation.name() == name)
+    }
+}
+
 /// The builtin table of the embedded stdlib files, parsed once per process: every check, compilation,
 /// REPL line and editor keystroke asks for it.
 pub fn builtins() -> Builtins {
@@ -170,7 +204,7 @@ pub fn builtins() -> Builtins {
 fn parse_builtins() -> Builtins {
     let mut table = Builtins::default();
     for (path, text) in FILES {
-        let (file, diagnostics) = coco_grammar::parse(text);
+        let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), text);
         let line_index = LineIndex::new(text);
         for diagnostic in diagnostics {
             let (line, column) = line_index.line_col(diagnostic.span.start);
@@ -313,5 +347,21 @@ mod tests {
             builtin.map(|builtin| builtin.signature()),
             Ok("distance(location, tag)".to_string())
         );
+    }
+
+    #[test]
+    fn the_stdlib_declares_exactly_the_map_relations() {
+        let table = builtins();
+        let declared: std::collections::BTreeSet<&str> = table
+            .decls
+            .values()
+            .filter(|builtin| builtin.kind != BuiltinKind::Deterministic)
+            .map(|builtin| builtin.key.name.as_str())
+            .collect();
+        let relations: std::collections::BTreeSet<&str> = MapRelation::ALL
+            .iter()
+            .map(|relation| relation.name())
+            .collect();
+        assert_eq!(declared, relations);
     }
 }

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 
 /// Every query's probability (and whether it is an estimate).
 fn answers(source: &str, config: &InferenceConfig) -> (Vec<(String, f64)>, bool) {
-    let (file, diagnostics) = coco_grammar::parse(source);
+    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
     let (compiled, diagnostics) = inference::compile(&file, &BTreeMap::new(), config);
     let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
@@ -137,7 +137,7 @@ fn nonlinear_comparisons_fall_back_to_seeded_sampling() {
 #[test]
 fn only_queries_that_depend_on_draws_are_estimates() {
     let source = "a ~ normal(0, 1).\nb ~ normal(0, 1).\nd ~ normal(3, 1).\np :- a * b > 0.5.\ns :- d > 2, d < 5.\n0.5::coin.\nquery(p).\nquery(s).\nquery(coin).\n";
-    let (file, _) = coco_grammar::parse(source);
+    let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), source);
     let (compiled, diagnostics) =
         inference::compile(&file, &BTreeMap::new(), &InferenceConfig::default());
     let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));

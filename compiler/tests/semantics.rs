@@ -215,7 +215,7 @@ fn least_model(program: &Program, world: &[usize]) -> Vec<bool> {
 }
 
 fn pipeline(source: &str) -> Result<Option<f64>, String> {
-    let (file, diagnostics) = coco_grammar::parse(source);
+    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
     if !diagnostics.is_empty() {
         return Err(format!("parse: {diagnostics:?}"));
     }

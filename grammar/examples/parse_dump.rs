@@ -12,7 +12,7 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let (file, diagnostics) = coco_grammar::parse(&source);
+    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), &source);
     print!("{}", coco_grammar::print::dump(&file));
     println!("---");
     print!("{}", coco_grammar::print::program(&file));

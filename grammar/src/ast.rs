@@ -11,6 +11,10 @@ use crate::span::Span;
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SourceFile {
     pub items: Vec<Item>,
+    /// The atoms named in clauses the parser skipped after a syntax error. The checker still runs on
+    /// `items`; it does not call these names unknown or unused, since a skipped clause may define or use
+    /// them.
+    pub unparsed_names: std::collections::BTreeSet<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

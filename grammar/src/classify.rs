@@ -28,7 +28,10 @@ pub(crate) fn classify(
             items.push(item);
         }
     }
-    SourceFile { items }
+    SourceFile {
+        items,
+        unparsed_names: Default::default(),
+    }
 }
 
 /// The doc comment lines between the end of the previous clause and the start of this one.
@@ -256,6 +259,7 @@ fn classify_directive(
         return Some(Item::Builtin(BuiltinDecl {
             name,
             name_span: Span {
+                file: signature.span.file,
                 start: signature.span.start,
                 end: signature.span.start + signature.functor().map_or(0, |(n, _)| n.len() as u32),
             },

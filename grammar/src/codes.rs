@@ -50,6 +50,8 @@ codes! {
     InvalidGoal = "E0013", Error, "a body goal that is not an atom, compound, comparison, negation or unification";
     MalformedDirective = "E0014", Error, "a `query`, `evidence` or `doubt_feature` directive of the wrong shape";
     MalformedBuiltin = "E0015", Error, "a `builtin` declaration of the wrong shape (stdlib files)";
+    NotOneClause = "E0016", Error, "a clause given with `--set` (or the REPL's `:set`) that is not exactly one clause";
+    NotAnAtom = "E0017", Error, "a `--query` or `--evidence` value that is not exactly one atom";
 
     // Resolution: E01xx.
     UnknownPredicate = "E0101", Error, "a goal calls a predicate that no clause, builtin or declaration defines";
@@ -81,6 +83,9 @@ codes! {
     QueryMatchesNothing = "W0405", Warning, "a query whose atom has no derivation; its probability is 0";
     GroundingLimit = "E0406", Error, "grounding exceeded its limit (an infinite or very large ground program)";
     NonGroundQuery = "E0407", Error, "a goal that must be ground (arithmetic, a random variable) is not when it runs";
+    ContradictoryEvidence = "E0408", Error, "the same atom given as evidence both true and false";
+    MapInputMisplaced = "E0409", Error, "a map relation that a landscape cannot provide: read at another location than the cell, or with a tag that is not an atom";
+    LandscapeQuery = "E0410", Error, "a landscape query that is not one ground instance with the location as its first argument";
 
     // Lints: W05xx.
     UnusedPredicate = "W0501", Warning, "a predicate that no query, entry clause or other clause uses";

@@ -8,10 +8,11 @@ use crate::ast::{ArithOp, SourceFile, Term, TermKind};
 use crate::classify;
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
-use crate::span::Span;
+use crate::span::{FileId, Span};
 use crate::token::Tok;
 use lalrpop_util::{lalrpop_mod, ParseError};
 use logos::Logos;
+use std::collections::BTreeSet;
 
 lalrpop_mod!(
     #[allow(
@@ -30,25 +31,16 @@ lalrpop_mod!(
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recovered;
 
-pub(crate) fn op1(name: &str, arg: Term, start: usize, end: usize) -> Term {
-    Term::new(
-        TermKind::Compound(name.to_string(), vec![arg]),
-        Span::new(start, end),
-    )
+pub(crate) fn op1(name: &str, arg: Term, span: Span) -> Term {
+    Term::new(TermKind::Compound(name.to_string(), vec![arg]), span)
 }
 
-pub(crate) fn op2(name: &str, lhs: Term, rhs: Term, start: usize, end: usize) -> Term {
-    Term::new(
-        TermKind::Compound(name.to_string(), vec![lhs, rhs]),
-        Span::new(start, end),
-    )
+pub(crate) fn op2(name: &str, lhs: Term, rhs: Term, span: Span) -> Term {
+    Term::new(TermKind::Compound(name.to_string(), vec![lhs, rhs]), span)
 }
 
-pub(crate) fn arith(op: ArithOp, lhs: Term, rhs: Term, start: usize, end: usize) -> Term {
-    Term::new(
-        TermKind::BinOp(op, Box::new(lhs), Box::new(rhs)),
-        Span::new(start, end),
-    )
+pub(crate) fn arith(op: ArithOp, lhs: Term, rhs: Term, span: Span) -> Term {
+    Term::new(TermKind::BinOp(op, Box::new(lhs), Box::new(rhs)), span)
 }
 
 /// A `%!` doc comment: its span and text.
@@ -57,7 +49,7 @@ pub(crate) struct DocComment {
     pub text: String,
 }
 
-pub fn parse(source: &str) -> (SourceFile, Vec<Diagnostic>) {
+pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let mut tokens = Vec::new();
     let mut doc_comments = Vec::new();
@@ -66,22 +58,25 @@ pub fn parse(source: &str) -> (SourceFile, Vec<Diagnostic>) {
         let span = lexer.span();
         match result {
             Ok(Tok::DocComment(text)) => doc_comments.push(DocComment {
-                span: Span::new(span.start, span.end),
+                span: Span::in_file(file, span.start, span.end),
                 text,
             }),
             Ok(Tok::Comment) => {}
             Ok(tok) => tokens.push((span.start, tok, span.end)),
             Err(error) => diagnostics.push(lex_diagnostic(
                 &error,
-                Span::new(span.start, span.end),
+                Span::in_file(file, span.start, span.end),
                 source,
             )),
         }
     }
 
     let mut recoveries = Vec::new();
+    let mut error_locations = Vec::new();
+    let all_tokens = tokens.clone();
     let clauses = match generated::ProgramParser::new().parse(
         &mut recoveries,
+        file,
         tokens.iter().cloned().map(Ok::<_, Recovered>),
     ) {
         Ok(clauses) => clauses,
@@ -89,28 +84,59 @@ pub fn parse(source: &str) -> (SourceFile, Vec<Diagnostic>) {
             // Recovery failed: no `.` follows the error, so the tail of the file is one broken clause. Parse
             // again up to the last `.` before the error, so that the items before it are kept.
             let location = error_location(&error);
-            diagnostics.push(parse_diagnostic(error, source));
+            error_locations.push(location);
+            diagnostics.push(parse_diagnostic(error, file, source));
             let last_dot = tokens
                 .iter()
                 .rposition(|(start, tok, _)| *tok == Tok::Dot && *start < location);
             tokens.truncate(last_dot.map_or(0, |idx| idx + 1));
             recoveries.clear();
             generated::ProgramParser::new()
-                .parse(&mut recoveries, tokens.into_iter().map(Ok::<_, Recovered>))
+                .parse(
+                    &mut recoveries,
+                    file,
+                    tokens.into_iter().map(Ok::<_, Recovered>),
+                )
                 .unwrap_or_default()
         }
     };
     for recovery in recoveries {
-        diagnostics.push(parse_diagnostic(recovery.error, source));
+        error_locations.push(error_location(&recovery.error));
+        diagnostics.push(parse_diagnostic(recovery.error, file, source));
     }
 
-    let file = classify::classify(
+    let mut file_ast = classify::classify(
         clauses.into_iter().flatten().collect(),
         &doc_comments,
         &mut diagnostics,
     );
+    file_ast.unparsed_names = unparsed_names(&all_tokens, &error_locations);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
-    (file, diagnostics)
+    (file_ast, diagnostics)
+}
+
+/// The atoms named in the clauses the parser had to skip: for each error, the tokens from just after the
+/// last `.` before it to the next `.` after it. The checker runs on the clauses that did parse, and uses
+/// these names to keep quiet about what the skipped clauses may have defined or used ("unknown
+/// predicate", "never used"), so one syntax error does not hide the other problems, nor add false ones.
+fn unparsed_names(tokens: &[(usize, Tok, usize)], error_locations: &[usize]) -> BTreeSet<String> {
+    let mut names = BTreeSet::new();
+    for &location in error_locations {
+        let first = tokens
+            .iter()
+            .rposition(|(start, tok, _)| *tok == Tok::Dot && *start < location)
+            .map_or(0, |idx| idx + 1);
+        for (start, tok, _) in tokens.get(first..).unwrap_or(&[]) {
+            match tok {
+                Tok::Name(name) | Tok::QuotedName(name) => {
+                    names.insert(name.clone());
+                }
+                Tok::Dot if *start >= location => break,
+                _ => {}
+            }
+        }
+    }
+    names
 }
 
 fn error_location(error: &ParseError<usize, Tok, Recovered>) -> usize {
@@ -155,11 +181,15 @@ fn lex_diagnostic(error: &crate::token::LexError, span: Span, source: &str) -> D
     Diagnostic::new(error.code(), span, message).with_label(label)
 }
 
-fn parse_diagnostic(error: ParseError<usize, Tok, Recovered>, source: &str) -> Diagnostic {
+fn parse_diagnostic(
+    error: ParseError<usize, Tok, Recovered>,
+    file: FileId,
+    source: &str,
+) -> Diagnostic {
     match error {
         ParseError::InvalidToken { location } => Diagnostic::new(
             Code::SyntaxError,
-            Span::new(location, location + 1),
+            Span::in_file(file, location, location + 1),
             "invalid token",
         ),
         ParseError::UnrecognizedEof { location, expected } => {
@@ -167,7 +197,7 @@ fn parse_diagnostic(error: ParseError<usize, Tok, Recovered>, source: &str) -> D
             let start = location.min(end);
             Diagnostic::new(
                 Code::UnexpectedEof,
-                Span::new(start, end.max(start)),
+                Span::in_file(file, start, end.max(start)),
                 "unexpected end of file",
             )
             .with_label("the clause is not finished")
@@ -181,7 +211,7 @@ fn parse_diagnostic(error: ParseError<usize, Tok, Recovered>, source: &str) -> D
         } => {
             let mut diagnostic = Diagnostic::new(
                 Code::SyntaxError,
-                Span::new(start, end),
+                Span::in_file(file, start, end),
                 format!("unexpected {tok}"),
             )
             .with_label("not expected here");
@@ -198,12 +228,12 @@ fn parse_diagnostic(error: ParseError<usize, Tok, Recovered>, source: &str) -> D
             token: (start, tok, end),
         } => Diagnostic::new(
             Code::SyntaxError,
-            Span::new(start, end),
+            Span::in_file(file, start, end),
             format!("unexpected {tok}"),
         ),
         ParseError::User { error: Recovered } => Diagnostic::new(
             Code::Internal,
-            Span::new(0, 0),
+            Span::in_file(file, 0, 0),
             "internal error: lexer error reached the parser, please report",
         ),
     }

@@ -1,28 +1,48 @@
-//! Byte-offset spans into a source file, and the line/column index used to report them.
+//! Byte-offset spans into a source, and the line/column index used to report them.
 //!
 //! Every AST node carries a `Span`; later phases keep spans (or origin ids that map back to one), so that a
-//! problem found at grounding or evaluation time can still point at the source line.
+//! problem found at grounding or evaluation time can still point at the source line. The source is part of
+//! the span (a [`FileId`] into the [`crate::source::SourceMap`]), as in Typst and Ruff: a clause given with
+//! `--set`, a `--query` atom or a line typed at the REPL is a source of its own, so a diagnostic in it points
+//! into the text the user typed, under that source's label.
 
 use serde::Serialize;
 
-/// A half-open byte range `start..end` in one source file.
+/// The index of a source in its [`crate::source::SourceMap`]. `FileId::default()` is the first source
+/// added, which is the program file wherever there is one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub struct FileId(pub u32);
+
+/// A half-open byte range `start..end` in one source. Spans order by source, then position.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 pub struct Span {
+    pub file: FileId,
     pub start: u32,
     pub end: u32,
 }
 
 impl Span {
+    /// A span in the first source (`FileId::default()`).
     pub fn new(start: usize, end: usize) -> Span {
+        Span::in_file(FileId::default(), start, end)
+    }
+
+    /// A span in source `file`.
+    pub fn in_file(file: FileId, start: usize, end: usize) -> Span {
         Span {
+            file,
             start: start as u32,
             end: end as u32,
         }
     }
 
-    /// The smallest span covering both.
+    /// The smallest span covering both (in `self`'s source: spans of two sources do not combine).
     pub fn to(self, other: Span) -> Span {
+        if self.file != other.file {
+            return self;
+        }
         Span {
+            file: self.file,
             start: self.start.min(other.start),
             end: self.end.max(other.end),
         }

@@ -367,22 +367,22 @@ proptest! {
     #[test]
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
         let source = String::from_utf8_lossy(&bytes);
-        let (_, diagnostics) = parse(&source);
+        let (_, diagnostics) = parse(coco_grammar::FileId::default(), &source);
         spans_are_valid(&source, &diagnostics)?;
     }
 
     #[test]
     fn token_soup_never_panics(source in token_soup()) {
-        let (_, diagnostics) = parse(&source);
+        let (_, diagnostics) = parse(coco_grammar::FileId::default(), &source);
         spans_are_valid(&source, &diagnostics)?;
     }
 
     #[test]
     fn well_formed_programs_parse_and_round_trip(source in program()) {
-        let (mut file, diagnostics) = parse(&source);
+        let (mut file, diagnostics) = parse(coco_grammar::FileId::default(), &source);
         prop_assert!(diagnostics.is_empty(), "diagnostics for a well-formed program:\n{source}\n{diagnostics:#?}");
         let printed = print::program(&file);
-        let (mut reparsed, diagnostics) = parse(&printed);
+        let (mut reparsed, diagnostics) = parse(coco_grammar::FileId::default(), &printed);
         prop_assert!(diagnostics.is_empty(), "the printed program does not parse:\n{printed}\n{diagnostics:#?}");
         erase_file(&mut file);
         erase_file(&mut reparsed);

@@ -40,21 +40,17 @@ fn noisy_or(k: usize) -> String {
 }
 
 fn compile(text: &str, queries: &[&str]) -> Option<CompiledProgram> {
-    let request = QueryRequest {
+    let flags = coco_compiler::Flags {
         queries: queries.iter().map(|q| q.to_string()).collect(),
-        evidence: Vec::new(),
-        ..QueryRequest::default()
+        ..coco_compiler::Flags::default()
     };
-    match query::compile(text, &request) {
-        Ok((Some(compiled), _)) => Some(compiled),
-        Ok((None, diagnostics)) => {
+    let sources = coco_compiler::flag_sources("bench.coco", text, &flags);
+    match query::compile(&sources, &QueryRequest::default()) {
+        (Some(compiled), _) => Some(compiled),
+        (None, diagnostics) => {
             for diagnostic in diagnostics {
                 eprintln!("{}: {}", diagnostic.code.as_str(), diagnostic.message);
             }
-            None
-        }
-        Err(error) => {
-            eprintln!("{error}");
             None
         }
     }

@@ -9,8 +9,9 @@
 //! - `features/K`: synthetic maps of K = 25, 250, 2500 small squares (a third each red, green, yellow),
 //!   300 x 300 cells, 25 samples; from 64 primitives on, distances go through the R-tree.
 
+use coco_grammar::SourceMap;
 use coco_runtime::grid::Grid;
-use coco_runtime::landscape::{self, EvalRequest, Prepared};
+use coco_runtime::landscape::{self, Prepared};
 use coco_runtime::landscape_output::{write_landscape, LandscapeMeta, Overlay};
 use coco_runtime::map::{self, Feature, Map, MapConfig, Part, TagUncertainty};
 use coco_runtime::starmap::{self, SampleConfig};
@@ -36,9 +37,7 @@ fn testbed() -> Option<(Map, MapConfig, String)> {
 }
 
 fn prepare(text: &str) -> Option<Prepared> {
-    landscape::prepare(text, &EvalRequest::default())
-        .ok()?
-        .prepared
+    landscape::prepare(&SourceMap::single("testbed.coco", text)).0
 }
 
 fn grid_over(map: &Map, n: usize) -> Option<Grid> {

@@ -23,10 +23,11 @@ mod heatmap;
 mod legend;
 mod npy;
 
+use crate::atomic::AtomicError;
 use crate::grid::Grid;
 use std::fmt;
-use std::fs;
-use std::io::{self, BufWriter, Write};
+
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// Map features to draw on top of the PNG heat map, in the grid's metric frame.
@@ -202,44 +203,25 @@ fn folder_of(path: &Path) -> PathBuf {
     }
 }
 
-/// Runs `write` on a buffered temporary file beside `path` and renames it to `path` when everything
-/// succeeded; on any failure the temporary file is removed and `path` is left as it was.
+/// The toolchain's one atomic writer ([`crate::atomic`]), with its errors as output errors.
 fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<(), OutputError> {
-    let folder = folder_of(path);
-    if !folder.is_dir() {
-        return Err(OutputError::MissingFolder { folder });
-    }
-    let io_error = |source: io::Error| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file_name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary_path = folder.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let file = fs::File::create(&temporary_path).map_err(io_error)?;
-    let mut writer = BufWriter::new(file);
-    let written = write(&mut writer)
-        .and_then(|()| writer.flush())
-        .and_then(|()| writer.get_ref().sync_all());
-    drop(writer);
-    let renamed = written.and_then(|()| fs::rename(&temporary_path, path));
-    if let Err(source) = renamed {
-        // The write already failed; a leftover temporary file is the lesser problem, so its removal
-        // error is not reported over the original one.
-        let _ = fs::remove_file(&temporary_path);
-        return Err(io_error(source));
-    }
-    Ok(())
+    crate::atomic::write_with(path, write).map_err(|error| match error {
+        AtomicError::MissingFolder { folder } => OutputError::MissingFolder { folder },
+        AtomicError::NoFileName { path } => OutputError::Io {
+            path,
+            source: io::Error::other("the output path names no file"),
+        },
+        AtomicError::Io { path, source } => OutputError::Io { path, source },
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
 
     fn grid() -> Result<Grid, crate::grid::GridError> {
         Grid::new([0.0, 0.0, 30.0, 20.0], 3, 2)

@@ -4,13 +4,13 @@
 //! Architecture invariant: the runtime uses only the compiler's public types (`Program`, `CompiledProgram`,
 //! `Circuit`, `Tape`); evaluation is deterministic for a given seed.
 
+pub mod atomic;
 pub mod batch;
 pub mod grid;
 pub mod landscape;
 pub mod landscape_output;
 pub mod lsp;
 pub mod map;
-pub mod pipeline;
 pub mod query;
 pub mod render;
 pub mod repl;

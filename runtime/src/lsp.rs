@@ -21,7 +21,6 @@ mod features;
 mod position;
 mod transport;
 
-use coco_compiler::stdlib::{self, Builtins};
 use document::Document;
 use lsp_server::{ErrorCode, Message, Notification, Request, Response, ResponseError};
 use lsp_types::notification::{
@@ -62,7 +61,6 @@ pub fn serve_stdio() -> io::Result<SessionEnd> {
 /// Serves the protocol on any pair of streams (the tests use in-memory ones).
 pub fn serve(mut input: impl BufRead, mut output: impl Write) -> io::Result<SessionEnd> {
     let mut server = Server {
-        builtins: stdlib::builtins(),
         documents: BTreeMap::new(),
         state: State::Uninitialized,
     };
@@ -126,7 +124,6 @@ enum State {
 }
 
 struct Server {
-    builtins: Builtins,
     /// Open documents by URI.
     documents: BTreeMap<Uri, Document>,
     state: State,
@@ -274,7 +271,7 @@ impl Server {
 
     /// Analyses a document's new text, stores it, and returns its diagnostics to publish.
     fn update(&mut self, uri: Uri, version: i32, text: String) -> Vec<Notification> {
-        let document = Document::analyse(uri.clone(), text, &self.builtins);
+        let document = Document::analyse(uri.clone(), text);
         let diagnostics = document.lsp_diagnostics();
         self.documents.insert(uri.clone(), document);
         vec![publish(uri, diagnostics, Some(version))]

@@ -1,24 +1,23 @@
 //! Answering queries at one point: `coco query` and the REPL.
 //!
-//! The file is parsed and checked (as `coco check` does), then grounded and compiled for its queries (or
-//! the ones given), and the circuit is evaluated once through the batch kernel. A program whose builtins
+//! The sources (the file, `--query` and `--evidence` values, REPL lines) go through the compiler's driver
+//! (as for `coco check`), then the checked program is compiled for its queries, and the circuit is
+//! evaluated once through the batch kernel. A program whose builtins
 //! read a map (`over/2`, `distance/2`) has per-cell inputs and no value at a single point without one: that
 //! is a diagnostic pointing at the query, and `coco eval --map` is the way to evaluate it.
 
 use crate::batch;
-use crate::pipeline::{self, CheckConfig};
 use coco_compiler::circuit::Tape;
-use coco_compiler::inference::{self, CompiledProgram, InferenceConfig};
-use coco_grammar::ast::{self, Head, Item};
+use coco_compiler::driver::sort_diagnostics;
+use coco_compiler::inference::{CompiledProgram, InferenceConfig};
+use coco_compiler::{Checked, FrontConfig};
 use coco_grammar::diagnostic::has_errors;
-use coco_grammar::{Code, Diagnostic, Span};
+use coco_grammar::{Code, Diagnostic, SourceMap, Span};
 
-/// What to answer: extra queries and evidence as source text (`burglary`, `calls(john)`).
+/// How to answer: the Monte Carlo fallback's draws and seed (defaults: 10,000 and 0). The queries and
+/// evidence are sources of their own ([`coco_compiler::Flags`]).
 #[derive(Clone, Debug, Default)]
 pub struct QueryRequest {
-    pub queries: Vec<String>,
-    pub evidence: Vec<(String, bool)>,
-    /// Draws and seed of the Monte Carlo fallback (defaults: 10,000 and 0).
     pub samples: Option<usize>,
     pub seed: Option<u64>,
 }
@@ -43,73 +42,43 @@ impl std::fmt::Display for Answer {
     }
 }
 
-/// Parses `text` as one atom (a query or evidence given on the command line).
-pub fn parse_atom(text: &str) -> Result<ast::Term, String> {
-    let (file, diagnostics) = coco_grammar::parse(&format!("{text}."));
-    if let Some(diagnostic) = diagnostics.first() {
-        return Err(format!(
-            "cannot read `{text}` as an atom: {}",
-            diagnostic.message
-        ));
-    }
-    match file.items.as_slice() {
-        [Item::Clause(ast::Clause {
-            head: Head::Atom { prob: None, atom },
-            body: None,
-            ..
-        })] => Ok(atom.clone()),
-        _ => Err(format!("`{text}` is not an atom")),
-    }
-}
-
-/// Parses, checks and compiles a file for the request. Diagnostics are in the file's coordinates; `Err`
-/// is a problem with the request itself (an unreadable query).
+/// Analyses the sources through the driver and compiles the checked program for its queries. The program
+/// is `None` when a diagnostic is an error.
 pub fn compile(
-    text: &str,
+    sources: &SourceMap,
     request: &QueryRequest,
-) -> Result<(Option<CompiledProgram>, Vec<Diagnostic>), String> {
-    let queries = request
-        .queries
-        .iter()
-        .map(|q| parse_atom(q))
-        .collect::<Result<Vec<_>, _>>()?;
-    let evidence = request
-        .evidence
-        .iter()
-        .map(|(atom, value)| parse_atom(atom).map(|atom| (atom, *value)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let (file, mut diagnostics) = pipeline::parse_and_check(text, &CheckConfig::default());
-    if has_errors(&diagnostics) {
-        return Ok((None, diagnostics));
-    }
+) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    let analysis = coco_compiler::analyse(sources, &FrontConfig::default());
+    let (checked, mut diagnostics) = analysis.into_checked();
+    let Some(checked) = checked else {
+        return (None, diagnostics);
+    };
     let config = InferenceConfig {
-        queries,
-        evidence,
-        limits: None,
         samples: request.samples,
         seed: request.seed,
+        ..InferenceConfig::default()
     };
-    let (compiled, inference_diagnostics) = compile_with_large_stack(&file, &config);
-    diagnostics.extend(inference_diagnostics);
-    pipeline::sort_diagnostics(&mut diagnostics);
-    Ok((compiled, diagnostics))
+    let (compiled, compile_diagnostics) = compile_with_large_stack(&checked, &config);
+    diagnostics.extend(compile_diagnostics);
+    sort_diagnostics(&mut diagnostics);
+    let compiled = compiled.filter(|_| !has_errors(&diagnostics));
+    (compiled, diagnostics)
 }
 
 /// Stack for grounding and knowledge compilation: both recurse along derivations and branchings, which
 /// a long chain of facts makes deep.
 const COMPILE_STACK_BYTES: usize = 512 << 20;
 
-/// Runs the compiler on a thread with a large stack (the compiler itself has no threads).
+/// Runs the driver's compilation on a thread with a large stack (the compiler itself has no threads).
 pub fn compile_with_large_stack(
-    file: &ast::SourceFile,
+    checked: &Checked,
     config: &InferenceConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
-    let kinds = coco_compiler::stdlib::builtin_kinds();
     std::thread::scope(|scope| {
         let worker = std::thread::Builder::new()
             .name("coco-compile".to_string())
             .stack_size(COMPILE_STACK_BYTES)
-            .spawn_scoped(scope, || inference::compile(file, &kinds, config));
+            .spawn_scoped(scope, || coco_compiler::compile(checked, config));
         match worker.map(|handle| handle.join()) {
             Ok(Ok(result)) => result,
             _ => (
@@ -132,7 +101,7 @@ pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>
         let diagnostic = Diagnostic::new(
             Code::NonGroundQuery,
             span,
-            format!("`{}({})` is read from a map", input.relation, input.args.join(",")),
+            format!("`{}({})` is read from a map", input.relation.name(), input.args.join(",")),
         )
         .with_label("this query needs a map to be evaluated")
         .with_help("evaluate it over a map with `coco eval FILE --map MAP`, or define the relation in the program");

@@ -1,7 +1,8 @@
 //! Rendering of diagnostics for people (text with source snippets, via ariadne) and for tools (JSON).
 //!
-//! Both renderers take the diagnostics of one file together with that file's name and text; neither does
-//! IO, so the CLI, the REPL and the tests share them. Text rendering draws each diagnostic as an ariadne
+//! Both renderers take diagnostics together with the [`SourceMap`] their spans point into (each span names
+//! its source: the file, a `--set` clause, a REPL line); neither does IO, so the CLI, the REPL and the tests
+//! share them. Text rendering draws each diagnostic as an ariadne
 //! report under a rustc-style header line (`error[E0101]: unknown predicate`), with the primary label, the
 //! secondary labels, `help` and the notes. Colour is a parameter: the caller decides (the CLI turns it on
 //! only for a terminal without `NO_COLOR`).
@@ -13,23 +14,27 @@
 //! byte length in ariadne's copy of the text, so that the line:column it prints is the one
 //! [`LineIndex`] gives and the JSON reports.
 
-use ariadne::{CharSet, Color, Config, IndexType, Label, Report, ReportKind, Source};
-use coco_grammar::{Diagnostic, LineIndex, Severity, Span};
+use ariadne::{CharSet, Color, Config, IndexType, Label, Report, ReportKind};
+use coco_grammar::{Diagnostic, FileId, LineIndex, Severity, SourceMap, Span};
 use serde::Serialize;
 use std::ops::Range;
 
-/// Renders the diagnostics of one file as text, one report per diagnostic, separated by blank lines.
-/// Returns the empty string for no diagnostics.
-pub fn render_text(
-    diagnostics: &[Diagnostic],
-    file_name: &str,
-    source: &str,
-    color: bool,
-) -> String {
-    let display_source = neutralise_line_separators(source);
+/// Renders diagnostics as text, one report per diagnostic, separated by blank lines, each snippet taken from
+/// the source its span names. Returns the empty string for no diagnostics.
+pub fn render_text(diagnostics: &[Diagnostic], sources: &SourceMap, color: bool) -> String {
+    // Ariadne's copy of each source, keyed by the source's name (names are unique within a map).
+    let display_sources: Vec<(String, String)> = sources
+        .iter()
+        .map(|(_, source)| {
+            (
+                source.name.clone(),
+                neutralise_line_separators(&source.text),
+            )
+        })
+        .collect();
     let reports: Vec<String> = diagnostics
         .iter()
-        .map(|diagnostic| render_one(diagnostic, file_name, &display_source, color))
+        .map(|diagnostic| render_one(diagnostic, sources, &display_sources, color))
         .collect();
     reports.join("\n")
 }
@@ -61,19 +66,22 @@ pub struct JsonLabel {
     pub end_column: usize,
 }
 
-/// The JSON records of one file's diagnostics; the CLI concatenates the records of all files into one array.
-pub fn json_diagnostics(
-    diagnostics: &[Diagnostic],
-    file_name: &str,
-    source: &str,
-) -> Vec<JsonDiagnostic> {
-    let line_index = LineIndex::new(source);
+/// The JSON records of diagnostics, each with the name of the source it points into; the CLI concatenates
+/// the records of all files into one array.
+pub fn json_diagnostics(diagnostics: &[Diagnostic], sources: &SourceMap) -> Vec<JsonDiagnostic> {
+    let empty = LineIndex::new("");
+    let line_index_of = |span: Span| {
+        sources
+            .get(span.file)
+            .map_or(&empty, |source| source.line_index())
+    };
     diagnostics
         .iter()
         .map(|diagnostic| {
-            let (line, column, end_line, end_column) = positions(&line_index, diagnostic.span);
+            let line_index = line_index_of(diagnostic.span);
+            let (line, column, end_line, end_column) = positions(line_index, diagnostic.span);
             JsonDiagnostic {
-                file: file_name.to_string(),
+                file: sources.name(diagnostic.span.file).to_string(),
                 code: diagnostic.code.as_str().to_string(),
                 severity: diagnostic.severity,
                 message: diagnostic.message.clone(),
@@ -88,7 +96,7 @@ pub fn json_diagnostics(
                     .iter()
                     .map(|label| {
                         let (line, column, end_line, end_column) =
-                            positions(&line_index, label.span);
+                            positions(line_index_of(label.span), label.span);
                         JsonLabel {
                             message: label.message.clone(),
                             line,
@@ -103,9 +111,9 @@ pub fn json_diagnostics(
         .collect()
 }
 
-/// The diagnostics of one file as a JSON array (pretty-printed, one field a line).
-pub fn render_json(diagnostics: &[Diagnostic], file_name: &str, source: &str) -> String {
-    json_array(&json_diagnostics(diagnostics, file_name, source))
+/// Diagnostics as a JSON array (pretty-printed, one field a line).
+pub fn render_json(diagnostics: &[Diagnostic], sources: &SourceMap) -> String {
+    json_array(&json_diagnostics(diagnostics, sources))
 }
 
 /// Serialises records as a pretty JSON array. Serialising these plain structs cannot fail; should it ever,
@@ -120,8 +128,21 @@ fn positions(line_index: &LineIndex, span: Span) -> (usize, usize, usize, usize)
     (line, column, end_line, end_column)
 }
 
-fn render_one(diagnostic: &Diagnostic, file_name: &str, source: &str, color: bool) -> String {
+fn render_one(
+    diagnostic: &Diagnostic,
+    sources: &SourceMap,
+    display_sources: &[(String, String)],
+    color: bool,
+) -> String {
     let header = header_line(diagnostic, color);
+    let file_name = sources.name(diagnostic.span.file);
+    let display_text_of = |file: FileId| {
+        display_sources
+            .get(file.0 as usize)
+            .map_or("", |(_, text)| text.as_str())
+    };
+    let display_text = |span: Span| display_text_of(span.file);
+    let source = display_text(diagnostic.span);
     // A diagnostic about the whole run (evidence given on the command line is impossible, a file lacks an
     // entry clause) has no place: an empty span at the start and no label. A snippet of line 1 would
     // point at something unrelated, so it is the header, the file and its help and notes.
@@ -145,6 +166,7 @@ fn render_one(diagnostic: &Diagnostic, file_name: &str, source: &str, color: boo
         Severity::Warning => (Color::Yellow, Color::Blue),
     };
     let file_id = file_name.to_string();
+    let source_id = |span: Span| sources.name(span.file).to_string();
 
     // Ariadne underlines only labels that have a message, so an empty label still says something.
     let label_text = if diagnostic.label.is_empty() {
@@ -172,8 +194,11 @@ fn render_one(diagnostic: &Diagnostic, file_name: &str, source: &str, color: boo
         .with_label(primary_label);
     for (label_idx, label) in diagnostic.secondary.iter().enumerate() {
         let order = i32::try_from(label_idx + 1).unwrap_or(i32::MAX);
-        let mut secondary = Label::new((file_id.clone(), char_range(label.span, source)))
-            .with_message(one_line(&label.message));
+        let mut secondary = Label::new((
+            source_id(label.span),
+            char_range(label.span, display_text(label.span)),
+        ))
+        .with_message(one_line(&label.message));
         secondary = secondary.with_order(order);
         if color {
             secondary = secondary.with_color(secondary_color);
@@ -187,10 +212,19 @@ fn render_one(diagnostic: &Diagnostic, file_name: &str, source: &str, color: boo
         builder.add_note(note);
     }
 
+    // Only the sources this diagnostic points into (ariadne indexes the lines of each one it is given).
+    let mut used_files = vec![diagnostic.span.file];
+    used_files.extend(diagnostic.secondary.iter().map(|label| label.span.file));
+    used_files.sort();
+    used_files.dedup();
+    let used_sources: Vec<(String, &str)> = used_files
+        .into_iter()
+        .map(|file| (sources.name(file).to_string(), display_text_of(file)))
+        .collect();
     let mut buffer = Vec::new();
     let body = match builder
         .finish()
-        .write((file_id, Source::from(source)), &mut buffer)
+        .write(ariadne::sources(used_sources), &mut buffer)
     {
         // Ariadne writes its own header line ("[E0101] Error: ..."); ours replaces it.
         Ok(()) => {
@@ -292,7 +326,11 @@ mod tests {
             span: Span::new(17, 21),
             ..unknown_predicate()
         };
-        let text = render_text(&[diagnostic], "rules.coco", SOURCE, false);
+        let text = render_text(
+            &[diagnostic],
+            &SourceMap::single("rules.coco", SOURCE),
+            false,
+        );
         assert!(
             text.starts_with("error[E0101]: unknown predicate `nope/1`\n"),
             "{text}"
@@ -307,7 +345,11 @@ mod tests {
 
     #[test]
     fn colour_only_when_asked() {
-        let text = render_text(&[unknown_predicate()], "rules.coco", SOURCE, true);
+        let text = render_text(
+            &[unknown_predicate()],
+            &SourceMap::single("rules.coco", SOURCE),
+            true,
+        );
         assert!(text.starts_with("\x1b[1;31merror[E0101]"), "{text}");
     }
 
@@ -318,7 +360,7 @@ mod tests {
             Span::new(5, 6),
             "singleton variable `X`",
         );
-        let text = render_text(&[diagnostic], "a.coco", SOURCE, false);
+        let text = render_text(&[diagnostic], &SourceMap::single("a.coco", SOURCE), false);
         assert!(
             text.starts_with("warning[W0502]: singleton variable `X`\n"),
             "{text}"
@@ -338,25 +380,21 @@ mod tests {
             (3, 4),
         ];
         for (start, end) in spans {
-            let diagnostic =
-                Diagnostic::new(Code::SyntaxError, Span { start, end }, "unexpected token")
-                    .with_secondary(
-                        Span {
-                            start: end,
-                            end: start,
-                        },
-                        "here",
-                    );
-            let text = render_text(&[diagnostic], "x.coco", source, false);
+            let diagnostic = Diagnostic::new(
+                Code::SyntaxError,
+                Span::new(start as usize, end as usize),
+                "unexpected token",
+            )
+            .with_secondary(Span::new(end as usize, start as usize), "here");
+            let text = render_text(&[diagnostic], &SourceMap::single("x.coco", source), false);
             assert!(text.starts_with("error[E0010]"), "{text}");
             let empty = render_text(
                 &[Diagnostic::new(
                     Code::SyntaxError,
-                    Span { start, end },
+                    Span::new(start as usize, end as usize),
                     "unexpected end",
                 )],
-                "empty.coco",
-                "",
+                &SourceMap::single("empty.coco", ""),
                 false,
             );
             assert!(empty.starts_with("error[E0010]"), "{empty}");
@@ -372,8 +410,12 @@ mod tests {
             Span::new(start, start + 4),
             "unknown",
         );
-        let text = render_text(std::slice::from_ref(&diagnostic), "f.coco", source, false);
-        let records = json_diagnostics(&[diagnostic], "f.coco", source);
+        let text = render_text(
+            std::slice::from_ref(&diagnostic),
+            &SourceMap::single("f.coco", source),
+            false,
+        );
+        let records = json_diagnostics(&[diagnostic], &SourceMap::single("f.coco", source));
         assert_eq!((records[0].line, records[0].column), (3, 12));
         assert!(text.contains("f.coco:3:12"), "{text}");
     }
@@ -382,8 +424,7 @@ mod tests {
     fn json_has_one_based_positions_and_all_fields() {
         let json = render_json(
             &[unknown_predicate()],
-            "rules.coco",
-            "a.\nrule(X) :- nope(X), q.\n",
+            &SourceMap::single("rules.coco", "a.\nrule(X) :- nope(X), q.\n"),
         );
         let value: serde_json::Value = serde_json::from_str(&json).unwrap_or_default();
         let record = &value[0];

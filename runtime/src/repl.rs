@@ -10,10 +10,16 @@
 //!
 //! `Session::eval_line` returns the text to print, so the same code serves the terminal (rustyline, in the
 //! `coco repl` binary) and the data tests (`tests/repl/*.session`). No line can make it panic or stop.
+//!
+//! Every typed line is a source of its own (`<line N>`, N counting the lines read), so a diagnostic points
+//! into the line the user typed. The program is the loaded file followed by the clause lines accepted so
+//! far; each query runs the compiler's driver on those sources plus the query as a `--query`-like source.
 
 use crate::query::{self, QueryRequest};
 use crate::render::render_text;
+use coco_compiler::{Flags, FrontConfig};
 use coco_grammar::diagnostic::has_errors;
+use coco_grammar::{SourceKind, SourceMap};
 use std::path::PathBuf;
 
 /// What the caller should do after a line.
@@ -27,8 +33,12 @@ pub enum Flow {
 pub struct Session {
     /// The file the program was loaded from, for `:reload` and diagnostics.
     file: Option<PathBuf>,
-    /// The program text: the loaded file followed by the clauses added in the session.
+    /// The loaded file's text.
     text: String,
+    /// The clause lines added in the session, with their source names (`<line 3>`).
+    lines: Vec<(String, String)>,
+    /// Lines read so far (names the next line's source).
+    n_read: usize,
     evidence: Vec<(String, bool)>,
 }
 
@@ -47,13 +57,16 @@ impl Session {
         match std::fs::read_to_string(&path) {
             Ok(text) => {
                 let name = path.display().to_string();
-                let diagnostics = crate::pipeline::check_source(&name, &text, &Default::default());
-                let mut out = render_text(&diagnostics, &name, &text, false);
+                let sources = SourceMap::single(name.clone(), text.clone());
+                let diagnostics =
+                    coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+                let mut out = render_text(&diagnostics, &sources, false);
                 if has_errors(&diagnostics) {
                     out.push_str(&format!("not loaded: '{name}' has errors\n"));
                     return out;
                 }
                 self.text = text;
+                self.lines.clear();
                 self.file = Some(path);
                 out.push_str(&format!("loaded '{name}'\n"));
                 out
@@ -68,8 +81,18 @@ impl Session {
             .map_or_else(|| "<repl>".to_string(), |path| path.display().to_string())
     }
 
+    /// The session's program as sources: the loaded file, then every accepted clause line.
+    fn program_sources(&self) -> SourceMap {
+        let mut sources = SourceMap::single(self.name(), self.text.clone());
+        for (name, line) in &self.lines {
+            sources.add(name.clone(), line.clone(), SourceKind::ReplLine);
+        }
+        sources
+    }
+
     /// Evaluates one input line.
     pub fn eval_line(&mut self, line: &str) -> (String, Flow) {
+        self.n_read += 1;
         let line = line.trim();
         if line.is_empty() || line.starts_with('%') {
             return (String::new(), Flow::Continue);
@@ -110,10 +133,16 @@ impl Session {
                 None => "nothing to reload: no file was loaded\n".to_string(),
             },
             "program" | "p" => {
-                if self.text.trim().is_empty() {
+                let mut text = self.text.clone();
+                for (_, line) in &self.lines {
+                    if !text.is_empty() && !text.ends_with('\n') {
+                        text.push('\n');
+                    }
+                    text.push_str(line);
+                }
+                if text.trim().is_empty() {
                     "(empty program)\n".to_string()
                 } else {
-                    let mut text = self.text.clone();
                     if !text.ends_with('\n') {
                         text.push('\n');
                     }
@@ -133,19 +162,24 @@ impl Session {
             "evidence" | "e" => match argument.rsplit_once('=') {
                 Some((atom, value @ ("true" | "false"))) => {
                     let atom = atom.trim().to_string();
-                    match query::parse_atom(&atom) {
-                        Ok(_) => {
+                    let name = self.line_name();
+                    let mut sources = SourceMap::new();
+                    let file =
+                        sources.add(name, atom.clone(), SourceKind::Evidence(value == "true"));
+                    match coco_grammar::parse_atom(file, &atom) {
+                        (Some(_), _) => {
                             self.evidence.retain(|(existing, _)| *existing != atom);
                             self.evidence.push((atom.clone(), value == "true"));
                             format!("evidence {atom}={value}\n")
                         }
-                        Err(reason) => format!("error: {reason}\n"),
+                        (None, diagnostics) => render_text(&diagnostics, &sources, false),
                     }
                 }
                 _ => "usage: :evidence ATOM=true|false\n".to_string(),
             },
             "clear" | "c" => {
                 self.text.clear();
+                self.lines.clear();
                 self.evidence.clear();
                 self.file = None;
                 "cleared the program and the evidence\n".to_string()
@@ -155,29 +189,25 @@ impl Session {
         (out, Flow::Continue)
     }
 
+    /// The source name of the line being read: `<line N>`.
+    fn line_name(&self) -> String {
+        format!("<line {}>", self.n_read)
+    }
+
     fn add_clause(&mut self, clause: &str) -> String {
-        let mut candidate = self.text.clone();
-        if !candidate.is_empty() && !candidate.ends_with('\n') {
-            candidate.push('\n');
-        }
-        candidate.push_str(clause);
-        candidate.push('\n');
-        let (_, parse_diagnostics) = coco_grammar::parse(clause);
-        if has_errors(&parse_diagnostics) {
-            return render_text(&parse_diagnostics, "<input>", clause, false);
-        }
-        let diagnostics =
-            crate::pipeline::check_source(&self.name(), &candidate, &Default::default());
-        // Only problems in the new clause block it; the rest of the program was accepted before.
-        let start = candidate.len() - clause.len() - 1;
+        let mut sources = self.program_sources();
+        let name = self.line_name();
+        let file = sources.add(name.clone(), clause.to_string(), SourceKind::ReplLine);
+        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        // Only problems in the new line block it; the rest of the program was accepted before.
         let in_clause: Vec<_> = diagnostics
             .into_iter()
-            .filter(|d| d.span.start as usize >= start && d.is_error())
+            .filter(|d| d.span.file == file && d.is_error())
             .collect();
         if !in_clause.is_empty() {
-            return render_text(&in_clause, &self.name(), &candidate, false);
+            return render_text(&in_clause, &sources, false);
         }
-        self.text = candidate;
+        self.lines.push((name, clause.to_string()));
         "ok\n".to_string()
     }
 
@@ -185,21 +215,21 @@ impl Session {
         if goal.is_empty() {
             return "usage: write a query atom, e.g. constitution(x, z)\n".to_string();
         }
-        let request = QueryRequest {
-            queries: vec![goal.to_string()],
+        let mut sources = self.program_sources();
+        // The query is the line just typed, a source named after the line.
+        sources.add(self.line_name(), goal.to_string(), SourceKind::Query);
+        let flags = Flags {
             evidence: self.evidence.clone(),
-            ..QueryRequest::default()
+            ..Flags::default()
         };
-        let (compiled, diagnostics) = match query::compile(&self.text, &request) {
-            Ok(result) => result,
-            Err(reason) => return format!("error: {reason}\n"),
-        };
+        coco_compiler::driver::add_flag_sources(&mut sources, &flags);
+        let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
         let no_derivation = diagnostics
             .iter()
             .any(|d| d.code == coco_grammar::Code::QueryMatchesNothing);
         let errors: Vec<_> = diagnostics.into_iter().filter(|d| d.is_error()).collect();
         if !errors.is_empty() {
-            return render_text(&errors, &self.name(), &self.text, false);
+            return render_text(&errors, &sources, false);
         }
         let Some(compiled) = compiled else {
             return "error: the query could not be compiled\n".to_string();
@@ -216,7 +246,7 @@ impl Session {
                 .map(|answer| format!("{answer}\n"))
                 .chain(std::iter::once(note))
                 .collect(),
-            Err(diagnostic) => render_text(&[*diagnostic], &self.name(), &self.text, false),
+            Err(diagnostic) => render_text(&[*diagnostic], &sources, false),
         }
     }
 }

@@ -31,31 +31,8 @@ pub const FAR: f64 = 1.0e12;
 /// The default floor on the sigma of a normal relation (metres).
 pub const DEFAULT_MIN_SIGMA: f64 = 1.0e-3;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Relation {
-    Over,
-    Distance,
-    Depth,
-}
-
-impl Relation {
-    pub fn name(self) -> &'static str {
-        match self {
-            Relation::Over => "over",
-            Relation::Distance => "distance",
-            Relation::Depth => "depth",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Relation> {
-        match name {
-            "over" => Some(Relation::Over),
-            "distance" => Some(Relation::Distance),
-            "depth" => Some(Relation::Depth),
-            _ => None,
-        }
-    }
-}
+/// The map relations are the compiler's typed builtins (`coco_compiler::stdlib::MapRelation`).
+pub use coco_compiler::stdlib::MapRelation as Relation;
 
 /// One relation of one tag: `distance(X, yellow)`.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -118,6 +118,10 @@ pub(crate) fn check(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut
         }
     }
     for (key, used) in &symbols.unresolved {
+        // A clause the parser skipped may define it: after a syntax error, say nothing rather than guess.
+        if file.unparsed_names.contains(&key.name) {
+            continue;
+        }
         diagnostics.push(unresolved(key, used.span, symbols));
     }
 }

@@ -23,7 +23,7 @@ pub(crate) fn check(
 ) {
     check_entry(file, symbols, config, diagnostics);
     check_stratification(symbols, diagnostics);
-    check_unused(symbols, diagnostics);
+    check_unused(file, symbols, diagnostics);
 }
 
 fn check_entry(
@@ -44,7 +44,11 @@ fn check_entry(
         .iter()
         .any(|item| matches!(item, ast::Item::Query(_)));
     let entry = PredicateKey::new(ENTRY_NAME, ENTRY_ARITY);
+    // A skipped clause (after a syntax error) may be the entry clause or a query.
+    let maybe_skipped =
+        file.unparsed_names.contains(ENTRY_NAME) || file.unparsed_names.contains("query");
     if is_library
+        || maybe_skipped
         || symbols.predicates.contains_key(&entry)
         || (has_queries && !config.require_constitution)
     {
@@ -141,11 +145,13 @@ fn check_stratification(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
     }
 }
 
-fn check_unused(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
+fn check_unused(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
     let entry = PredicateKey::new(ENTRY_NAME, ENTRY_ARITY);
     for (key, symbol) in &symbols.predicates {
-        // A clause redefining a builtin is reported as E0104 already.
+        // A clause redefining a builtin is reported as E0104 already; a clause the parser skipped may use
+        // the predicate.
         if *key == entry
+            || file.unparsed_names.contains(&key.name)
             || symbols.builtins.contains_key(key)
             || symbol
                 .uses

@@ -348,7 +348,7 @@ pub(crate) fn name_span(term: &ast::Term) -> Span {
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
     let end = term.span.start as usize + name.len();
     if plain && end <= term.span.end as usize {
-        Span::new(term.span.start as usize, end)
+        Span::in_file(term.span.file, term.span.start as usize, end)
     } else {
         term.span
     }

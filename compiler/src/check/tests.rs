@@ -37,7 +37,7 @@ fn expectations(text: &str) -> Vec<(usize, String, String)> {
 
 /// (line, severity, code) of what the toolchain reports, sorted, each with its message for failures.
 fn actual(text: &str) -> Vec<(usize, String, String, String)> {
-    let (file, mut diagnostics) = coco_grammar::parse(text);
+    let (file, mut diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), text);
     diagnostics.extend(check(&file, &CheckConfig::default()).diagnostics);
     let line_index = LineIndex::new(text);
     let mut found: Vec<_> = diagnostics
@@ -138,7 +138,7 @@ fn stdlib_parses_and_checks_clean() {
         );
     }
     for (path, text) in stdlib::FILES {
-        let (file, parse_diagnostics) = coco_grammar::parse(text);
+        let (file, parse_diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), text);
         assert_eq!(parse_diagnostics, Vec::new(), "{path} does not parse");
         let report = check(
             &file,
@@ -187,7 +187,7 @@ fn expectation_comments_are_read() {
 }
 
 fn check_text(text: &str, config: &CheckConfig) -> super::CheckReport {
-    let (file, parse_diagnostics) = coco_grammar::parse(text);
+    let (file, parse_diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), text);
     assert_eq!(parse_diagnostics, Vec::new(), "test source does not parse");
     check(&file, config)
 }

@@ -106,7 +106,7 @@ impl CompareOpKey {
 /// A per-cell input that a spatial builtin needs: `relation(args)` and which statistic.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct InputSpec {
-    pub relation: String,
+    pub relation: crate::stdlib::MapRelation,
     /// The ground arguments as text (`x`, `red`).
     pub args: Vec<String>,
     pub stat: InputStat,
@@ -169,7 +169,7 @@ impl GroundProgram {
             let _ = writeln!(
                 out,
                 "input{id} {}({}) {:?}",
-                spec.relation,
+                spec.relation.name(),
                 spec.args.join(","),
                 spec.stat
             );

@@ -44,7 +44,7 @@ impl CompiledProgram {
             let _ = writeln!(
                 out,
                 "input {} {stat} {}",
-                input.relation,
+                input.relation.name(),
                 input.args.join(" ")
             );
         }
@@ -82,10 +82,11 @@ impl CompiledProgram {
                 }
                 Some("evidence") => evidence_root = Some(parse_root(words.next(), number)?),
                 Some("input") => {
-                    let relation = words
+                    let name = words
                         .next()
-                        .ok_or(format!("line {number}: input without a relation"))?
-                        .to_string();
+                        .ok_or(format!("line {number}: input without a relation"))?;
+                    let relation = crate::stdlib::MapRelation::from_name(name)
+                        .ok_or(format!("line {number}: `{name}` is not a map relation"))?;
                     let stat = match words.next() {
                         Some("probability") => InputStat::Probability,
                         Some("mean") => InputStat::Mean,

@@ -4,7 +4,21 @@ use super::*;
 use crate::grid::Grid;
 use crate::map::{Feature, Map, MapConfig, Part};
 use crate::starmap::{self, SampleConfig};
+use coco_compiler::Flags;
 use std::collections::BTreeMap;
+
+/// The program with the flags, each a source of its own.
+fn prepare_with(text: &str, flags: &Flags) -> (Option<Prepared>, Vec<Diagnostic>) {
+    prepare(&coco_compiler::flag_sources("test.coco", text, flags))
+}
+
+fn messages(diagnostics: &[Diagnostic]) -> String {
+    diagnostics
+        .iter()
+        .map(|diagnostic| format!("{}: {}", diagnostic.code, diagnostic.message))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
 
 const PROGRAM: &str = "\
 velocity(z) ~ normal(0.9, 0.1).
@@ -28,7 +42,7 @@ fn square(tag: &str, x0: f64) -> Feature {
 }
 
 /// Red over [0, 1], green over [1, 2], a yellow point at (2.55, 0.5); cells of 1 m along y = 0.5.
-fn landscape(request: &EvalRequest) -> Result<Vec<f64>, String> {
+fn landscape(flags: &Flags) -> Result<Vec<f64>, String> {
     let map = Map {
         features: vec![
             square("red", 0.0),
@@ -41,10 +55,8 @@ fn landscape(request: &EvalRequest) -> Result<Vec<f64>, String> {
         ],
         frame_note: String::new(),
     };
-    let preparation = prepare(PROGRAM, request)?;
-    let prepared = preparation
-        .prepared
-        .ok_or_else(|| format!("{:?}", preparation.diagnostics))?;
+    let (prepared, diagnostics) = prepare_with(PROGRAM, flags);
+    let prepared = prepared.ok_or_else(|| messages(&diagnostics))?;
     let grid = Grid::new([0.0, 0.0, 4.0, 1.0], 4, 1).map_err(|e| e.to_string())?;
     let config = SampleConfig {
         n_samples: 2,
@@ -74,7 +86,7 @@ fn close(actual: &[f64], expected: &[f64]) -> bool {
 fn cells_get_the_hand_computed_compliance() -> Result<(), String> {
     // Cell 0 is red; cell 1 is green and P(velocity < 0.8) = Phi(-1); cell 2 is 0.05 m from yellow;
     // cell 3 is 0.95 m from it.
-    let values = landscape(&EvalRequest::default())?;
+    let values = landscape(&Flags::default())?;
     assert!(
         close(&values, &[0.0, 0.158_655_253_931, 0.0, 1.0]),
         "{values:?}"
@@ -84,9 +96,9 @@ fn cells_get_the_hand_computed_compliance() -> Result<(), String> {
 
 #[test]
 fn set_replaces_the_clauses_of_its_head() -> Result<(), String> {
-    let request = EvalRequest {
-        set_clauses: vec!["velocity(z) ~ normal(0.5, 0.1).".into()],
-        ..EvalRequest::default()
+    let request = Flags {
+        set: vec!["velocity(z) ~ normal(0.5, 0.1).".into()],
+        ..Flags::default()
     };
     let values = landscape(&request)?;
     // P(velocity < 0.8) = Phi(3).
@@ -99,61 +111,70 @@ fn set_replaces_the_clauses_of_its_head() -> Result<(), String> {
 
 #[test]
 fn the_query_location_must_be_the_cell() -> Result<(), String> {
-    let prepared = prepare(PROGRAM, &EvalRequest::default())?
-        .prepared
-        .ok_or("no program")?;
+    let (prepared, _) = prepare_with(PROGRAM, &Flags::default());
+    let prepared = prepared.ok_or("no program")?;
     assert_eq!(prepared.query, "constitution(x,z)");
     let keys: Vec<String> = prepared.keys.iter().map(ToString::to_string).collect();
     assert_eq!(
         keys,
         ["over(X, green)", "over(X, red)", "distance(X, yellow)"]
     );
-    let elsewhere = EvalRequest {
-        query: Some("rule_1(home)".into()),
-        set_clauses: vec!["constitution(X, Z) :- rule_1(home), rule_2(X), rule_3(X, Z).".into()],
-        ..EvalRequest::default()
+    let elsewhere = Flags {
+        queries: vec!["rule_1(home)".into()],
+        set: vec!["constitution(X, Z) :- rule_1(home), rule_2(X), rule_3(X, Z).".into()],
+        ..Flags::default()
     };
-    assert!(prepare(PROGRAM, &elsewhere).is_ok());
-    let mixed = EvalRequest {
-        set_clauses: vec!["constitution(X, Z) :- rule_1(home), rule_2(X), rule_3(X, Z).".into()],
-        ..EvalRequest::default()
+    let (prepared, diagnostics) = prepare_with(PROGRAM, &elsewhere);
+    assert!(prepared.is_some(), "{}", messages(&diagnostics));
+    let mixed = Flags {
+        set: vec!["constitution(X, Z) :- rule_1(home), rule_2(X), rule_3(X, Z).".into()],
+        ..Flags::default()
     };
-    let error = prepare(PROGRAM, &mixed).err().unwrap_or_default();
-    assert!(error.contains("reads the map at `home`"), "{error}");
-    assert!(prepare(
-        PROGRAM,
-        &EvalRequest {
-            query: Some("constitution(3, z)".into()),
-            ..EvalRequest::default()
-        }
-    )
-    .is_err());
+    let (prepared, diagnostics) = prepare_with(PROGRAM, &mixed);
+    assert!(prepared.is_none());
+    let misplaced = diagnostics
+        .iter()
+        .find(|diagnostic| diagnostic.code == Code::MapInputMisplaced)
+        .ok_or_else(|| messages(&diagnostics))?;
+    assert!(misplaced.message.contains("reads the map at `home`"));
+    let numeric = Flags {
+        queries: vec!["constitution(3, z)".into()],
+        ..Flags::default()
+    };
+    let (prepared, diagnostics) = prepare_with(PROGRAM, &numeric);
+    assert!(prepared.is_none());
+    let landscape_query = diagnostics
+        .iter()
+        .find(|diagnostic| diagnostic.code == Code::LandscapeQuery)
+        .ok_or_else(|| messages(&diagnostics))?;
+    // The diagnostic points into the `--query` text, its own source.
+    assert_eq!(landscape_query.span.file, FileId(1));
     Ok(())
 }
 
 #[test]
 fn a_missing_constitution_and_a_bad_set_clause_are_diagnostics() -> Result<(), String> {
-    let preparation = prepare("a(X) :- over(X, red).\n", &EvalRequest::default())?;
-    assert!(preparation.prepared.is_none());
-    assert!(preparation
-        .diagnostics
+    let (prepared, diagnostics) = prepare_with("a(X) :- over(X, red).\n", &Flags::default());
+    assert!(prepared.is_none());
+    assert!(diagnostics
         .iter()
         .any(|diagnostic| diagnostic.is_error() && diagnostic.message.contains("constitution")));
-    let bad_set = EvalRequest {
-        set_clauses: vec!["velocity(z) ~ normal(0.5,".into()],
-        ..EvalRequest::default()
+    let bad_set = Flags {
+        set: vec!["velocity(z) ~ normal(0.5,".into()],
+        ..Flags::default()
     };
-    let preparation = prepare(PROGRAM, &bad_set)?;
-    assert!(preparation.prepared.is_none());
-    let span = preparation
-        .diagnostics
-        .first()
-        .map(|d| d.span.start)
-        .unwrap_or(0);
-    assert!(
-        span as usize > PROGRAM.len(),
-        "the diagnostic points into the set clause"
-    );
-    assert!(preparation.text.ends_with("velocity(z) ~ normal(0.5,"));
+    let (prepared, diagnostics) = prepare_with(PROGRAM, &bad_set);
+    assert!(prepared.is_none());
+    let first = diagnostics.first().ok_or("no diagnostic")?;
+    // The set clause is source 1, so the diagnostic points into it, under its own label.
+    assert_eq!(first.span.file, FileId(1));
+    let two_clauses = Flags {
+        set: vec!["velocity(z) ~ normal(0.5, 0.1). extra.".into()],
+        ..Flags::default()
+    };
+    let (_, diagnostics) = prepare_with(PROGRAM, &two_clauses);
+    assert!(diagnostics.iter().any(
+        |diagnostic| diagnostic.code == Code::NotOneClause && diagnostic.span.file == FileId(1)
+    ));
     Ok(())
 }

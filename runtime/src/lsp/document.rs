@@ -2,18 +2,16 @@
 //! the symbol table, recomputed from scratch on every change (a constitution is small: parsing and checking
 //! a few hundred lines takes well under a millisecond, so incremental analysis would buy nothing).
 //!
-//! The diagnostics follow the policy of [`crate::pipeline::parse_and_check`]: the checker's diagnostics
-//! are reported only for a file without syntax errors (a clause dropped by the tolerant parser would
-//! otherwise show up again as an unknown predicate). The symbol table is built in either case, from the
-//! items that did parse, so hover and completion keep working while the user is half-way through a
-//! clause. Diagnostics become LSP diagnostics with their code, severity, message (the label, `help:` and
+//! The document goes through the compiler's driver like every other front end, so the editor shows what
+//! `coco check` reports: every syntax error and every problem the checker finds in the clauses that did
+//! parse. The symbol table is built in either case, so hover and completion keep working while the user is
+//! half-way through a clause. Diagnostics become LSP diagnostics with their code, severity, message (the label, `help:` and
 //! `note:` lines appended), and secondary labels as related information.
 
 use super::position::PositionIndex;
-use coco_compiler::check::{self, CheckReport, Symbols};
-use coco_compiler::stdlib::Builtins;
-use coco_grammar::diagnostic::has_errors;
-use coco_grammar::{ast, Diagnostic, Severity};
+use coco_compiler::check::Symbols;
+use coco_compiler::FrontConfig;
+use coco_grammar::{ast, Diagnostic, Severity, SourceMap};
 use lsp_types::{
     DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString, Position, Range,
     TextDocumentContentChangeEvent, Uri,
@@ -31,25 +29,17 @@ pub struct Document {
 }
 
 impl Document {
-    /// Parses and checks `text`.
-    pub fn analyse(uri: Uri, text: String, builtins: &Builtins) -> Document {
-        let (file, mut diagnostics) = coco_grammar::parse(&text);
-        let syntax_ok = !has_errors(&diagnostics);
-        let CheckReport {
-            diagnostics: check_diagnostics,
-            symbols,
-        } = check::check_with_builtins(&file, &check::CheckConfig::default(), builtins);
-        if syntax_ok {
-            diagnostics.extend(check_diagnostics);
-        }
-        crate::pipeline::sort_diagnostics(&mut diagnostics);
+    /// Parses and checks `text` through the driver.
+    pub fn analyse(uri: Uri, text: String) -> Document {
+        let sources = SourceMap::single(uri.as_str(), text.clone());
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
         Document {
             uri,
             index: PositionIndex::new(&text),
             text,
-            file,
-            diagnostics,
-            symbols,
+            file: analysis.program().clone(),
+            diagnostics: analysis.diagnostics,
+            symbols: analysis.symbols,
         }
     }
 
@@ -133,11 +123,7 @@ mod tests {
 
     fn document(text: &str) -> Result<Document, String> {
         let uri = Uri::from_str("file:///tmp/test.coco").map_err(|error| error.to_string())?;
-        Ok(Document::analyse(
-            uri,
-            text.to_string(),
-            &coco_compiler::stdlib::builtins(),
-        ))
+        Ok(Document::analyse(uri, text.to_string()))
     }
 
     #[test]
@@ -171,7 +157,7 @@ mod tests {
         assert!(document
             .symbols
             .predicates
-            .contains_key(&check::PredicateKey::new("c", 0)));
+            .contains_key(&coco_compiler::check::PredicateKey::new("c", 0)));
         Ok(())
     }
 

@@ -352,7 +352,6 @@ mod tests {
     use super::*;
 
     fn example_documents() -> Result<Vec<Document>, String> {
-        let builtins = stdlib::builtins();
         let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
         let mut paths = Vec::new();
         for dir in std::fs::read_dir(&examples).map_err(|error| error.to_string())? {
@@ -373,7 +372,7 @@ mod tests {
             let text = std::fs::read_to_string(path).map_err(|error| error.to_string())?;
             let uri = Uri::from_str(&format!("file:///example/{idx}.coco"))
                 .map_err(|error| error.to_string())?;
-            documents.push(Document::analyse(uri, text, &builtins));
+            documents.push(Document::analyse(uri, text));
         }
         Ok(documents)
     }
@@ -413,11 +412,7 @@ mod tests {
     #[test]
     fn hover_works_with_the_cursor_just_after_a_name() -> Result<(), String> {
         let uri = Uri::from_str("file:///t.coco").map_err(|error| error.to_string())?;
-        let document = Document::analyse(
-            uri,
-            "a.\nb :- a.\nquery(b).\n".to_string(),
-            &stdlib::builtins(),
-        );
+        let document = Document::analyse(uri, "a.\nb :- a.\nquery(b).\n".to_string());
         // `b :- a.`: the cursor after `a`, on the full stop.
         let hover = hover(&document, Position::new(1, 6)).ok_or("no hover")?;
         let HoverContents::Markup(contents) = hover.contents else {

@@ -1,16 +1,18 @@
 //! `coco check FILE...`: parse and check constitution files and report every problem.
 //!
-//! Each file is read, checked through [`coco_runtime::pipeline::check_source`], and its diagnostics
+//! Each file is read, checked through the compiler's driver (`coco_compiler::analyse`), and its diagnostics
 //! rendered: as ariadne text on stderr followed by one summary line (`checked 3 files: 2 errors,
 //! 1 warning`), or, with `--format json`, as a single JSON array on stdout covering all files. A file that
 //! cannot be read (missing, a directory, not UTF-8) gets one line `error: cannot read 'x': ...`; the other
 //! files are still checked, and the exit code is 2. Otherwise the exit code is 1 when any file has an error
 //! (or a warning under `--deny-warnings`) and 0 when none has.
 
+use crate::common::{read_source, Failure};
 use crate::output::{plural, use_color, write, write_line, Outcome, Stream};
-use coco_runtime::pipeline::{check_source, CheckConfig, Counts};
+use coco_compiler::FrontConfig;
+use coco_grammar::{Diagnostic, SourceMap};
 use coco_runtime::render::{json_array, json_diagnostics, render_text, JsonDiagnostic};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
@@ -31,9 +33,40 @@ enum Format {
     Json,
 }
 
-pub fn run(args: &CheckArgs) -> Outcome {
+/// Counts of a set of diagnostics, for the summary and the exit code.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Counts {
+    errors: usize,
+    warnings: usize,
+}
+
+impl Counts {
+    fn of(diagnostics: &[Diagnostic]) -> Counts {
+        let errors = diagnostics
+            .iter()
+            .filter(|diagnostic| diagnostic.is_error())
+            .count();
+        Counts {
+            errors,
+            warnings: diagnostics.len() - errors,
+        }
+    }
+}
+
+impl std::ops::Add for Counts {
+    type Output = Counts;
+
+    fn add(self, other: Counts) -> Counts {
+        Counts {
+            errors: self.errors + other.errors,
+            warnings: self.warnings + other.warnings,
+        }
+    }
+}
+
+pub fn run(args: &CheckArgs) -> Result<Outcome, Failure> {
     let color = args.format == Format::Text && use_color(Stream::Stderr);
-    let config = CheckConfig::default();
+    let config = FrontConfig::default();
     let mut counts = Counts::default();
     let mut n_checked = 0;
     let mut unreadable = false;
@@ -52,19 +85,17 @@ pub fn run(args: &CheckArgs) -> Outcome {
                 continue;
             }
         };
-        let diagnostics = check_source(&name, &text, &config);
+        let sources = SourceMap::single(name.clone(), text);
+        let diagnostics = coco_compiler::analyse(&sources, &config).diagnostics;
         n_checked += 1;
         counts = counts + Counts::of(&diagnostics);
         match args.format {
             Format::Text => {
                 if !diagnostics.is_empty() {
-                    write(
-                        Stream::Stderr,
-                        &render_text(&diagnostics, &name, &text, color),
-                    );
+                    write(Stream::Stderr, &render_text(&diagnostics, &sources, color));
                 }
             }
-            Format::Json => records.extend(json_diagnostics(&diagnostics, &name, &text)),
+            Format::Json => records.extend(json_diagnostics(&diagnostics, &sources)),
         }
     }
 
@@ -73,13 +104,13 @@ pub fn run(args: &CheckArgs) -> Outcome {
         Format::Json => write_line(Stream::Stdout, &json_array(&records)),
     }
 
-    if unreadable {
+    Ok(if unreadable {
         Outcome::Trouble
     } else if counts.errors > 0 || (args.deny_warnings && counts.warnings > 0) {
         Outcome::InputErrors
     } else {
         Outcome::Success
-    }
+    })
 }
 
 /// `checked 3 files: 2 errors, 1 warning`.
@@ -90,33 +121,6 @@ fn summary(n_checked: usize, counts: Counts) -> String {
         plural(counts.errors, "error"),
         plural(counts.warnings, "warning")
     )
-}
-
-/// Reads a file as UTF-8 text, or says in a few words why it cannot be read.
-pub(crate) fn read_source(path: &Path) -> Result<String, String> {
-    if path.is_dir() {
-        return Err("is a directory".to_string());
-    }
-    let bytes = std::fs::read(path).map_err(|error| match error.kind() {
-        std::io::ErrorKind::NotFound => "no such file".to_string(),
-        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
-        _ => error.to_string(),
-    })?;
-    String::from_utf8(bytes).map_err(|error| {
-        let utf8_error = error.utf8_error();
-        let valid = error
-            .as_bytes()
-            .get(..utf8_error.valid_up_to())
-            .unwrap_or_default();
-        let valid_text = String::from_utf8_lossy(valid);
-        let line = valid_text.matches('\n').count() + 1;
-        let column = valid_text
-            .rsplit('\n')
-            .next()
-            .map_or(0, |last| last.chars().count())
-            + 1;
-        format!("not UTF-8 text (invalid byte at line {line}, column {column})")
-    })
 }
 
 #[cfg(test)]

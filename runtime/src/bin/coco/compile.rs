@@ -2,13 +2,12 @@
 //! the `coco-circuit 1` circuit), and `coco emit --stage ground|circuit FILE` prints a stage's stable text
 //! dump on stdout (the expected output of the compiler's data tests).
 
-use crate::check::read_source;
-use crate::output::{use_color, write, write_file_atomically, write_line, Outcome, Stream};
-use crate::query::parse_evidence;
+use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::output::{write, write_line, Outcome, Stream};
 use coco_compiler::inference::CompiledProgram;
-use coco_grammar::diagnostic::has_errors;
+use coco_compiler::Flags;
+use coco_runtime::atomic::write_file_atomically;
 use coco_runtime::query::{self, QueryRequest};
-use coco_runtime::render::render_text;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -44,68 +43,38 @@ enum Stage {
     Circuit,
 }
 
-/// Reads, checks and compiles; renders diagnostics; `None` when it could not.
+/// Reads, checks and compiles, showing the diagnostics; `Ok(None)` when the program has errors.
 fn compile(
     file: &std::path::Path,
     queries: &[String],
     evidence: &[String],
-) -> Result<CompiledProgram, Outcome> {
-    let name = file.display().to_string();
-    let text = read_source(file).map_err(|reason| {
-        write_line(
-            Stream::Stderr,
-            &format!("error: cannot read '{name}': {reason}"),
-        );
-        Outcome::Trouble
-    })?;
-    let mut request = QueryRequest {
+) -> Result<Option<CompiledProgram>, Failure> {
+    let flags = Flags {
         queries: queries.to_vec(),
-        evidence: Vec::new(),
-        ..QueryRequest::default()
+        evidence: parse_all_evidence(evidence)?,
+        ..Flags::default()
     };
-    for item in evidence {
-        request
-            .evidence
-            .push(parse_evidence(item).map_err(|reason| {
-                write_line(Stream::Stderr, &format!("error: {reason}"));
-                Outcome::Trouble
-            })?);
-    }
-    let (compiled, diagnostics) = query::compile(&text, &request).map_err(|reason| {
-        write_line(Stream::Stderr, &format!("error: {reason}"));
-        Outcome::Trouble
-    })?;
-    if !diagnostics.is_empty() {
-        write(
-            Stream::Stderr,
-            &render_text(&diagnostics, &name, &text, use_color(Stream::Stderr)),
-        );
-    }
-    match compiled {
-        Some(compiled) if !has_errors(&diagnostics) => Ok(compiled),
-        _ => Err(Outcome::InputErrors),
-    }
+    let sources = read_program(file, &flags)?;
+    let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
+    show_diagnostics(&diagnostics, &sources);
+    Ok(compiled)
 }
 
-pub fn run_compile(args: &CompileArgs) -> Outcome {
-    let compiled = match compile(&args.file, &args.queries, &args.evidence) {
-        Ok(compiled) => compiled,
-        Err(outcome) => return outcome,
+pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
+    let Some(compiled) = compile(&args.file, &args.queries, &args.evidence)? else {
+        return Ok(Outcome::InputErrors);
     };
     if compiled.samples.is_some() {
-        write_line(
-            Stream::Stderr,
-            "error: this program needs Monte Carlo draws (warning W0404), which the circuit file cannot hold yet",
-        );
-        return Outcome::InputErrors;
+        return Err(Failure::input(
+            "this program needs Monte Carlo draws (warning W0404), which the circuit file cannot hold yet",
+        ));
     }
-    if let Err(reason) = write_file_atomically(&args.output, compiled.to_text().as_bytes()) {
-        write_line(
-            Stream::Stderr,
-            &format!("error: cannot write '{}': {reason}", args.output.display()),
-        );
-        return Outcome::Trouble;
-    }
+    write_file_atomically(&args.output, compiled.to_text().as_bytes()).map_err(|reason| {
+        Failure::usage(format!(
+            "cannot write '{}': {reason}",
+            args.output.display()
+        ))
+    })?;
     write_line(
         Stream::Stderr,
         &format!(
@@ -116,18 +85,17 @@ pub fn run_compile(args: &CompileArgs) -> Outcome {
             args.output.display()
         ),
     );
-    Outcome::Success
+    Ok(Outcome::Success)
 }
 
-pub fn run_emit(args: &EmitArgs) -> Outcome {
-    let compiled = match compile(&args.file, &args.queries, &[]) {
-        Ok(compiled) => compiled,
-        Err(outcome) => return outcome,
+pub fn run_emit(args: &EmitArgs) -> Result<Outcome, Failure> {
+    let Some(compiled) = compile(&args.file, &args.queries, &[])? else {
+        return Ok(Outcome::InputErrors);
     };
     let text = match args.stage {
         Stage::Ground => compiled.ground_text.clone(),
         Stage::Circuit => compiled.circuit.dump(),
     };
     write(Stream::Stdout, &text);
-    Outcome::Success
+    Ok(Outcome::Success)
 }

@@ -8,15 +8,13 @@
 //! the file is written atomically. A tag the program reads but the map lacks is a warning naming the
 //! relation and the value it then has. A summary with the timings goes to stderr.
 
-use crate::check::read_source;
-use crate::output::{use_color, write, write_line, Outcome, Stream};
-use crate::query::parse_evidence;
-use crate::starmap::{build_starmap, grid_for, load_map, Failure, MapArgs};
-use coco_grammar::diagnostic::has_errors;
-use coco_runtime::landscape::{self, EvalRequest, Prepared};
+use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::output::{write_line, Outcome, Stream};
+use crate::starmap::{build_starmap, grid_for, load_map, MapArgs};
+use coco_compiler::Flags;
+use coco_runtime::landscape::{self, Prepared};
 use coco_runtime::landscape_output::{self, LandscapeMeta, Overlay, OverlayShape};
 use coco_runtime::map::{Map, Part};
-use coco_runtime::render::render_text;
 use coco_runtime::starmap::{self, Relation, StarMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -48,40 +46,12 @@ pub struct EvalArgs {
     output: PathBuf,
 }
 
-/// Reads and compiles a program for a landscape, printing its diagnostics; `None` when it has errors.
-pub fn prepare_program(
-    path: &Path,
-    query: Option<String>,
-    set_clauses: &[String],
-) -> Result<Option<Prepared>, Failure> {
-    prepare_with(path, query, set_clauses, Vec::new())
-}
-
-fn prepare_with(
-    path: &Path,
-    query: Option<String>,
-    set_clauses: &[String],
-    evidence: Vec<(String, bool)>,
-) -> Result<Option<Prepared>, Failure> {
-    let name = path.display().to_string();
-    let text = read_source(path)
-        .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
-    let request = EvalRequest {
-        query,
-        set_clauses: set_clauses.to_vec(),
-        evidence,
-    };
-    let preparation = landscape::prepare(&text, &request).map_err(Failure::input)?;
-    if !preparation.diagnostics.is_empty() {
-        let color = use_color(Stream::Stderr);
-        write(
-            Stream::Stderr,
-            &render_text(&preparation.diagnostics, &name, &preparation.text, color),
-        );
-    }
-    Ok(preparation
-        .prepared
-        .filter(|_| !has_errors(&preparation.diagnostics)))
+/// Reads and compiles a program for a landscape, showing its diagnostics; `None` when it has errors.
+pub fn prepare_program(path: &Path, flags: &Flags) -> Result<Option<Prepared>, Failure> {
+    let sources = read_program(path, flags)?;
+    let (prepared, diagnostics) = landscape::prepare(&sources);
+    show_diagnostics(&diagnostics, &sources);
+    Ok(prepared)
 }
 
 /// Warns about every relation whose tag the map does not have, saying what value it gets.
@@ -122,14 +92,7 @@ fn overlay_of(map: &Map) -> Overlay {
     Overlay { shapes }
 }
 
-pub fn run(args: &EvalArgs) -> Outcome {
-    match run_inner(args) {
-        Ok(outcome) => outcome,
-        Err(failure) => failure.report(),
-    }
-}
-
-fn run_inner(args: &EvalArgs) -> Result<Outcome, Failure> {
+pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     let start = Instant::now();
     if landscape_output::LandscapeFormat::from_path(&args.output).is_none() {
         return Err(Failure::usage(format!(
@@ -140,14 +103,12 @@ fn run_inner(args: &EvalArgs) -> Result<Outcome, Failure> {
     if !(args.min_sigma.is_finite() && args.min_sigma > 0.0) {
         return Err(Failure::usage("--min-sigma must be a positive number"));
     }
-    let evidence = args
-        .evidence
-        .iter()
-        .map(|text| parse_evidence(text))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(Failure::usage)?;
-    let Some(prepared) = prepare_with(&args.file, args.query.clone(), &args.set_clauses, evidence)?
-    else {
+    let flags = Flags {
+        set: args.set_clauses.clone(),
+        queries: args.query.iter().cloned().collect(),
+        evidence: parse_all_evidence(&args.evidence)?,
+    };
+    let Some(prepared) = prepare_program(&args.file, &flags)? else {
         return Ok(Outcome::InputErrors);
     };
     let compiled_at = Instant::now();

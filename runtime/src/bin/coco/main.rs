@@ -5,6 +5,7 @@
 //! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
 
 mod check;
+mod common;
 mod compile;
 mod eval;
 mod lsp;
@@ -46,15 +47,18 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let outcome = match cli.command {
+    let result = match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Query(args) => query::run(&args),
-        Command::Repl(args) => repl::run(&args),
+        Command::Repl(args) => Ok(repl::run(&args)),
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
-        Command::Lsp(args) => lsp::run(&args),
+        Command::Lsp(args) => Ok(lsp::run(&args)),
         Command::Eval(args) => eval::run(&args),
         Command::Starmap(args) => starmap::run(&args),
     };
-    outcome.exit_code()
+    match result {
+        Ok(outcome) => outcome.exit_code(),
+        Err(failure) => failure.report().exit_code(),
+    }
 }

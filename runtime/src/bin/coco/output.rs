@@ -67,30 +67,3 @@ pub fn plural(count: usize, noun: &str) -> String {
         format!("{count} {noun}s")
     }
 }
-
-/// Writes a whole output file so that it never exists half-written: into a temporary file beside it, then
-/// renamed over the target. A missing folder or an unwritable place is a one-line reason.
-pub fn write_file_atomically(path: &std::path::Path, contents: &[u8]) -> Result<(), String> {
-    let parent = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    if !parent.is_dir() {
-        return Err(format!("the folder '{}' does not exist", parent.display()));
-    }
-    let file_name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().to_string())
-        .unwrap_or_default();
-    if file_name.is_empty() {
-        return Err("the output path names no file".to_string());
-    }
-    let temporary = parent.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let result =
-        std::fs::write(&temporary, contents).and_then(|()| std::fs::rename(&temporary, path));
-    if let Err(error) = result {
-        let _ = std::fs::remove_file(&temporary);
-        return Err(error.to_string());
-    }
-    Ok(())
-}

@@ -5,11 +5,11 @@
 //! warnings do not stop the answer, errors do (exit 1). `.pl` files are read the same way: a ProbLog program
 //! in the supported fragment runs unchanged.
 
-use crate::check::read_source;
-use crate::output::{use_color, write, write_line, Outcome, Stream};
-use coco_grammar::diagnostic::has_errors;
+use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::output::{write, Outcome, Stream};
+use coco_compiler::Flags;
+use coco_grammar::FileId;
 use coco_runtime::query::{self, QueryRequest};
-use coco_runtime::render::render_text;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -31,74 +31,27 @@ pub struct QueryArgs {
     seed: u64,
 }
 
-/// `calls(john)=true` -> (`calls(john)`, true).
-pub(crate) fn parse_evidence(text: &str) -> Result<(String, bool), String> {
-    let Some((atom, value)) = text.rsplit_once('=') else {
-        return Err(format!(
-            "evidence `{text}` must be written ATOM=true or ATOM=false"
-        ));
-    };
-    match value.trim() {
-        "true" => Ok((atom.trim().to_string(), true)),
-        "false" => Ok((atom.trim().to_string(), false)),
-        other => Err(format!(
-            "evidence value `{other}` must be `true` or `false`"
-        )),
-    }
-}
-
-pub fn run(args: &QueryArgs) -> Outcome {
-    let name = args.file.display().to_string();
-    let text = match read_source(&args.file) {
-        Ok(text) => text,
-        Err(reason) => {
-            write_line(
-                Stream::Stderr,
-                &format!("error: cannot read '{name}': {reason}"),
-            );
-            return Outcome::Trouble;
-        }
-    };
-    let mut request = QueryRequest {
+pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
+    let flags = Flags {
         queries: args.queries.clone(),
-        evidence: Vec::new(),
+        evidence: parse_all_evidence(&args.evidence)?,
+        ..Flags::default()
+    };
+    let sources = read_program(&args.file, &flags)?;
+    let name = sources.name(FileId::default()).to_string();
+    let request = QueryRequest {
         samples: Some(args.samples),
         seed: Some(args.seed),
     };
-    for evidence in &args.evidence {
-        match parse_evidence(evidence) {
-            Ok(pair) => request.evidence.push(pair),
-            Err(reason) => {
-                write_line(Stream::Stderr, &format!("error: {reason}"));
-                return Outcome::Trouble;
-            }
-        }
-    }
-    let color = use_color(Stream::Stderr);
-    let (compiled, diagnostics) = match query::compile(&text, &request) {
-        Ok(result) => result,
-        Err(reason) => {
-            write_line(Stream::Stderr, &format!("error: {reason}"));
-            return Outcome::Trouble;
-        }
-    };
-    if !diagnostics.is_empty() {
-        write(
-            Stream::Stderr,
-            &render_text(&diagnostics, &name, &text, color),
-        );
-    }
-    let Some(compiled) = compiled.filter(|_| !has_errors(&diagnostics)) else {
-        return Outcome::InputErrors;
+    let (compiled, diagnostics) = query::compile(&sources, &request);
+    show_diagnostics(&diagnostics, &sources);
+    let Some(compiled) = compiled else {
+        return Ok(Outcome::InputErrors);
     };
     if compiled.queries.is_empty() {
-        write_line(
-            Stream::Stderr,
-            &format!(
-                "error: '{name}' has no `query/1` directive and no --query was given (e.g. --query 'constitution(x, z)')"
-            ),
-        );
-        return Outcome::Trouble;
+        return Err(Failure::usage(format!(
+            "'{name}' has no `query/1` directive and no --query was given (e.g. --query 'constitution(x, z)')"
+        )));
     }
     match query::answer(&compiled) {
         Ok(answers) => {
@@ -107,14 +60,11 @@ pub fn run(args: &QueryArgs) -> Outcome {
                 out.push_str(&format!("{answer}\n"));
             }
             write(Stream::Stdout, &out);
-            Outcome::Success
+            Ok(Outcome::Success)
         }
         Err(diagnostic) => {
-            write(
-                Stream::Stderr,
-                &render_text(&[*diagnostic], &name, &text, color),
-            );
-            Outcome::InputErrors
+            show_diagnostics(&[*diagnostic], &sources);
+            Ok(Outcome::InputErrors)
         }
     }
 }

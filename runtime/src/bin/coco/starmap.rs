@@ -10,7 +10,9 @@
 //! atomically, so a failed run leaves no half-written `.star` file. A progress bar appears on stderr for
 //! long work when stderr is a terminal.
 
-use crate::output::{write_file_atomically, write_line, Outcome, Stream};
+use crate::common::Failure;
+use crate::output::{write_line, Outcome, Stream};
+use coco_runtime::atomic::write_file_atomically;
 use coco_runtime::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
 use coco_runtime::map::{self, Map, MapConfig, TagUncertainty};
 use coco_runtime::starmap::{self, Relation, RelationKey, SampleConfig, StarMap};
@@ -49,8 +51,9 @@ pub struct MapArgs {
     /// Grid size, columns x rows [default: 300x300].
     #[arg(long, value_name = "WxH")]
     pub grid: Option<String>,
-    /// Grid extent `x_min,y_min,x_max,y_max` in metres (default: the map's bounding box).
-    #[arg(long, value_name = "X0,Y0,X1,Y1")]
+    /// Grid extent `x_min,y_min,x_max,y_max` in metres (default: the map's bounding box); negative
+    /// coordinates are fine (`--bbox -1,-1,4,4`).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
     pub bbox: Option<String>,
     /// Number of sampled map copies.
     #[arg(long, value_name = "N", default_value_t = 25)]
@@ -79,33 +82,6 @@ pub struct StarmapArgs {
     /// Output StaR Map file.
     #[arg(short, long, value_name = "OUT.star")]
     output: PathBuf,
-}
-
-/// A map problem for the user: the message and the exit it deserves.
-pub struct Failure {
-    pub message: String,
-    pub outcome: Outcome,
-}
-
-impl Failure {
-    pub fn input(message: impl Into<String>) -> Failure {
-        Failure {
-            message: message.into(),
-            outcome: Outcome::InputErrors,
-        }
-    }
-
-    pub fn usage(message: impl Into<String>) -> Failure {
-        Failure {
-            message: message.into(),
-            outcome: Outcome::Trouble,
-        }
-    }
-
-    pub fn report(&self) -> Outcome {
-        write_line(Stream::Stderr, &format!("error: {}", self.message));
-        self.outcome
-    }
 }
 
 /// The config from `--map-config` and the flags.
@@ -267,19 +243,15 @@ fn all_keys(map: &Map, config: &MapConfig) -> Vec<RelationKey> {
     keys
 }
 
-pub fn run(args: &StarmapArgs) -> Outcome {
-    match run_inner(args) {
-        Ok(outcome) => outcome,
-        Err(failure) => failure.report(),
-    }
-}
-
-fn run_inner(args: &StarmapArgs) -> Result<Outcome, Failure> {
+pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
     let (map, config) = load_map(&args.map, &args.map_args)?;
     let keys = match &args.program {
         Some(program) => {
-            let Some(prepared) = crate::eval::prepare_program(program, args.query.clone(), &[])?
-            else {
+            let flags = coco_compiler::Flags {
+                queries: args.query.iter().cloned().collect(),
+                ..coco_compiler::Flags::default()
+            };
+            let Some(prepared) = crate::eval::prepare_program(program, &flags)? else {
                 return Ok(Outcome::InputErrors);
             };
             crate::eval::warn_missing_tags(&prepared, &map);
