@@ -75,6 +75,9 @@ fn main() {
             move || check().map_err(Failed::from),
         ));
     }
+    trials.push(Trial::test("architecture/one_front_end_path", || {
+        one_front_end_path().map_err(Failed::from)
+    }));
     trials.push(Trial::test("harness/render_never_panics", || {
         render_fuzz::render_never_panics().map_err(Failed::from)
     }));
@@ -181,4 +184,60 @@ fn checks_clean(path: &Path) -> Result<(), String> {
 fn check_source(name: &str, source: &str) -> Vec<coco_grammar::Diagnostic> {
     let sources = SourceMap::single(name, source);
     coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics
+}
+
+/// Architecture invariant: only the compiler's driver parses and checks a program (the stdlib table parses
+/// its own embedded declarations; tests may parse). Any other caller of the parser or the checker in the
+/// compiler, the runtime or the CLI is a second front-end path.
+fn one_front_end_path() -> Result<(), String> {
+    let root = files::workspace_root();
+    let allowed = ["compiler/src/driver.rs", "compiler/src/stdlib.rs"];
+    let mut offenders = Vec::new();
+    let mut checked_any = false;
+    for folder in ["compiler/src", "runtime/src"] {
+        for path in rust_files_under(&root.join(folder)) {
+            let relative = display_name(&path);
+            let is_test = relative.ends_with("/tests.rs") || relative.contains("/tests/");
+            if allowed.contains(&relative.as_str()) || is_test {
+                continue;
+            }
+            let text = files::read(&path)?;
+            checked_any = true;
+            for (line_idx, line) in text.lines().enumerate() {
+                let calls_front_end = line.contains("coco_grammar::parse(")
+                    || line.contains("check::check(")
+                    || line.contains("check_with_builtins(");
+                if calls_front_end && !line.trim_start().starts_with("//") {
+                    offenders.push(format!("{relative}:{}: {}", line_idx + 1, line.trim()));
+                }
+            }
+        }
+    }
+    if offenders.is_empty() && checked_any {
+        Ok(())
+    } else {
+        Err(format!(
+            "a second front-end path (call coco_compiler::analyse instead):\n{}",
+            offenders.join("\n")
+        ))
+    }
+}
+
+/// Every `.rs` file below `dir`, sorted.
+fn rust_files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut found = files::files_with_extension(dir, "rs");
+    let mut folders: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .map(|entry| entry.path())
+                .filter(|path| path.is_dir())
+                .collect()
+        })
+        .unwrap_or_default();
+    folders.sort();
+    for folder in folders {
+        found.extend(rust_files_under(&folder));
+    }
+    found
 }

@@ -26,7 +26,7 @@ pub use symbols::{
     Symbols, Use, UseSite,
 };
 
-use crate::stdlib::{self, Builtins};
+use crate::stdlib;
 use coco_grammar::{ast, Diagnostic};
 
 /// What the caller needs from the check.
@@ -44,17 +44,10 @@ pub struct CheckReport {
     pub symbols: Symbols,
 }
 
-/// Checks a file against the stdlib builtins.
-pub fn check(file: &ast::SourceFile, config: &CheckConfig) -> CheckReport {
-    check_with_builtins(file, config, &stdlib::builtins())
-}
-
-/// Checks a file against a given builtin table (the language server parses the stdlib once and reuses it).
-pub fn check_with_builtins(
-    file: &ast::SourceFile,
-    config: &CheckConfig,
-    builtins: &Builtins,
-) -> CheckReport {
+/// Checks a file against the stdlib builtins (parsed once per process). The driver is the only caller.
+pub(crate) fn check(file: &ast::SourceFile, config: &CheckConfig) -> CheckReport {
+    let builtins = stdlib::builtins();
+    let builtins = &builtins;
     let mut diagnostics = builtins.diagnostics.clone();
     let symbols = symbols::collect(file, builtins, &mut diagnostics);
     resolve::check(file, &symbols, &mut diagnostics);
@@ -63,7 +56,12 @@ pub fn check_with_builtins(
     doubt::check(file, &mut diagnostics);
     structure::check(file, &symbols, config, &mut diagnostics);
     diagnostics.sort_by(|a, b| {
-        (a.span.start, a.code, a.span.end).cmp(&(b.span.start, b.code, b.span.end))
+        (a.span.file, a.span.start, a.code, a.span.end).cmp(&(
+            b.span.file,
+            b.span.start,
+            b.code,
+            b.span.end,
+        ))
     });
     CheckReport {
         diagnostics,

@@ -1,0 +1,277 @@
+//! Solving a clause body: goals run left to right over a set of states (a substitution and the literals
+//! gathered so far); user predicates are answered from their tables, builtins and arithmetic run now,
+//! comparisons on random variables stay symbolic.
+
+use super::*;
+
+impl Grounder<'_> {
+    pub(super) fn solve(&mut self, goal: &Goal, states: Vec<State>) -> Vec<State> {
+        if states.is_empty() || self.overflow {
+            return Vec::new();
+        }
+        match goal {
+            Goal::And(parts) => parts
+                .iter()
+                .fold(states, |states, part| self.solve(part, states)),
+            Goal::Or(parts) => {
+                let mut out = Vec::new();
+                for part in parts {
+                    out.extend(self.solve(part, states.clone()));
+                }
+                out
+            }
+            Goal::Not(inner, _) => {
+                let mut out = Vec::new();
+                for state in states {
+                    let inner_states = self.solve(
+                        inner,
+                        vec![State {
+                            subst: state.subst.clone(),
+                            lits: Vec::new(),
+                        }],
+                    );
+                    let proofs: BTreeSet<Vec<Lit>> =
+                        inner_states.into_iter().map(|s| s.lits).collect();
+                    if proofs.iter().any(Vec::is_empty) {
+                        continue; // The negated goal certainly holds.
+                    }
+                    let mut next = state;
+                    if !proofs.is_empty() {
+                        next.lits.push(Lit::Neg(proofs.into_iter().collect()));
+                    }
+                    out.push(next);
+                }
+                out
+            }
+            Goal::Unify(a, b) => states
+                .into_iter()
+                .filter_map(|mut state| state.subst.unify(a, b).then_some(state))
+                .collect(),
+            Goal::NotUnify(a, b) => states
+                .into_iter()
+                .filter(|state| {
+                    let mut probe = state.subst.clone();
+                    !probe.unify(a, b)
+                })
+                .collect(),
+            Goal::Is(lhs, rhs, span) => {
+                let mut out = Vec::new();
+                for mut state in states {
+                    let value = state.subst.resolve(rhs);
+                    let result =
+                        match builtins::eval(&self.interner, &value, &|t| self.is_random(t)) {
+                            Ok(number) => number.to_term(),
+                            Err(EvalError::Random) => {
+                                self.register_random(&value);
+                                value
+                            }
+                            Err(error) => {
+                                self.eval_error(&error, *span);
+                                continue;
+                            }
+                        };
+                    if state.subst.unify(lhs, &result) {
+                        out.push(state);
+                    }
+                }
+                out
+            }
+            Goal::Compare(op, lhs, rhs, span) => {
+                let mut out = Vec::new();
+                for mut state in states {
+                    let a = state.subst.resolve(lhs);
+                    let b = state.subst.resolve(rhs);
+                    let ea = builtins::eval(&self.interner, &a, &|t| self.is_random(t));
+                    let eb = builtins::eval(&self.interner, &b, &|t| self.is_random(t));
+                    match (ea, eb) {
+                        (Ok(x), Ok(y)) => {
+                            if compare(*op, x.as_f64(), y.as_f64()) {
+                                out.push(state);
+                            }
+                        }
+                        (Err(e), _) | (_, Err(e)) if e != EvalError::Random => {
+                            self.eval_error(&e, *span)
+                        }
+                        _ => {
+                            self.register_random(&a);
+                            self.register_random(&b);
+                            let comparison = Comparison {
+                                op: CompareOpKey::new(*op),
+                                lhs: a,
+                                rhs: b,
+                            };
+                            let id = match self.comparison_index.get(&comparison) {
+                                Some(&id) => id,
+                                None => {
+                                    let id = self.comparisons.len() as u32;
+                                    self.comparisons.push((comparison.clone(), *span));
+                                    self.comparison_index.insert(comparison, id);
+                                    id
+                                }
+                            };
+                            state.lits.push(Lit::Compare(id));
+                            out.push(state);
+                        }
+                    }
+                }
+                out
+            }
+            Goal::Call(term, span) => {
+                let mut out = Vec::new();
+                for state in states {
+                    out.extend(self.call(term, *span, state));
+                }
+                out
+            }
+        }
+    }
+
+    pub(super) fn eval_error(&mut self, error: &EvalError, span: Span) {
+        let (code, message) = match error {
+            EvalError::Unbound => (
+                Code::NonGroundQuery,
+                "arithmetic on a variable without a value".to_string(),
+            ),
+            EvalError::NotNumeric(term) => (
+                Code::NonNumericComparison,
+                format!("`{}` is not a number", self.text(term)),
+            ),
+            EvalError::Undefined(what) => (
+                Code::NonNumericComparison,
+                format!("arithmetic is undefined here: {what}"),
+            ),
+            EvalError::Random => return,
+        };
+        self.error(code, span, message, None);
+    }
+
+    pub(super) fn call(&mut self, term: &T, span: Span, state: State) -> Vec<State> {
+        let goal = state.subst.resolve(term);
+        let Some((sym, arity)) = goal.functor() else {
+            self.error(
+                Code::NonGroundQuery,
+                span,
+                "a goal is a variable without a value".to_string(),
+                None,
+            );
+            return Vec::new();
+        };
+        // A distributional predicate or a `normal` builtin names a random variable, not a truth value.
+        if self.is_random(&goal) {
+            let text = self.text(&goal);
+            self.error(
+                Code::InvalidGoal,
+                span,
+                format!("`{text}` is a random variable, not a goal"),
+                Some(format!("compare it with a number, e.g. `{text} > 1.0`")),
+            );
+            return Vec::new();
+        }
+        if !self.by_predicate.contains_key(&(sym, arity)) {
+            if self.builtin_kinds.get(&(sym, arity)) == Some(&BuiltinKind::Probability) {
+                if !goal.is_ground() {
+                    let text = self.text(&goal);
+                    self.error(
+                        Code::NonGroundQuery,
+                        span,
+                        format!("`{text}` must be ground when it runs"),
+                        None,
+                    );
+                    return Vec::new();
+                }
+                let name = self.interner.name(sym).to_string();
+                let args = goal.args().to_vec();
+                let input = self.input(&name, &args, InputStat::Probability);
+                let atom = self.intern_atom(goal);
+                self.input_facts.insert(atom, input);
+                let mut next = state;
+                next.lits.push(Lit::Pos(atom));
+                return vec![next];
+            }
+            let name = self.interner.name(sym).to_string();
+            let args = goal.args().to_vec();
+            return match builtins::call(&mut self.interner, &name, &args, &state.subst) {
+                Some(Ok(substs)) => substs
+                    .into_iter()
+                    .map(|subst| State {
+                        subst,
+                        lits: state.lits.clone(),
+                    })
+                    .collect(),
+                Some(Err(BuiltinError::Instantiation(what))) => {
+                    self.error(Code::NonGroundQuery, span, what.to_string(), None);
+                    Vec::new()
+                }
+                Some(Err(BuiltinError::TooMany)) => {
+                    self.error(
+                        Code::GroundingLimit,
+                        span,
+                        "a builtin call has too many solutions".to_string(),
+                        None,
+                    );
+                    Vec::new()
+                }
+                // Unknown predicate: the checker reports it; here it simply has no solutions.
+                None => Vec::new(),
+            };
+        }
+        let table_idx = self.table_for(&goal);
+        let needs_evaluation = self
+            .tables
+            .get(table_idx)
+            .is_some_and(|t| t.evaluated_pass != self.pass && !t.on_stack);
+        if needs_evaluation {
+            // Evaluate a called table now, so that its answers are there for this call.
+            let saved_delta = self.delta.take();
+            self.evaluate(table_idx);
+            self.delta = saved_delta;
+        }
+        let from = match self.delta {
+            Some((delta_table, start)) if delta_table == table_idx => start,
+            _ => 0,
+        };
+        let answers = self
+            .tables
+            .get(table_idx)
+            .map(|t| t.answers.get(from..).unwrap_or(&[]).to_vec())
+            .unwrap_or_default();
+        let mut out = Vec::new();
+        for answer in answers {
+            let Some(atom_term) = self.atoms.get(answer as usize).cloned() else {
+                continue;
+            };
+            let mut next = state.clone();
+            if next.subst.unify(&goal, &atom_term) {
+                next.lits.push(Lit::Pos(answer));
+                out.push(next);
+            }
+        }
+        out
+    }
+}
+
+pub(super) fn count_vars(term: &T) -> u32 {
+    match term {
+        T::Var(var) => var + 1,
+        T::Compound(_, args) => args.iter().map(count_vars).max().unwrap_or(0),
+        _ => 0,
+    }
+}
+
+impl Goal {
+    /// The goal with every variable shifted by `offset`.
+    pub(super) fn shifted(&self, offset: u32) -> Goal {
+        match self {
+            Goal::Call(term, span) => Goal::Call(term.shift(offset), *span),
+            Goal::Not(inner, span) => Goal::Not(Box::new(inner.shifted(offset)), *span),
+            Goal::And(parts) => Goal::And(parts.iter().map(|p| p.shifted(offset)).collect()),
+            Goal::Or(parts) => Goal::Or(parts.iter().map(|p| p.shifted(offset)).collect()),
+            Goal::Compare(op, a, b, span) => {
+                Goal::Compare(*op, a.shift(offset), b.shift(offset), *span)
+            }
+            Goal::Is(a, b, span) => Goal::Is(a.shift(offset), b.shift(offset), *span),
+            Goal::Unify(a, b) => Goal::Unify(a.shift(offset), b.shift(offset)),
+            Goal::NotUnify(a, b) => Goal::NotUnify(a.shift(offset), b.shift(offset)),
+        }
+    }
+}
