@@ -12,7 +12,7 @@ set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
-cargo build --release -p coco-runtime --bin coco >/dev/null 2>&1 || cargo build --release -p coco-runtime --bin coco
+cargo build --release -p coco-cli --bin coco >/dev/null 2>&1 || cargo build --release -p coco-cli --bin coco
 coco="$root/target/release/coco"
 
 work="$(mktemp -d)"

@@ -24,8 +24,8 @@ mod render_fuzz;
 mod repl;
 
 use coco_compiler::FrontConfig;
+use coco_eval::render::render_text;
 use coco_grammar::{FileId, SourceMap};
-use coco_runtime::render::render_text;
 use libtest_mimic::{Arguments, Failed, Trial};
 use std::path::{Path, PathBuf};
 
@@ -75,6 +75,9 @@ fn main() {
             move || check().map_err(Failed::from),
         ));
     }
+    trials.push(Trial::test("architecture/light_core_crates", || {
+        light_core_crates().map_err(Failed::from)
+    }));
     trials.push(Trial::test("architecture/one_front_end_path", || {
         one_front_end_path().map_err(Failed::from)
     }));
@@ -194,7 +197,7 @@ fn one_front_end_path() -> Result<(), String> {
     let allowed = ["compiler/src/driver.rs", "compiler/src/stdlib.rs"];
     let mut offenders = Vec::new();
     let mut checked_any = false;
-    for folder in ["compiler/src", "runtime/src"] {
+    for folder in ["compiler/src", "runtime"] {
         for path in rust_files_under(&root.join(folder)) {
             let relative = display_name(&path);
             let is_test = relative.ends_with("/tests.rs") || relative.contains("/tests/");
@@ -240,4 +243,38 @@ fn rust_files_under(dir: &Path) -> Vec<PathBuf> {
         found.extend(rust_files_under(&folder));
     }
     found
+}
+
+/// Architecture invariant: the grammar, the compiler and the evaluator build without the heavy or
+/// front-end dependencies (the language server's types, the terminal, the doubt model's tensors, Python).
+fn light_core_crates() -> Result<(), String> {
+    let root = files::workspace_root();
+    let heavy = [
+        "lsp-types",
+        "lsp-server",
+        "rustyline",
+        "clap",
+        "candle-core",
+        "candle-nn",
+        "pyo3",
+    ];
+    let mut problems = Vec::new();
+    for manifest in [
+        "grammar/Cargo.toml",
+        "compiler/Cargo.toml",
+        "runtime/eval/Cargo.toml",
+    ] {
+        let text = files::read(&root.join(manifest))?;
+        for line in text.lines() {
+            let name = line.split(['.', '=', ' ']).next().unwrap_or("").trim();
+            if heavy.contains(&name) {
+                problems.push(format!("{manifest}: depends on `{name}`"));
+            }
+        }
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems.join("\n"))
+    }
 }

@@ -10,8 +10,8 @@
 //! The `%` that starts the comment is the first one on the line outside a quoted atom or string; only the
 //! comment's text is searched, so a code mentioned in a quoted atom is not an expectation.
 
+use coco_eval::render::render_text;
 use coco_grammar::{Diagnostic, LineIndex, Severity};
-use coco_runtime::render::render_text;
 use std::collections::BTreeMap;
 
 /// One expected diagnostic: the 1-based line its primary span starts on, its severity and code.

@@ -1,5 +1,5 @@
 //! The ProbLog corpus: programs in `tests/programs/` whose answers ProbLog 2 computed, checked against
-//! exact inference (`coco_runtime::query`), and the circuit of each checked for its structural properties.
+//! exact inference (`coco_eval::query`), and the circuit of each checked for its structural properties.
 //!
 //! Every `tests/programs/*.pl` (or `*.coco`) has a sibling `.out` file written by
 //! `bench/problog_reference.py` (ProbLog 2 is the oracle; our own output is never blessed into a `.out`).
@@ -20,8 +20,8 @@
 //! expectations (`% error[E0103]`, see `expectations.rs`) matched against the check pipeline.
 
 use coco_compiler::inference::CompiledProgram;
-use coco_runtime::query::{self, Answer, QueryRequest};
-use coco_runtime::render::render_text;
+use coco_eval::query::{self, Answer, QueryRequest};
+use coco_eval::render::render_text;
 use std::path::{Path, PathBuf};
 
 /// How far a probability may be from ProbLog's.

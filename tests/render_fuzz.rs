@@ -6,8 +6,8 @@
 //! crate has no `#[test]` functions.
 
 use coco_compiler::FrontConfig;
+use coco_eval::render::{json_diagnostics, render_json, render_text};
 use coco_grammar::SourceMap;
-use coco_runtime::render::{json_diagnostics, render_json, render_text};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 

@@ -1,8 +1,8 @@
 //! REPL sessions as data: in `tests/repl/*.session`, a line `> input` is typed into a fresh
-//! `coco_runtime::repl::Session` (run from the session file's folder, so `:load` paths are relative to it),
+//! `coco_cli::session::Session` (run from the session file's folder, so `:load` paths are relative to it),
 //! and the lines up to the next input are what it must print, exactly. Lines starting with `#` are comments.
 
-use coco_runtime::repl::{Flow, Session};
+use coco_cli::session::{Flow, Session};
 use std::path::Path;
 
 pub fn run(path: &Path) -> Result<(), String> {

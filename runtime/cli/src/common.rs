@@ -6,8 +6,8 @@
 
 use crate::output::{use_color, write, write_line, Outcome, Stream};
 use coco_compiler::Flags;
+use coco_eval::render::render_text;
 use coco_grammar::{Diagnostic, SourceMap};
-use coco_runtime::render::render_text;
 use std::path::Path;
 
 /// A problem for the user: the message and the exit it deserves.

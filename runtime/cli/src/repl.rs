@@ -1,9 +1,9 @@
 //! `coco repl [FILE]`: an interactive session (rustyline: line editing and history) over
-//! `coco_runtime::repl::Session`. When stdin is not a terminal the lines are read as they come, without a
+//! `coco_cli::session::Session`. When stdin is not a terminal the lines are read as they come, without a
 //! prompt, so a session can be piped in. Every line's problems are printed and the session goes on.
 
 use crate::output::{write, Outcome, Stream};
-use coco_runtime::repl::{Flow, Session, HELP};
+use coco_cli::session::{Flow, Session, HELP};
 use std::io::{BufRead, IsTerminal};
 use std::path::PathBuf;
 

@@ -15,9 +15,9 @@
 //! into the line the user typed. The program is the loaded file followed by the clause lines accepted so
 //! far; each query runs the compiler's driver on those sources plus the query as a `--query`-like source.
 
-use crate::query::{self, QueryRequest};
-use crate::render::render_text;
 use coco_compiler::{Flags, FrontConfig};
+use coco_eval::query::{self, QueryRequest};
+use coco_eval::render::render_text;
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{SourceKind, SourceMap};
 use std::path::PathBuf;

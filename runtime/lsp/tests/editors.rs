@@ -20,7 +20,7 @@ use std::process::Command;
 
 fn repo_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
+        .join("../..")
         .join(relative)
 }
 

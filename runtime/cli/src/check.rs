@@ -10,8 +10,8 @@
 use crate::common::{read_source, Failure};
 use crate::output::{plural, use_color, write, write_line, Outcome, Stream};
 use coco_compiler::FrontConfig;
+use coco_eval::render::{json_array, json_diagnostics, render_text, JsonDiagnostic};
 use coco_grammar::{Diagnostic, SourceMap};
-use coco_runtime::render::{json_array, json_diagnostics, render_text, JsonDiagnostic};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]

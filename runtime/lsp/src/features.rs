@@ -153,7 +153,7 @@ pub fn definition(document: &Document, position: Position) -> Option<Location> {
 fn stdlib_location(file: &str, span: Span) -> Option<Location> {
     let (_, embedded) = stdlib::FILES.iter().find(|(path, _)| *path == file)?;
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
+        .join("../..")
         .join(file)
         .canonicalize()
         .ok()?;
@@ -352,7 +352,7 @@ mod tests {
     use super::*;
 
     fn example_documents() -> Result<Vec<Document>, String> {
-        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
         let mut paths = Vec::new();
         for dir in std::fs::read_dir(&examples).map_err(|error| error.to_string())? {
             let dir = dir.map_err(|error| error.to_string())?.path();

@@ -2,7 +2,7 @@
 //!
 //! The cases live beside the other data files of the suite, but the runner lives here, in the runtime
 //! crate, because only a package's own integration tests get its binary built and its path in
-//! `CARGO_BIN_EXE_coco`; this way `cargo test --workspace` and `cargo test -p coco-runtime` always run
+//! `CARGO_BIN_EXE_coco`; this way `cargo test --workspace` and `cargo test -p coco-cli` always run
 //! the binary they just built.
 //!
 //! A case file is a list of lines `directive: value` (`#` starts a comment line); the program runs with
@@ -23,7 +23,7 @@ use std::process::Command;
 
 #[test]
 fn cli_cases() {
-    let cases_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/cli");
+    let cases_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/cli");
     let mut case_paths: Vec<PathBuf> = std::fs::read_dir(&cases_dir)
         .map(|entries| entries.flatten().map(|entry| entry.path()).collect())
         .unwrap_or_default();

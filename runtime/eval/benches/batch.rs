@@ -7,7 +7,7 @@
 use coco_compiler::circuit::Tape;
 use coco_compiler::knowledge::compile;
 use coco_compiler::logic::{Distribution, FormulaArena, InputId, RandomVar, Scalar, VarId, Weight};
-use coco_runtime::batch::{evaluate_batch, InputTable};
+use coco_eval::batch::{evaluate_batch, InputTable};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 const N_CELLS: usize = 300 * 300;

@@ -8,8 +8,8 @@
 use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
 use crate::output::{write, Outcome, Stream};
 use coco_compiler::Flags;
+use coco_eval::query::{self, QueryRequest};
 use coco_grammar::FileId;
-use coco_runtime::query::{self, QueryRequest};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]

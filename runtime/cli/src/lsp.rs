@@ -1,4 +1,4 @@
-//! `coco lsp`: runs the language server ([`coco_runtime::lsp`]) on stdin/stdout until the editor says
+//! `coco lsp`: runs the language server ([`coco_lsp`]) on stdin/stdout until the editor says
 //! `exit` or closes the pipe. Stdout carries the protocol only; log lines go to stderr, which editors show
 //! in their output panel.
 //!
@@ -6,7 +6,7 @@
 //! input ending first, 2 when stdin or stdout fails.
 
 use crate::output::{write_line, Outcome, Stream};
-use coco_runtime::lsp::{serve_stdio, SessionEnd};
+use coco_lsp::{serve_stdio, SessionEnd};
 
 #[derive(Debug, clap::Args)]
 pub struct LspArgs {

@@ -12,10 +12,10 @@ use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure}
 use crate::output::{write_line, Outcome, Stream};
 use crate::starmap::{build_starmap, grid_for, load_map, MapArgs};
 use coco_compiler::Flags;
-use coco_runtime::landscape::{self, Prepared};
-use coco_runtime::landscape_output::{self, LandscapeMeta, Overlay, OverlayShape};
-use coco_runtime::map::{Map, Part};
-use coco_runtime::starmap::{self, Relation, StarMap};
+use coco_eval::landscape::{self, Prepared};
+use coco_eval::landscape_output::{self, LandscapeMeta, Overlay, OverlayShape};
+use coco_eval::map::{Map, Part};
+use coco_eval::starmap::{self, Relation, StarMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

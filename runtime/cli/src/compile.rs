@@ -6,8 +6,8 @@ use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure}
 use crate::output::{write, write_line, Outcome, Stream};
 use coco_compiler::inference::CompiledProgram;
 use coco_compiler::Flags;
-use coco_runtime::atomic::write_file_atomically;
-use coco_runtime::query::{self, QueryRequest};
+use coco_eval::atomic::write_file_atomically;
+use coco_eval::query::{self, QueryRequest};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]

@@ -9,12 +9,12 @@
 //! - `features/K`: synthetic maps of K = 25, 250, 2500 small squares (a third each red, green, yellow),
 //!   300 x 300 cells, 25 samples; from 64 primitives on, distances go through the R-tree.
 
+use coco_eval::grid::Grid;
+use coco_eval::landscape::{self, Prepared};
+use coco_eval::landscape_output::{write_landscape, LandscapeMeta, Overlay};
+use coco_eval::map::{self, Feature, Map, MapConfig, Part, TagUncertainty};
+use coco_eval::starmap::{self, SampleConfig};
 use coco_grammar::SourceMap;
-use coco_runtime::grid::Grid;
-use coco_runtime::landscape::{self, Prepared};
-use coco_runtime::landscape_output::{write_landscape, LandscapeMeta, Overlay};
-use coco_runtime::map::{self, Feature, Map, MapConfig, Part, TagUncertainty};
-use coco_runtime::starmap::{self, SampleConfig};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -26,7 +26,7 @@ const SAMPLES: SampleConfig = SampleConfig {
 
 fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/testbed")
+        .join("../../examples/testbed")
         .join(name)
 }
 

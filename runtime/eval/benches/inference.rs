@@ -10,21 +10,21 @@
 //!   evaluation over 90,000 synthetic cells whose map inputs are realistic (over-probabilities in [0, 1],
 //!   distance means in [0, 5] m, sigmas in [0.05, 0.5] m), the evaluation `coco eval` does per map.
 //!
-//! The circuit sizes are printed before the timings. Run with `cargo bench -p coco-runtime --bench
+//! The circuit sizes are printed before the timings. Run with `cargo bench -p coco-eval --bench
 //! inference`; `bench/run.sh` compares the same programs with ProbLog.
 
 use coco_compiler::circuit::Tape;
 use coco_compiler::ground::InputStat;
 use coco_compiler::inference::CompiledProgram;
-use coco_runtime::batch::{evaluate_batch, InputTable};
-use coco_runtime::query::{self, QueryRequest};
+use coco_eval::batch::{evaluate_batch, InputTable};
+use coco_eval::query::{self, QueryRequest};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 
 const N_CELLS: usize = 300 * 300;
 
-const GRAPH: &str = include_str!("../../bench/programs/graph_20_17.pl");
-const TESTBED: &str = include_str!("../../examples/testbed/testbed.coco");
+const GRAPH: &str = include_str!("../../../bench/programs/graph_20_17.pl");
+const TESTBED: &str = include_str!("../../../examples/testbed/testbed.coco");
 
 /// The noisy-OR program with `k` facts, the same text `bench/run.sh` writes.
 fn noisy_or(k: usize) -> String {

@@ -218,7 +218,7 @@ mod tests {
     #[test]
     fn the_real_testbed_csv_loads_when_present() -> Result<(), MapError> {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../shared/data/coco-testbed/bounding_boxes.csv");
+            .join("../../../shared/data/coco-testbed/bounding_boxes.csv");
         if !path.is_file() {
             return Ok(());
         }

@@ -12,10 +12,10 @@
 
 use crate::common::Failure;
 use crate::output::{write_line, Outcome, Stream};
-use coco_runtime::atomic::write_file_atomically;
-use coco_runtime::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
-use coco_runtime::map::{self, Map, MapConfig, TagUncertainty};
-use coco_runtime::starmap::{self, Relation, RelationKey, SampleConfig, StarMap};
+use coco_eval::atomic::write_file_atomically;
+use coco_eval::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
+use coco_eval::map::{self, Map, MapConfig, TagUncertainty};
+use coco_eval::starmap::{self, Relation, RelationKey, SampleConfig, StarMap};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
