@@ -191,7 +191,8 @@ fn check_source(name: &str, source: &str) -> Vec<coco_grammar::Diagnostic> {
 
 /// Architecture invariant: only the compiler's driver parses and checks a program (the stdlib table parses
 /// its own embedded declarations; tests may parse). Any other caller of the parser or the checker in the
-/// compiler, the runtime or the CLI is a second front-end path.
+/// compiler, the runtime or the CLI is a second front-end path, and so is any non-test use of the
+/// compiler's `testing` internals.
 fn one_front_end_path() -> Result<(), String> {
     let root = files::workspace_root();
     let allowed = ["compiler/src/driver.rs", "compiler/src/stdlib.rs"];
@@ -200,16 +201,21 @@ fn one_front_end_path() -> Result<(), String> {
     for folder in ["compiler/src", "runtime"] {
         for path in rust_files_under(&root.join(folder)) {
             let relative = display_name(&path);
-            let is_test = relative.ends_with("/tests.rs") || relative.contains("/tests/");
+            let is_test = relative.ends_with("/tests.rs")
+                || relative.contains("/tests/")
+                || relative.contains("/benches/");
             if allowed.contains(&relative.as_str()) || is_test {
                 continue;
             }
             let text = files::read(&path)?;
             checked_any = true;
-            for (line_idx, line) in text.lines().enumerate() {
+            // Inline test modules come last in a file; only the code before them counts.
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            for (line_idx, line) in code.lines().enumerate() {
                 let calls_front_end = line.contains("coco_grammar::parse(")
                     || line.contains("check::check(")
-                    || line.contains("check_with_builtins(");
+                    || line.contains("check_with_builtins(")
+                    || line.contains("coco_compiler::testing");
                 if calls_front_end && !line.trim_start().starts_with("//") {
                     offenders.push(format!("{relative}:{}: {}", line_idx + 1, line.trim()));
                 }

@@ -19,7 +19,7 @@
 //! CoCo does not yet (`tests/programs/fixme/`, each with ProbLog's answer in its header) carry inline
 //! expectations (`% error[E0103]`, see `expectations.rs`) matched against the check pipeline.
 
-use coco_compiler::inference::CompiledProgram;
+use coco_compiler::CompiledProgram;
 use coco_eval::query::{self, Answer, QueryRequest};
 use coco_eval::render::render_text;
 use std::path::{Path, PathBuf};

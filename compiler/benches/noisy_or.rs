@@ -8,8 +8,8 @@
 // Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 
-use coco_compiler::knowledge::compile;
-use coco_compiler::logic::{FormulaArena, FormulaId, RandomVar};
+use coco_compiler::testing::to_ddnnf;
+use coco_compiler::testing::{FormulaArena, FormulaId, RandomVar};
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -37,14 +37,14 @@ fn bench_noisy_or(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(1));
     for k in [20usize, 40, 100, 400, 1000, 10000] {
         let (arena, root) = noisy_or(k);
-        let circuit = compile(&arena, &[root]);
+        let circuit = to_ddnnf(&arena, &[root]);
         println!(
             "noisy_or k = {k}: {} nodes, {} edges",
             circuit.n_nodes(),
             circuit.n_edges()
         );
         group.bench_with_input(BenchmarkId::from_parameter(k), &k, |b, _| {
-            b.iter(|| compile(&arena, &[root]))
+            b.iter(|| to_ddnnf(&arena, &[root]))
         });
     }
     group.finish();

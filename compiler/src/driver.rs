@@ -19,7 +19,7 @@
 //! nothing else.
 
 use crate::check::{self, CheckConfig, Symbols};
-use crate::inference::{self, CompiledProgram, InferenceConfig};
+use crate::compile::{self, CompileConfig, CompiledProgram};
 use crate::stdlib;
 use coco_grammar::ast::{self, Head, Item};
 use coco_grammar::diagnostic::has_errors;
@@ -208,10 +208,10 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
 /// program's queries (a landscape binds the location of its query first).
 pub fn compile(
     checked: &Checked,
-    config: &InferenceConfig,
+    config: &CompileConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
     let kinds = stdlib::builtin_kinds();
-    let (compiled, mut diagnostics) = inference::compile(&checked.program, &kinds, config);
+    let (compiled, mut diagnostics) = compile::compile(&checked.program, &kinds, config);
     sort_diagnostics(&mut diagnostics);
     (compiled, diagnostics)
 }

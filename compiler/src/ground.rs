@@ -29,7 +29,6 @@ use lower::{ClauseHead, Goal, LoweredClause};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use term::{variant_key, Interner, Subst, Sym, T};
 
-pub use builtins::DETERMINISTIC;
 pub use program::{
     AtomId, BuiltinKind, Choice, CompareOpKey, Comparison, Dist, GroundProgram, InputSpec,
     InputStat, Lit, Param, QueryResult, RandomVar, Rule,

@@ -48,7 +48,7 @@ use condition::VarSets;
 
 /// Compiles all roots into one circuit (roots in the given order). The arena is cloned, so the caller's
 /// arena is left as it was.
-pub fn compile(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
+pub fn to_ddnnf(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
     // A noisy-or compiles to about eight nodes per formula node; a guess, only to spare rehashing.
     let mut builder = CircuitBuilder::with_capacity(arena.vars().to_vec(), 8 * arena.n_formulas());
     let one = builder.constant(1.0);

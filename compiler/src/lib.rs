@@ -4,13 +4,37 @@
 //! previous phase's output (AST -> checked program -> ground program -> formulas -> circuit); problems are
 //! returned as `Diagnostic`s with spans into the source.
 
-pub mod check;
-pub mod circuit;
+mod check;
+mod circuit;
+mod compile;
 pub mod driver;
-pub mod ground;
-pub mod inference;
-pub mod knowledge;
-pub mod logic;
+mod ground;
+mod knowledge;
+mod logic;
 pub mod stdlib;
 
-pub use driver::{analyse, compile, flag_sources, Analysis, Checked, Flags, FrontConfig};
+// The compiler's surface: the driver, the checked program's symbols (for the language server), the
+// compiled program and its circuit, and the stdlib's builtin declarations. Everything else is internal.
+pub use check::{
+    BuiltinSymbol, CheckConfig, DoubtFeatureSymbol, PredicateKey, PredicateKind, PredicateSymbol,
+    SymbolAt, Symbols, Use, UseSite,
+};
+pub use circuit::{Circuit, Tape};
+pub use compile::{CompileConfig, CompiledProgram, CompiledQuery, SampleTable};
+pub use driver::{
+    add_flag_sources, analyse, compile, flag_sources, sort_diagnostics, Analysis, Checked, Flags,
+    FrontConfig,
+};
+pub use ground::{InputSpec, InputStat, Limits};
+pub use stdlib::MapRelation;
+
+/// Internals for the differential tests and the benchmarks only (the knowledge compiler on hand-built
+/// formulas, the formula arena, grounding a program without the checker). Not part of the surface: no
+/// front end uses it, and an architecture test keeps it out of every crate's non-test code.
+#[doc(hidden)]
+pub mod testing {
+    pub use crate::compile::compile as compile_program;
+    pub use crate::compile::CompileConfig;
+    pub use crate::knowledge::to_ddnnf;
+    pub use crate::logic::*;
+}

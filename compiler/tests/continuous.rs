@@ -6,15 +6,15 @@
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
-use coco_compiler::inference::{self, InferenceConfig};
-use coco_compiler::logic::{normal_cdf, normal_sf};
+use coco_compiler::testing::{self, CompileConfig};
+use coco_compiler::testing::{normal_cdf, normal_sf};
 use std::collections::BTreeMap;
 
 /// Every query's probability (and whether it is an estimate).
-fn answers(source: &str, config: &InferenceConfig) -> (Vec<(String, f64)>, bool) {
+fn answers(source: &str, config: &CompileConfig) -> (Vec<(String, f64)>, bool) {
     let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
-    let (compiled, diagnostics) = inference::compile(&file, &BTreeMap::new(), config);
+    let (compiled, diagnostics) = testing::compile_program(&file, &BTreeMap::new(), config);
     let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
     compiled
         .circuit
@@ -45,7 +45,7 @@ fn answers(source: &str, config: &InferenceConfig) -> (Vec<(String, f64)>, bool)
 }
 
 fn exact(source: &str) -> Vec<f64> {
-    let (answers, estimated) = answers(source, &InferenceConfig::default());
+    let (answers, estimated) = answers(source, &CompileConfig::default());
     assert!(!estimated, "expected an exact answer for\n{source}");
     answers.into_iter().map(|(_, p)| p).collect()
 }
@@ -107,10 +107,10 @@ fn the_testbed_constitution_by_hand() {
 #[test]
 fn nonlinear_comparisons_fall_back_to_seeded_sampling() {
     let source = "a ~ normal(0, 1).\nb ~ normal(0, 1).\np :- a * b > 0.5.\ns :- a > 0, a < 1.\nquery(p).\nquery(s).\n";
-    let config = InferenceConfig {
+    let config = CompileConfig {
         samples: Some(20_000),
         seed: Some(7),
-        ..InferenceConfig::default()
+        ..CompileConfig::default()
     };
     let (first, estimated) = answers(source, &config);
     assert!(estimated);
@@ -126,7 +126,7 @@ fn nonlinear_comparisons_fall_back_to_seeded_sampling() {
     );
     let (other_seed, _) = answers(
         source,
-        &InferenceConfig {
+        &CompileConfig {
             seed: Some(8),
             ..config
         },
@@ -139,7 +139,7 @@ fn only_queries_that_depend_on_draws_are_estimates() {
     let source = "a ~ normal(0, 1).\nb ~ normal(0, 1).\nd ~ normal(3, 1).\np :- a * b > 0.5.\ns :- d > 2, d < 5.\n0.5::coin.\nquery(p).\nquery(s).\nquery(coin).\n";
     let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), source);
     let (compiled, diagnostics) =
-        inference::compile(&file, &BTreeMap::new(), &InferenceConfig::default());
+        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
     let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
     assert!(compiled.samples.is_some());
     let estimated: Vec<(String, bool)> = compiled

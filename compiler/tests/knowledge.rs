@@ -9,12 +9,12 @@
 // Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 
-use coco_compiler::circuit::{Circuit, Tape};
-use coco_compiler::knowledge::compile;
-use coco_compiler::logic::{
+use coco_compiler::testing::to_ddnnf;
+use coco_compiler::testing::{
     probability_by_enumeration, Distribution, FormulaArena, FormulaId, InputId, RandomVar, Scalar,
     VarId, Weight,
 };
+use coco_compiler::{Circuit, Tape};
 use proptest::prelude::*;
 
 /// A formula shape; atoms name variables and values modulo the actual counts.
@@ -198,7 +198,7 @@ fn check_against_enumeration(
     roots: &[FormulaId],
     inputs: &[f64],
 ) -> Result<(), TestCaseError> {
-    let circuit = compile(arena, roots);
+    let circuit = to_ddnnf(arena, roots);
     prop_assert_eq!(circuit.check_properties(), Ok(()));
     let values = circuit.evaluate(inputs);
     let tape = Tape::new(&circuit);
@@ -288,7 +288,7 @@ fn noisy_or_compiles_linearly() {
             })
             .collect();
         let noisy = arena.or(causes);
-        let circuit = compile(&arena, &[plain, noisy]);
+        let circuit = to_ddnnf(&arena, &[plain, noisy]);
         assert_eq!(circuit.check_properties(), Ok(()));
         // Both roots together: about 18 nodes and 30 edges per fact, with no quadratic term.
         assert!(
@@ -329,7 +329,7 @@ fn hundred_thousand_facts_do_not_overflow_the_stack() {
     let any = arena.or(facts.clone());
     let negated: Vec<FormulaId> = facts.iter().map(|fact| arena.not(*fact)).collect();
     let none = arena.and(negated);
-    let circuit = compile(&arena, &[any, none]);
+    let circuit = to_ddnnf(&arena, &[any, none]);
     assert!(circuit.n_nodes() <= 10 * k, "{} nodes", circuit.n_nodes());
     let values = circuit.evaluate(&[]);
     let expected_none = 0.99999f64.powi(k as i32);

@@ -8,7 +8,7 @@
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
-use coco_compiler::inference::{self, InferenceConfig};
+use coco_compiler::testing::{self, CompileConfig};
 use proptest::prelude::*;
 use std::collections::BTreeMap;
 
@@ -220,11 +220,11 @@ fn pipeline(source: &str) -> Result<Option<f64>, String> {
         return Err(format!("parse: {diagnostics:?}"));
     }
     let (compiled, diagnostics) =
-        inference::compile(&file, &BTreeMap::new(), &InferenceConfig::default());
+        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
     let Some(compiled) = compiled else {
         return Err(format!("compile: {diagnostics:?}"));
     };
-    coco_compiler::circuit::Circuit::check_properties(&compiled.circuit)
+    coco_compiler::Circuit::check_properties(&compiled.circuit)
         .map_err(|e| format!("circuit: {e}"))?;
     let values = compiled.circuit.evaluate(&[]);
     if compiled.evidence_probability(&values) <= 0.0 {

@@ -11,7 +11,9 @@ use std::rc::Rc;
 
 /// The deterministic builtins the grounder implements: name and arity. The stdlib declares them; a test
 /// checks that the two lists agree.
-pub const DETERMINISTIC: &[(&str, usize)] = &[
+// Only the agreement test below reads the list; the solver dispatches on the names themselves.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
     ("true", 0),
     ("fail", 0),
     ("false", 0),

@@ -31,6 +31,9 @@ pub enum Lit {
 pub struct Choice {
     pub probs: Vec<f64>,
     pub name: String,
+    // The clause this came from: every IR keeps its origin so a late problem can point at a line (no
+    // phase reads it yet).
+    #[allow(dead_code)]
     pub span: Span,
 }
 
@@ -39,6 +42,9 @@ pub struct Rule {
     pub body: Vec<Lit>,
     /// The choice variable and the value it must take for this rule to fire.
     pub choice: Option<(u32, u32)>,
+    // The clause this came from: every IR keeps its origin so a late problem can point at a line (no
+    // phase reads it yet).
+    #[allow(dead_code)]
     pub span: Span,
 }
 
@@ -61,9 +67,13 @@ pub enum Dist {
 /// disjunction of proofs; empty proof = always) holds.
 #[derive(Clone, Debug)]
 pub struct RandomVar {
+    #[allow(dead_code)]
     pub atom: AtomId,
     pub dist: Dist,
     pub condition: Vec<Vec<Lit>>,
+    // The clause this came from: every IR keeps its origin so a late problem can point at a line (no
+    // phase reads it yet).
+    #[allow(dead_code)]
     pub span: Span,
 }
 

@@ -4,7 +4,7 @@
 
 use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
 use crate::output::{write, write_line, Outcome, Stream};
-use coco_compiler::inference::CompiledProgram;
+use coco_compiler::CompiledProgram;
 use coco_compiler::Flags;
 use coco_eval::atomic::write_file_atomically;
 use coco_eval::query::{self, QueryRequest};

@@ -222,7 +222,7 @@ impl Session {
             evidence: self.evidence.clone(),
             ..Flags::default()
         };
-        coco_compiler::driver::add_flag_sources(&mut sources, &flags);
+        coco_compiler::add_flag_sources(&mut sources, &flags);
         let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
         let no_derivation = diagnostics
             .iter()

@@ -4,9 +4,11 @@
 //! (six input columns), queries `over & d1 < 2 & !(d2 < 1)` and `over | d1 > 5 | d2 in (1, 3]`. The
 //! circuit size is printed before the timings.
 
-use coco_compiler::circuit::Tape;
-use coco_compiler::knowledge::compile;
-use coco_compiler::logic::{Distribution, FormulaArena, InputId, RandomVar, Scalar, VarId, Weight};
+use coco_compiler::testing::to_ddnnf;
+use coco_compiler::testing::{
+    Distribution, FormulaArena, InputId, RandomVar, Scalar, VarId, Weight,
+};
+use coco_compiler::Tape;
 use coco_eval::batch::{evaluate_batch, InputTable};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -48,7 +50,7 @@ fn tape() -> Tape {
     let first = arena.and([over, d1_near, not_d2_near]);
     let d2_mid_extra = arena.and([d2_mid, extra]);
     let second = arena.or([over, d1_far, d2_mid_extra]);
-    let circuit = compile(&arena, &[first, second]);
+    let circuit = to_ddnnf(&arena, &[first, second]);
     println!(
         "batch circuit: {} nodes, {} edges",
         circuit.n_nodes(),

@@ -13,9 +13,9 @@
 //! The circuit sizes are printed before the timings. Run with `cargo bench -p coco-eval --bench
 //! inference`; `bench/run.sh` compares the same programs with ProbLog.
 
-use coco_compiler::circuit::Tape;
-use coco_compiler::ground::InputStat;
-use coco_compiler::inference::CompiledProgram;
+use coco_compiler::CompiledProgram;
+use coco_compiler::InputStat;
+use coco_compiler::Tape;
 use coco_eval::batch::{evaluate_batch, InputTable};
 use coco_eval::query::{self, QueryRequest};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};

@@ -10,7 +10,7 @@
 
 use std::fmt;
 
-use coco_compiler::circuit::Tape;
+use coco_compiler::Tape;
 use rayon::prelude::*;
 
 /// The per-cell inputs: `columns[k][cell]` is input `k` of cell `cell`.
@@ -153,8 +153,8 @@ fn check_inputs(tape: &Tape, given: usize) -> Result<(), BatchError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use coco_compiler::knowledge::compile;
-    use coco_compiler::logic::{Distribution, FormulaArena, InputId, RandomVar, Scalar, Weight};
+    use coco_compiler::testing::to_ddnnf;
+    use coco_compiler::testing::{Distribution, FormulaArena, InputId, RandomVar, Scalar, Weight};
 
     /// `over & dist < 2` and `over | dist > 5` with per-cell over-probability, mean and sigma.
     fn tape() -> Tape {
@@ -182,7 +182,7 @@ mod tests {
         let far = arena.value(distance, 2);
         let near_over = arena.and([over_true, near]);
         let far_or_over = arena.or([over_true, far]);
-        Tape::new(&compile(&arena, &[near_over, far_or_over]))
+        Tape::new(&to_ddnnf(&arena, &[near_over, far_or_over]))
     }
 
     fn table(n_cells: usize) -> Result<InputTable, BatchError> {

@@ -14,11 +14,11 @@
 
 use crate::batch::{self, InputTable};
 use crate::starmap::{RelationKey, StarMap};
-use coco_compiler::circuit::Tape;
-use coco_compiler::driver::sort_diagnostics;
-use coco_compiler::ground::InputStat;
-use coco_compiler::inference::{CompiledProgram, InferenceConfig};
+use coco_compiler::sort_diagnostics;
+use coco_compiler::InputStat;
+use coco_compiler::Tape;
 use coco_compiler::{Checked, FrontConfig};
+use coco_compiler::{CompileConfig, CompiledProgram};
 use coco_grammar::ast::{self, TermKind};
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Code, Diagnostic, FileId, SourceMap, Span};
@@ -59,9 +59,9 @@ pub fn prepare(sources: &SourceMap) -> (Option<Prepared>, Vec<Diagnostic>) {
         }
     };
     let query_span = query.span;
-    let config = InferenceConfig {
+    let config = CompileConfig {
         queries: vec![query],
-        ..InferenceConfig::default()
+        ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = crate::query::compile_with_large_stack(&checked, &config);
     diagnostics.extend(compile_diagnostics);

@@ -7,10 +7,10 @@
 //! is a diagnostic pointing at the query, and `coco eval --map` is the way to evaluate it.
 
 use crate::batch;
-use coco_compiler::circuit::Tape;
-use coco_compiler::driver::sort_diagnostics;
-use coco_compiler::inference::{CompiledProgram, InferenceConfig};
+use coco_compiler::sort_diagnostics;
+use coco_compiler::Tape;
 use coco_compiler::{Checked, FrontConfig};
+use coco_compiler::{CompileConfig, CompiledProgram};
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Code, Diagnostic, SourceMap, Span};
 
@@ -53,10 +53,10 @@ pub fn compile(
     let Some(checked) = checked else {
         return (None, diagnostics);
     };
-    let config = InferenceConfig {
+    let config = CompileConfig {
         samples: request.samples,
         seed: request.seed,
-        ..InferenceConfig::default()
+        ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = compile_with_large_stack(&checked, &config);
     diagnostics.extend(compile_diagnostics);
@@ -72,7 +72,7 @@ const COMPILE_STACK_BYTES: usize = 512 << 20;
 /// Runs the driver's compilation on a thread with a large stack (the compiler itself has no threads).
 pub fn compile_with_large_stack(
     checked: &Checked,
-    config: &InferenceConfig,
+    config: &CompileConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
     std::thread::scope(|scope| {
         let worker = std::thread::Builder::new()

@@ -31,8 +31,8 @@ pub const FAR: f64 = 1.0e12;
 /// The default floor on the sigma of a normal relation (metres).
 pub const DEFAULT_MIN_SIGMA: f64 = 1.0e-3;
 
-/// The map relations are the compiler's typed builtins (`coco_compiler::stdlib::MapRelation`).
-pub use coco_compiler::stdlib::MapRelation as Relation;
+/// The map relations are the compiler's typed builtins (`coco_compiler::MapRelation`).
+pub use coco_compiler::MapRelation as Relation;
 
 /// One relation of one tag: `distance(X, yellow)`.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -9,8 +9,8 @@
 //! `note:` lines appended), and secondary labels as related information.
 
 use super::position::PositionIndex;
-use coco_compiler::check::Symbols;
 use coco_compiler::FrontConfig;
+use coco_compiler::Symbols;
 use coco_grammar::{ast, Diagnostic, Severity, SourceMap};
 use lsp_types::{
     DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString, Position, Range,
@@ -157,7 +157,7 @@ mod tests {
         assert!(document
             .symbols
             .predicates
-            .contains_key(&coco_compiler::check::PredicateKey::new("c", 0)));
+            .contains_key(&coco_compiler::PredicateKey::new("c", 0)));
         Ok(())
     }
 

@@ -12,8 +12,8 @@
 //! predicate (at its first clause), doubt feature, query and evidence, in file order.
 
 use super::document::Document;
-use coco_compiler::check::{PredicateKey, PredicateKind, SymbolAt};
 use coco_compiler::stdlib;
+use coco_compiler::{PredicateKey, PredicateKind, SymbolAt};
 use coco_grammar::{ast, Span};
 use lsp_types::{
     CompletionItem, CompletionItemKind, CompletionItemLabelDetails, DocumentSymbol, Documentation,

@@ -53,7 +53,7 @@ pub struct CompiledProgram {
 
 /// Extra queries and evidence (from the command line), and limits.
 #[derive(Clone, Debug, Default)]
-pub struct InferenceConfig {
+pub struct CompileConfig {
     /// When non-empty, these replace the file's `query/1` directives.
     pub queries: Vec<ast::Term>,
     /// Added to (and overriding, per atom) the file's evidence.
@@ -97,7 +97,7 @@ impl CompiledProgram {
 pub fn compile(
     file: &ast::SourceFile,
     builtins: &BTreeMap<(String, usize), BuiltinKind>,
-    config: &InferenceConfig,
+    config: &CompileConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
     let mut interner = Interner::default();
     let mut lowerer = Lowerer {
@@ -333,7 +333,7 @@ fn compile_ground(
         roots.push(evidence_formula);
         Some(roots.len() - 1)
     };
-    let circuit = crate::knowledge::compile(&builder.arena, &roots);
+    let circuit = crate::knowledge::to_ddnnf(&builder.arena, &roots);
     Some(CompiledProgram {
         circuit,
         queries,
