@@ -143,17 +143,16 @@ mod tests {
     }
 
     #[test]
-    fn a_syntax_error_hides_checker_diagnostics_but_keeps_symbols() -> Result<(), String> {
-        let document = document("a.\nb :- a(.\nc :- a.\nquery(c).\n")?;
+    fn a_syntax_error_hides_no_other_problem_and_keeps_symbols() -> Result<(), String> {
+        // `b`'s clause does not parse; `c :- b` must not call `b` unknown, but `nope` is.
+        let document = document("a.\nb :- a(.\nc :- a, b.\nd :- nope.\nquery(c).\nquery(d).\n")?;
         let codes: Vec<&str> = document
             .diagnostics
             .iter()
             .map(|diagnostic| diagnostic.code.as_str())
             .collect();
-        assert!(
-            !codes.is_empty() && codes.iter().all(|code| code.starts_with("E00")),
-            "{codes:?}"
-        );
+        assert_eq!(codes, ["E0010", "E0101"]);
+        assert!(document.diagnostics[1].message.contains("nope"));
         assert!(document
             .symbols
             .predicates
