@@ -10,6 +10,15 @@ pub fn run(path: &Path) -> Result<(), String> {
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let folder = path.parent().unwrap_or(Path::new("."));
     let mut session = Session::new();
+    let plots = std::env::temp_dir().join(format!(
+        "coco-repl-{}-{}",
+        std::process::id(),
+        path.file_stem()
+            .map(|stem| stem.to_string_lossy().to_string())
+            .unwrap_or_default()
+    ));
+    std::fs::create_dir_all(&plots)
+        .map_err(|e| format!("cannot create {}: {e}", plots.display()))?;
     let mut expected = String::new();
     let mut actual = String::new();
     let mut quit = false;
@@ -29,18 +38,44 @@ pub fn run(path: &Path) -> Result<(), String> {
                 if quit {
                     return Err(format!("input after :quit: {input}"));
                 }
-                // `:load` paths are relative to the session file.
-                let input = match input.strip_prefix(":load ") {
-                    Some(file) => format!(":load {}", folder.join(file.trim()).display()),
-                    None => input.to_string(),
+                // `:load` and `:map` paths are relative to the session file; `:plot` writes into a
+                // fresh temporary folder, whose path is taken out of the output again.
+                let input = if let Some(file) = input.strip_prefix(":load ") {
+                    format!(":load {}", folder.join(file.trim()).display())
+                } else if let Some(file) = input.strip_prefix(":map ") {
+                    format!(":map {}", folder.join(file.trim()).display())
+                } else if let Some(file) = input.strip_prefix(":plot ") {
+                    format!(":plot {}", plots.join(file.trim()).display())
+                } else {
+                    input.to_string()
                 };
                 let (out, flow) = session.eval_line(&input);
-                actual.push_str(&out.replace(&format!("{}/", folder.display()), ""));
+                let out = out
+                    .replace(&format!("{}/", folder.display()), "")
+                    .replace(&format!("{}/", plots.display()), "");
+                actual.push_str(&out);
                 quit = flow == Flow::Quit;
             }
             None => {
                 expected.push_str(line);
                 expected.push('\n');
+            }
+        }
+    }
+    let plotted: Vec<String> = std::fs::read_dir(&plots)
+        .map(|entries| {
+            entries
+                .flatten()
+                .map(|entry| entry.file_name().to_string_lossy().to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    let _ = std::fs::remove_dir_all(&plots);
+    // Every `wrote NAME` the session printed must be a real, non-empty file.
+    for line in actual.lines() {
+        if let Some(name) = line.strip_prefix("wrote ") {
+            if !plotted.iter().any(|file| file == name) {
+                return Err(format!("the session said `{line}` but wrote no such file"));
             }
         }
     }

@@ -32,6 +32,10 @@ pub struct FrontConfig {
     /// A missing `constitution/2` entry clause is an error (evaluating a landscape needs one) rather than
     /// warning W0401.
     pub require_constitution: bool,
+    /// For a landscape: the atom that stands for the evaluated cell. A query whose first argument (the
+    /// location) is a variable gets that variable replaced by this atom before checking, since the
+    /// location is bound in every cell (`constitution(X, z)` is checked as `constitution(x, z)`).
+    pub location_atom: Option<&'static str>,
 }
 
 /// Everything the front end found: the merged program, its symbol table (the language server wants it
@@ -147,6 +151,7 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
     let mut set_clauses = Vec::new();
     let mut flag_queries = Vec::new();
     let mut flag_evidence: Vec<ast::Evidence> = Vec::new();
+    let mut retracted = Vec::new();
     for (file, source) in sources.iter() {
         match source.kind {
             SourceKind::File | SourceKind::ReplLine => {
@@ -181,8 +186,18 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
                     add_flag_evidence(&mut flag_evidence, atom, value, &mut diagnostics);
                 }
             }
+            SourceKind::Retract => {
+                retracted.push(retract_key(file, &source.text, &mut diagnostics))
+            }
             SourceKind::Stdlib => {}
         }
+    }
+    for (name, arity) in retracted.into_iter().flatten() {
+        program.items.retain(|item| {
+            head_keys(item)
+                .iter()
+                .all(|(head, head_arity)| *head != name || arity.is_some_and(|a| a != *head_arity))
+        });
     }
     replace_by_head(&mut program, set_clauses);
     if !flag_queries.is_empty() {
@@ -190,6 +205,9 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
         program.items.extend(flag_queries);
     }
     override_evidence(&mut program, flag_evidence);
+    if let Some(location_atom) = config.location_atom {
+        bind_locations(&mut program, location_atom);
+    }
 
     let check_config = CheckConfig {
         require_constitution: config.require_constitution,
@@ -229,6 +247,38 @@ pub fn sort_diagnostics(diagnostics: &mut [Diagnostic]) {
     });
 }
 
+/// `name/arity` or `name` (every arity); `None` with E0017 for anything else.
+fn retract_key(
+    file: FileId,
+    text: &str,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<(String, Option<usize>)> {
+    let text = text.trim();
+    let (name, arity) = match text.rsplit_once('/') {
+        Some((name, arity)) => (name.trim(), arity.trim().parse::<usize>().ok().map(Some)),
+        None => (text, Some(None)),
+    };
+    let is_name = name
+        .chars()
+        .next()
+        .is_some_and(|first| first.is_ascii_lowercase())
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    match arity {
+        Some(arity) if is_name => Some((name.to_string(), arity)),
+        _ => {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::NotAnAtom,
+                    Span::in_file(file, 0, text.len()),
+                    format!("`{text}` names no predicate"),
+                )
+                .with_label("expected `name/arity` or `name`"),
+            );
+            None
+        }
+    }
+}
+
 fn not_one_clause(file: FileId, text: &str) -> Diagnostic {
     Diagnostic::new(
         Code::NotOneClause,
@@ -253,6 +303,20 @@ fn head_keys(item: &Item) -> Vec<(String, usize)> {
         .filter_map(|atom| atom.functor())
         .map(|(name, arity)| (name.to_string(), arity))
         .collect()
+}
+
+/// Replaces a variable first argument of every query by the location atom.
+fn bind_locations(program: &mut ast::SourceFile, location_atom: &str) {
+    for item in &mut program.items {
+        let Item::Query(query) = item else {
+            continue;
+        };
+        let location = match query.atom.args().first().map(|arg| &arg.kind) {
+            Some(ast::TermKind::Var(name)) => name.clone(),
+            _ => continue,
+        };
+        query.atom.substitute_var(&location, location_atom);
+    }
 }
 
 /// Drops the program's clauses whose head predicate a set clause defines, then adds the set clauses.

@@ -207,6 +207,28 @@ impl Term {
         }
     }
 
+    /// Replaces every occurrence of the variable `name` by the atom `atom`, keeping each occurrence's span.
+    pub fn substitute_var(&mut self, name: &str, atom: &str) {
+        match &mut self.kind {
+            TermKind::Var(var) if var == name => self.kind = TermKind::Atom(atom.to_string()),
+            TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => args
+                .iter_mut()
+                .for_each(|arg| arg.substitute_var(name, atom)),
+            TermKind::List(items, Some(tail)) => {
+                items
+                    .iter_mut()
+                    .for_each(|item| item.substitute_var(name, atom));
+                tail.substitute_var(name, atom);
+            }
+            TermKind::BinOp(_, lhs, rhs) => {
+                lhs.substitute_var(name, atom);
+                rhs.substitute_var(name, atom);
+            }
+            TermKind::Neg(inner) => inner.substitute_var(name, atom),
+            _ => {}
+        }
+    }
+
     /// The arguments of a compound (empty for an atom or anything else).
     pub fn args(&self) -> &[Term] {
         match &self.kind {

@@ -21,6 +21,9 @@ pub enum SourceKind {
     Evidence(bool),
     /// A clause or directive typed at the REPL, added to the program.
     ReplLine,
+    /// A predicate to remove (the REPL's `:retract`): `name/arity`, or `name` for every arity. The
+    /// program's clauses with that head are dropped before set clauses are added.
+    Retract,
     /// One of the embedded `stdlib/*.coco` files.
     Stdlib,
 }

@@ -13,8 +13,8 @@ use crate::output::{write_line, Outcome, Stream};
 use crate::starmap::{build_starmap, grid_for, load_map, MapArgs};
 use coco_compiler::Flags;
 use coco_eval::landscape::{self, Prepared};
-use coco_eval::landscape_output::{self, LandscapeMeta, Overlay, OverlayShape};
-use coco_eval::map::{Map, Part};
+use coco_eval::landscape_output::{self, LandscapeMeta, Overlay};
+use coco_eval::map::Map;
 use coco_eval::starmap::{self, Relation, StarMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -72,26 +72,6 @@ pub fn warn_missing_tags(prepared: &Prepared, map: &Map) {
     }
 }
 
-/// The map's features as outlines for the PNG.
-fn overlay_of(map: &Map) -> Overlay {
-    let mut shapes = Vec::new();
-    for feature in &map.features {
-        for part in &feature.parts {
-            let (rings, closed) = match part {
-                Part::Polygon(rings) => (rings.clone(), true),
-                Part::Line(line) => (vec![line.clone()], false),
-                Part::Point(point) => (vec![vec![*point]], false),
-            };
-            shapes.push(OverlayShape {
-                tag: feature.tag.clone(),
-                rings,
-                closed,
-            });
-        }
-    }
-    Overlay { shapes }
-}
-
 pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     let start = Instant::now();
     if landscape_output::LandscapeFormat::from_path(&args.output).is_none() {
@@ -123,7 +103,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         warn_missing_tags(&prepared, &map);
         let grid = grid_for(&map, &args.map_args)?;
         let star_map = build_starmap(&map, &config, &grid, &prepared.keys, &args.map_args)?;
-        (star_map, overlay_of(&map))
+        (star_map, Overlay::from_map(&map))
     };
     let sampled_at = Instant::now();
     let values =

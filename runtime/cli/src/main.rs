@@ -8,6 +8,7 @@ mod check;
 mod common;
 mod compile;
 mod eval;
+mod explain;
 mod lsp;
 mod output;
 mod query;
@@ -39,6 +40,8 @@ enum Command {
     Emit(compile::EmitArgs),
     /// Run the language server on stdin/stdout (for editors: diagnostics, hover, definition, completion).
     Lsp(lsp::LspArgs),
+    /// Explain an answer: the query broken down through its rules, the most probable proof, the costliest literal.
+    Explain(explain::ExplainArgs),
     /// Evaluate the compliance landscape P(constitution | x) over a grid of a map into .npy/.tif/.csv/.png.
     Eval(eval::EvalArgs),
     /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
@@ -50,11 +53,12 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Query(args) => query::run(&args),
-        Command::Repl(args) => Ok(repl::run(&args)),
+        Command::Repl(args) => repl::run(&args),
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
         Command::Lsp(args) => Ok(lsp::run(&args)),
         Command::Eval(args) => eval::run(&args),
+        Command::Explain(args) => explain::run(&args),
         Command::Starmap(args) => starmap::run(&args),
     };
     match result {

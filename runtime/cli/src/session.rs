@@ -1,25 +1,34 @@
-//! The REPL session: a program that grows line by line, and queries answered against it.
+//! The REPL session: a program that grows line by line, queries answered against it, and maps to ask
+//! about places.
 //!
 //! A line is one of:
-//! - a query: `constitution(x, z)`, `?- burglary.` or `query(a).` — answered exactly with the session's
-//!   program and evidence, one line `atom: probability` per instance;
+//! - a query: `burglary`, `?- burglary.` or `query(a).` — answered exactly with the session's program and
+//!   evidence, one line `atom: probability` per instance. With a map attached (`:map MAP`), a query whose
+//!   location is a variable (`?- constitution(X, z).`) is evaluated over the grid: a summary and a heat map;
+//!   one whose location is a point (`constitution((1.2, 0.4), z)`) or a named point (`:point`) is
+//!   evaluated there;
 //! - a clause ending in `.` (`0.3::rain.`, `wet :- rain.`) — added to the program, which is checked again;
 //!   a clause with errors is reported and not added, so the session stays usable;
-//! - a command: `:help`, `:load FILE`, `:reload`, `:program`, `:evidence ATOM=true|false`, `:evidence`
-//!   (list), `:clear`, `:quit`.
+//! - a command (`:help` lists them).
+//!
+//! Every typed line is a source of its own (`<line N>`, N counting the lines read), so a diagnostic points
+//! into the line the user typed. The program is the loaded file, the clause lines accepted so far, the
+//! `:set` clauses and the `:retract`ed predicates, all as sources of the compiler's driver; each query runs
+//! the driver on those sources plus the query.
 //!
 //! `Session::eval_line` returns the text to print, so the same code serves the terminal (rustyline, in the
 //! `coco repl` binary) and the data tests (`tests/repl/*.session`). No line can make it panic or stop.
-//!
-//! Every typed line is a source of its own (`<line N>`, N counting the lines read), so a diagnostic points
-//! into the line the user typed. The program is the loaded file followed by the clause lines accepted so
-//! far; each query runs the compiler's driver on those sources plus the query as a `--query`-like source.
+
+mod maps;
 
 use coco_compiler::{Flags, FrontConfig};
+use coco_eval::landscape_output::TerminalStyle;
 use coco_eval::query::{self, QueryRequest};
 use coco_eval::render::render_text;
+use coco_grammar::ast::{self, Item};
 use coco_grammar::diagnostic::has_errors;
-use coco_grammar::{SourceKind, SourceMap};
+use coco_grammar::{Diagnostic, FileId, SourceKind, SourceMap};
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// What the caller should do after a line.
@@ -29,27 +38,89 @@ pub enum Flow {
     Quit,
 }
 
+/// How the session prints: the heat map's style and width, and whether to show timings (the data tests
+/// turn them off, since a time is different on every run).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SessionConfig {
+    pub style: TerminalStyle,
+    pub heat_map_width: usize,
+    pub timings: bool,
+}
+
+impl Default for SessionConfig {
+    fn default() -> SessionConfig {
+        SessionConfig {
+            style: TerminalStyle::Plain,
+            heat_map_width: 60,
+            timings: false,
+        }
+    }
+}
+
 #[derive(Debug, Default)]
 pub struct Session {
+    config: SessionConfig,
     /// The file the program was loaded from, for `:reload` and diagnostics.
     file: Option<PathBuf>,
     /// The loaded file's text.
     text: String,
     /// The clause lines added in the session, with their source names (`<line 3>`).
     lines: Vec<(String, String)>,
+    /// `:set` clauses (each replaces the program's clauses with its head), with their source names.
+    set_clauses: Vec<(String, String)>,
+    /// `:retract`ed predicates (`name/arity` or `name`).
+    retracted: Vec<String>,
     /// Lines read so far (names the next line's source).
     n_read: usize,
     evidence: Vec<(String, bool)>,
+    /// Named points for queries (`:point home 1.2,0.4`).
+    points: BTreeMap<String, [f64; 2]>,
+    maps: maps::MapState,
 }
 
 pub const HELP: &str = "\
 queries:   constitution(x, z)   ?- burglary.   query(a).
+           with a map: ?- constitution(X, z).  (landscape)   ?- constitution((1.2, 0.4), z).  (a point)
 clauses:   0.3::rain.   wet :- rain.        (added to the program)
-commands:  :load FILE  :reload  :program  :evidence ATOM=true|false  :evidence  :clear  :help  :quit";
+program:   :load FILE  :reload  :program  :list [PRED]  :type PRED  :set CLAUSE  :retract NAME[/ARITY]
+           :evidence ATOM=true|false  :evidence  :clear
+maps:      :map MAP  :grid WxH  :bbox X0,Y0,X1,Y1  :samples N  :seed S  :point NAME X,Y  :plot OUT
+           :explain QUERY   (the answer broken down through the rules, at a point or the last one asked)
+session:   :help  :quit";
+
+/// The commands, for completion.
+pub const COMMANDS: &[&str] = &[
+    ":help",
+    ":quit",
+    ":load",
+    ":reload",
+    ":program",
+    ":list",
+    ":type",
+    ":set",
+    ":retract",
+    ":evidence",
+    ":clear",
+    ":map",
+    ":grid",
+    ":bbox",
+    ":samples",
+    ":seed",
+    ":point",
+    ":plot",
+    ":explain",
+];
 
 impl Session {
     pub fn new() -> Session {
         Session::default()
+    }
+
+    pub fn with_config(config: SessionConfig) -> Session {
+        Session {
+            config,
+            ..Session::default()
+        }
     }
 
     /// Loads a file as the session's program (replacing it); returns what to print.
@@ -67,6 +138,8 @@ impl Session {
                 }
                 self.text = text;
                 self.lines.clear();
+                self.set_clauses.clear();
+                self.retracted.clear();
                 self.file = Some(path);
                 out.push_str(&format!("loaded '{name}'\n"));
                 out
@@ -75,19 +148,73 @@ impl Session {
         }
     }
 
+    /// Attaches a map read with `config` (the command line's map flags); returns what to print.
+    pub fn attach_map(&mut self, path: PathBuf, config: &coco_eval::map::MapConfig) -> String {
+        self.maps.attach_with(path, config)
+    }
+
+    /// `:explain` for a caller that holds the goal and, for a goal whose location is a variable, the
+    /// point to explain at (`coco explain --at X,Y`).
+    pub fn explain_at(&mut self, goal: &str, point: Option<[f64; 2]>) -> String {
+        if point.is_some() {
+            self.maps.set_last_point(point);
+        }
+        self.explain(goal)
+    }
+
     fn name(&self) -> String {
         self.file
             .as_ref()
             .map_or_else(|| "<repl>".to_string(), |path| path.display().to_string())
     }
 
-    /// The session's program as sources: the loaded file, then every accepted clause line.
+    /// The predicate names of the program and the map's tags, for completion.
+    pub fn completion_words(&self) -> Vec<String> {
+        let analysis = coco_compiler::analyse(&self.program_sources(), &FrontConfig::default());
+        let mut words: Vec<String> = analysis
+            .symbols
+            .predicates
+            .keys()
+            .map(|key| key.name.clone())
+            .chain(analysis.symbols.builtins.keys().map(|key| key.name.clone()))
+            .chain(self.maps.tags())
+            .chain(self.points.keys().cloned())
+            .collect();
+        words.sort();
+        words.dedup();
+        words
+    }
+
+    /// The session's program as sources: the loaded file, every accepted clause line, the set clauses and
+    /// the retracted predicates.
     fn program_sources(&self) -> SourceMap {
         let mut sources = SourceMap::single(self.name(), self.text.clone());
         for (name, line) in &self.lines {
             sources.add(name.clone(), line.clone(), SourceKind::ReplLine);
         }
+        for (idx, retracted) in self.retracted.iter().enumerate() {
+            sources.add(
+                format!(":retract #{}", idx + 1),
+                retracted.clone(),
+                SourceKind::Retract,
+            );
+        }
+        for (name, clause) in &self.set_clauses {
+            sources.add(name.clone(), clause.clone(), SourceKind::Set);
+        }
         sources
+    }
+
+    /// The program sources plus a query typed now (as the current line) and the session's evidence.
+    fn query_sources(&self, goal: &str) -> (SourceMap, FileId) {
+        let mut sources = self.program_sources();
+        let query = sources.add(self.line_name(), goal.to_string(), SourceKind::Query);
+        let flags = Flags {
+            evidence: self.evidence.clone(),
+            ..Flags::default()
+        };
+        coco_compiler::add_flag_sources(&mut sources, &flags);
+        (sources, query)
     }
 
     /// Evaluates one input line.
@@ -132,23 +259,13 @@ impl Session {
                 Some(path) => self.load(path),
                 None => "nothing to reload: no file was loaded\n".to_string(),
             },
-            "program" | "p" => {
-                let mut text = self.text.clone();
-                for (_, line) in &self.lines {
-                    if !text.is_empty() && !text.ends_with('\n') {
-                        text.push('\n');
-                    }
-                    text.push_str(line);
-                }
-                if text.trim().is_empty() {
-                    "(empty program)\n".to_string()
-                } else {
-                    if !text.ends_with('\n') {
-                        text.push('\n');
-                    }
-                    text
-                }
-            }
+            "program" | "p" => self.program_text(),
+            "list" => self.list(argument),
+            "type" | "t" => self.type_of(argument),
+            "set" if !argument.is_empty() => self.set(argument),
+            "set" => "usage: :set CLAUSE   e.g. :set velocity(z) ~ normal(0.5, 0.1).\n".to_string(),
+            "retract" if !argument.is_empty() => self.retract(argument),
+            "retract" => "usage: :retract NAME/ARITY\n".to_string(),
             "evidence" | "e" if argument.is_empty() => {
                 if self.evidence.is_empty() {
                     "(no evidence)\n".to_string()
@@ -180,10 +297,20 @@ impl Session {
             "clear" | "c" => {
                 self.text.clear();
                 self.lines.clear();
+                self.set_clauses.clear();
+                self.retracted.clear();
                 self.evidence.clear();
                 self.file = None;
                 "cleared the program and the evidence\n".to_string()
             }
+            "map" => self.maps.attach(argument),
+            "grid" => self.maps.set_grid(argument),
+            "bbox" => self.maps.set_bbox(argument),
+            "samples" => self.maps.set_samples(argument),
+            "seed" => self.maps.set_seed(argument),
+            "point" => self.point(argument),
+            "plot" => self.maps.plot(argument, &self.name()),
+            "explain" | "x" => self.explain(argument),
             _ => format!("unknown command `:{name}`; :help lists the commands\n"),
         };
         (out, Flow::Continue)
@@ -211,25 +338,222 @@ impl Session {
         "ok\n".to_string()
     }
 
-    fn answer(&self, goal: &str) -> String {
+    /// `:set CLAUSE`: replaces the program's clauses with the clause's head, for the rest of the session.
+    fn set(&mut self, clause: &str) -> String {
+        let mut sources = self.program_sources();
+        let name = format!(":set ({})", self.line_name());
+        let file = sources.add(name.clone(), clause.to_string(), SourceKind::Set);
+        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        let in_clause: Vec<_> = diagnostics
+            .into_iter()
+            .filter(|d| d.span.file == file && d.is_error())
+            .collect();
+        if !in_clause.is_empty() {
+            return render_text(&in_clause, &sources, false);
+        }
+        self.set_clauses.push((name, clause.to_string()));
+        format!("set {clause}\n")
+    }
+
+    /// `:retract NAME/ARITY`: removes the predicate's clauses (file, lines and set clauses).
+    fn retract(&mut self, head: &str) -> String {
+        let mut sources = self.program_sources();
+        let before = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let file = sources.add(self.line_name(), head.to_string(), SourceKind::Retract);
+        let after = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let removed = before
+            .program()
+            .items
+            .len()
+            .saturating_sub(after.program().items.len());
+        let problems: Vec<Diagnostic> = after
+            .diagnostics
+            .into_iter()
+            .filter(|d| d.span.file == file && d.is_error())
+            .collect();
+        if !problems.is_empty() {
+            return render_text(&problems, &sources, false);
+        }
+        if removed == 0 {
+            return format!("no clause of `{head}` to retract\n");
+        }
+        self.retracted.push(head.to_string());
+        // Set clauses come after retractions; drop the ones for this head so it is really gone.
+        self.set_clauses.retain(|(_, clause)| {
+            let mut probe = SourceMap::single("probe", clause.clone());
+            probe.add("r", head.to_string(), SourceKind::Retract);
+            after_len(&probe) > 0
+        });
+        format!(
+            "retracted {removed} clause{} of `{head}`\n",
+            if removed == 1 { "" } else { "s" }
+        )
+    }
+
+    /// `:program`: the program as written: the file, the lines added, then the `:set` and `:retract`s.
+    fn program_text(&self) -> String {
+        let mut text = self.text.clone();
+        let lines = self.lines.iter().map(|(_, line)| line.clone());
+        let sets = self
+            .set_clauses
+            .iter()
+            .map(|(_, clause)| format!(":set {clause}"));
+        let retracts = self.retracted.iter().map(|head| format!(":retract {head}"));
+        for line in lines.chain(sets).chain(retracts) {
+            if !text.is_empty() && !text.ends_with('\n') {
+                text.push('\n');
+            }
+            text.push_str(&line);
+        }
+        if text.trim().is_empty() {
+            return "(empty program)\n".to_string();
+        }
+        if !text.ends_with('\n') {
+            text.push('\n');
+        }
+        text
+    }
+
+    /// `:list [PRED]`: the program's clauses, or those of one predicate.
+    fn list(&self, predicate: &str) -> String {
+        let analysis = coco_compiler::analyse(&self.program_sources(), &FrontConfig::default());
+        let wanted = |item: &Item| -> bool {
+            if predicate.is_empty() {
+                return true;
+            }
+            let (name, arity) = match predicate.rsplit_once('/') {
+                Some((name, arity)) => (name, arity.parse::<usize>().ok()),
+                None => (predicate, None),
+            };
+            item_heads(item)
+                .iter()
+                .any(|(head, head_arity)| head == name && arity.is_none_or(|a| a == *head_arity))
+        };
+        let lines: Vec<String> = analysis
+            .program()
+            .items
+            .iter()
+            .filter(|item| wanted(item))
+            .map(|item| format!("{}\n", coco_grammar::print::item_text(item)))
+            .collect();
+        match (lines.is_empty(), predicate.is_empty()) {
+            (true, true) => "(empty program)\n".to_string(),
+            (true, false) => format!("no clause of `{predicate}`\n"),
+            _ => lines.concat(),
+        }
+    }
+
+    /// `:type PRED`: a builtin's declared signature and doc, or how a program predicate is defined.
+    fn type_of(&self, predicate: &str) -> String {
+        if predicate.is_empty() {
+            return "usage: :type PRED   e.g. :type distance\n".to_string();
+        }
+        let name = predicate.split('/').next().unwrap_or(predicate);
+        let table = coco_compiler::stdlib::builtins();
+        let mut out = String::new();
+        for builtin in table
+            .decls
+            .values()
+            .filter(|builtin| builtin.key.name == name)
+        {
+            out.push_str(&format!(
+                "{} ({} builtin)\n",
+                builtin.signature(),
+                builtin.kind.as_str()
+            ));
+            if let Some(doc) = &builtin.doc {
+                for line in doc.lines() {
+                    out.push_str(&format!("  {line}\n"));
+                }
+            }
+        }
+        let sources = self.program_sources();
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        for (key, symbol) in &analysis.symbols.predicates {
+            if key.name != name {
+                continue;
+            }
+            let places: Vec<String> = symbol
+                .heads
+                .iter()
+                .map(|span| {
+                    let line = sources
+                        .get(span.file)
+                        .map_or(0, |source| source.line_col(span.start).0);
+                    format!("{}:{line}", sources.name(span.file))
+                })
+                .collect();
+            out.push_str(&format!(
+                "{key}: {} predicate, {} clause{} ({})\n",
+                format!("{:?}", symbol.kind).to_lowercase(),
+                symbol.heads.len(),
+                if symbol.heads.len() == 1 { "" } else { "s" },
+                places.join(", ")
+            ));
+        }
+        if out.is_empty() {
+            format!("`{predicate}` is neither a builtin nor defined by the program\n")
+        } else {
+            out
+        }
+    }
+
+    /// `:point NAME X,Y`: a named location for queries.
+    fn point(&mut self, argument: &str) -> String {
+        if argument.is_empty() {
+            if self.points.is_empty() {
+                return "(no named points)\n".to_string();
+            }
+            return self
+                .points
+                .iter()
+                .map(|(name, [x, y])| format!("{name} = ({x}, {y})\n"))
+                .collect();
+        }
+        let Some((name, coordinates)) = argument.split_once(char::is_whitespace) else {
+            return "usage: :point NAME X,Y\n".to_string();
+        };
+        let parsed: Vec<Option<f64>> = coordinates
+            .split(',')
+            .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+            .collect();
+        let is_name = name
+            .chars()
+            .next()
+            .is_some_and(|first| first.is_ascii_lowercase())
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        match (is_name, parsed.as_slice()) {
+            (true, [Some(x), Some(y)]) => {
+                self.points.insert(name.to_string(), [*x, *y]);
+                format!("point {name} = ({x}, {y})\n")
+            }
+            _ => "usage: :point NAME X,Y   (NAME an atom, X and Y numbers)\n".to_string(),
+        }
+    }
+
+    fn answer(&mut self, goal: &str) -> String {
         if goal.is_empty() {
             return "usage: write a query atom, e.g. constitution(x, z)\n".to_string();
         }
-        let mut sources = self.program_sources();
-        // The query is the line just typed, a source named after the line.
-        sources.add(self.line_name(), goal.to_string(), SourceKind::Query);
-        let flags = Flags {
-            evidence: self.evidence.clone(),
-            ..Flags::default()
-        };
-        coco_compiler::add_flag_sources(&mut sources, &flags);
-        let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
+        let (sources, query_file) = self.query_sources(goal);
+        let (atom, _) = coco_grammar::parse_atom(query_file, goal);
+        if let Some(atom) = &atom {
+            if let Some(location) = self.location_of(atom) {
+                return self.answer_over_map(goal, location);
+            }
+        }
+        self.answer_exactly(goal, &sources)
+    }
+
+    /// The answer of the exact inference at one point (no map).
+    fn answer_exactly(&self, goal: &str, sources: &SourceMap) -> String {
+        let (compiled, diagnostics) = query::compile(sources, &QueryRequest::default());
         let no_derivation = diagnostics
             .iter()
             .any(|d| d.code == coco_grammar::Code::QueryMatchesNothing);
         let errors: Vec<_> = diagnostics.into_iter().filter(|d| d.is_error()).collect();
         if !errors.is_empty() {
-            return render_text(&errors, &sources, false);
+            return render_text(&errors, sources, false);
         }
         let Some(compiled) = compiled else {
             return "error: the query could not be compiled\n".to_string();
@@ -246,7 +570,54 @@ impl Session {
                 .map(|answer| format!("{answer}\n"))
                 .chain(std::iter::once(note))
                 .collect(),
-            Err(diagnostic) => render_text(&[*diagnostic], &sources, false),
+            Err(diagnostic) => {
+                let reads_map = diagnostic.code == coco_grammar::Code::NonGroundQuery;
+                let mut out = render_text(&[*diagnostic], sources, false);
+                if reads_map && !self.maps.is_attached() {
+                    out.push_str("note: attach a map with `:map MAP` and ask with the location as a variable, e.g. `?- constitution(X, z).`\n");
+                }
+                out
+            }
         }
     }
+
+    /// Where a goal is to be evaluated over the map: a variable location (the landscape) or a point.
+    fn location_of(&self, atom: &ast::Term) -> Option<maps::Location> {
+        let first = atom.args().first()?;
+        if let Some(point) = coco_eval::landscape::point_of(first) {
+            return Some(maps::Location::Point(point));
+        }
+        match &first.kind {
+            ast::TermKind::Var(_) if self.maps.is_attached() => Some(maps::Location::Everywhere),
+            ast::TermKind::Atom(name) => self
+                .points
+                .get(name)
+                .map(|point| maps::Location::Named(name.clone(), *point)),
+            _ => None,
+        }
+    }
+}
+
+/// The number of items in the merged program of some sources.
+fn after_len(sources: &SourceMap) -> usize {
+    coco_compiler::analyse(sources, &FrontConfig::default())
+        .program()
+        .items
+        .len()
+}
+
+/// The predicates a clause item defines.
+fn item_heads(item: &Item) -> Vec<(String, usize)> {
+    let Item::Clause(clause) = item else {
+        return Vec::new();
+    };
+    let atoms: Vec<&ast::Term> = match &clause.head {
+        ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. } => vec![atom],
+        ast::Head::Disjunction(choices) => choices.iter().map(|choice| &choice.atom).collect(),
+    };
+    atoms
+        .into_iter()
+        .filter_map(|atom| atom.functor())
+        .map(|(name, arity)| (name.to_string(), arity))
+        .collect()
 }

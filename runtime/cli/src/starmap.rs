@@ -15,7 +15,7 @@ use crate::output::{write_line, Outcome, Stream};
 use coco_eval::atomic::write_file_atomically;
 use coco_eval::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
 use coco_eval::map::{self, Map, MapConfig, TagUncertainty};
-use coco_eval::starmap::{self, Relation, RelationKey, SampleConfig, StarMap};
+use coco_eval::starmap::{self, RelationKey, SampleConfig, StarMap};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -85,7 +85,7 @@ pub struct StarmapArgs {
 }
 
 /// The config from `--map-config` and the flags.
-fn flag_config(args: &MapArgs) -> Result<MapConfig, Failure> {
+pub fn flag_config_of(args: &MapArgs) -> Result<MapConfig, Failure> {
     let file_config = match &args.map_config {
         Some(path) if !path.is_file() => {
             return Err(Failure::usage(format!(
@@ -154,7 +154,7 @@ pub fn load_map(path: &Path, args: &MapArgs) -> Result<(Map, MapConfig), Failure
             path.display()
         )));
     }
-    let config = flag_config(args)?;
+    let config = flag_config_of(args)?;
     map::load(path, &config).map_err(|error| Failure::input(error.message))
 }
 
@@ -218,31 +218,6 @@ pub fn build_starmap(
     result.map_err(|error| Failure::input(error.message))
 }
 
-/// Every relation of every tag (depth only where a feature has the depth property).
-fn all_keys(map: &Map, config: &MapConfig) -> Vec<RelationKey> {
-    let mut keys = Vec::new();
-    for tag in map.tags() {
-        keys.push(RelationKey {
-            relation: Relation::Over,
-            tag: tag.clone(),
-        });
-        keys.push(RelationKey {
-            relation: Relation::Distance,
-            tag: tag.clone(),
-        });
-        let has_depth = map.features.iter().any(|feature| {
-            feature.tag == tag && feature.properties.contains_key(config.depth_property())
-        });
-        if has_depth {
-            keys.push(RelationKey {
-                relation: Relation::Depth,
-                tag,
-            });
-        }
-    }
-    keys
-}
-
 pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
     let (map, config) = load_map(&args.map, &args.map_args)?;
     let keys = match &args.program {
@@ -257,7 +232,7 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
             crate::eval::warn_missing_tags(&prepared, &map);
             prepared.keys
         }
-        None => all_keys(&map, &config),
+        None => starmap::all_keys(&map, &config),
     };
     let grid = grid_for(&map, &args.map_args)?;
     let star_map = build_starmap(&map, &config, &grid, &keys, &args.map_args)?;

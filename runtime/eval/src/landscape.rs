@@ -38,6 +38,9 @@ pub struct Prepared {
     pub query: String,
     /// The StaR Map relations the circuit reads, sorted.
     pub keys: Vec<RelationKey>,
+    /// The point the query names as its location (`constitution((1.2, 0.4), z)`), if it names one:
+    /// evaluate there with [`crate::point::probability_at`]; a landscape ignores it.
+    pub point: Option<[f64; 2]>,
 }
 
 /// Analyses the sources through the driver (constitution required), chooses the query, and compiles it
@@ -46,12 +49,23 @@ pub struct Prepared {
 pub fn prepare(sources: &SourceMap) -> (Option<Prepared>, Vec<Diagnostic>) {
     let config = FrontConfig {
         require_constitution: true,
+        location_atom: Some(CELL_ATOM),
     };
-    let (checked, mut diagnostics) = coco_compiler::analyse(sources, &config).into_checked();
+    prepare_with(sources, &config)
+}
+
+/// [`prepare`] with the front end's config given (the REPL does not require `constitution/2`: a program
+/// grown line by line may query any predicate over the map). The config's `location_atom` should be
+/// [`CELL_ATOM`], so that the checker sees the location bound, as it is in every cell.
+pub fn prepare_with(
+    sources: &SourceMap,
+    config: &FrontConfig,
+) -> (Option<Prepared>, Vec<Diagnostic>) {
+    let (checked, mut diagnostics) = coco_compiler::analyse(sources, config).into_checked();
     let Some(checked) = checked else {
         return (None, diagnostics);
     };
-    let (query, cell_atom) = match choose_query(&checked) {
+    let (query, cell_atom, point) = match choose_query(&checked) {
         Ok(chosen) => chosen,
         Err(diagnostic) => {
             diagnostics.push(*diagnostic);
@@ -95,6 +109,7 @@ pub fn prepare(sources: &SourceMap) -> (Option<Prepared>, Vec<Diagnostic>) {
                 compiled,
                 query,
                 keys,
+                point,
             }),
             diagnostics,
         ),
@@ -105,9 +120,11 @@ pub fn prepare(sources: &SourceMap) -> (Option<Prepared>, Vec<Diagnostic>) {
     }
 }
 
-/// The query term with its location replaced by the cell atom, and that atom: the program's single query
-/// (after `--query`), else [`DEFAULT_QUERY`].
-fn choose_query(checked: &Checked) -> Result<(ast::Term, String), Box<Diagnostic>> {
+/// The query term with its location replaced by the cell atom, that atom, and the point when the location
+/// is one (`(X, Y)` with numbers): the program's single query (after `--query`), else [`DEFAULT_QUERY`].
+type ChosenQuery = (ast::Term, String, Option<[f64; 2]>);
+
+fn choose_query(checked: &Checked) -> Result<ChosenQuery, Box<Diagnostic>> {
     let queries: Vec<&ast::Query> = checked.queries().collect();
     let mut query = match queries.as_slice() {
         [] => {
@@ -133,10 +150,18 @@ fn choose_query(checked: &Checked) -> Result<(ast::Term, String), Box<Diagnostic
             ))
         }
     };
+    if let Some(point) = query.args().first().and_then(point_of) {
+        if let TermKind::Compound(_, args) = &mut query.kind {
+            if let Some(first) = args.first_mut() {
+                first.kind = TermKind::Atom(CELL_ATOM.to_string());
+            }
+        }
+        return Ok((query, CELL_ATOM.to_string(), Some(point)));
+    }
     let cell_atom = match query.args().first().map(|arg| &arg.kind) {
         Some(TermKind::Var(name)) => {
             let name = name.clone();
-            substitute_var(&mut query, &name, CELL_ATOM);
+            query.substitute_var(&name, CELL_ATOM);
             CELL_ATOM.to_string()
         }
         Some(TermKind::Atom(atom)) => atom.clone(),
@@ -155,7 +180,28 @@ fn choose_query(checked: &Checked) -> Result<(ast::Term, String), Box<Diagnostic
             ))
         }
     };
-    Ok((query, cell_atom))
+    Ok((query, cell_atom, None))
+}
+
+/// `(X, Y)` with two numbers (a point written as a location), as coordinates.
+pub fn point_of(term: &ast::Term) -> Option<[f64; 2]> {
+    let TermKind::Compound(functor, args) = &term.kind else {
+        return None;
+    };
+    let number = |term: &ast::Term| match &term.kind {
+        TermKind::Int(value) => Some(*value as f64),
+        TermKind::Float(value) => Some(*value),
+        TermKind::Neg(inner) => match inner.kind {
+            TermKind::Int(value) => Some(-(value as f64)),
+            TermKind::Float(value) => Some(-value),
+            _ => None,
+        },
+        _ => None,
+    };
+    match (functor.as_str(), args.as_slice()) {
+        (",", [x, y]) => Some([number(x)?, number(y)?]).filter(|p| p.iter().all(|c| c.is_finite())),
+        _ => None,
+    }
 }
 
 fn internal(what: &str) -> Box<Diagnostic> {
@@ -181,27 +227,6 @@ fn set_spans(term: &mut ast::Term, span: Span) {
             set_spans(rhs, span);
         }
         TermKind::Neg(inner) => set_spans(inner, span),
-        _ => {}
-    }
-}
-
-fn substitute_var(term: &mut ast::Term, name: &str, atom: &str) {
-    match &mut term.kind {
-        TermKind::Var(var) if var == name => term.kind = TermKind::Atom(atom.to_string()),
-        TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => args
-            .iter_mut()
-            .for_each(|arg| substitute_var(arg, name, atom)),
-        TermKind::List(items, Some(tail)) => {
-            items
-                .iter_mut()
-                .for_each(|item| substitute_var(item, name, atom));
-            substitute_var(tail, name, atom);
-        }
-        TermKind::BinOp(_, lhs, rhs) => {
-            substitute_var(lhs, name, atom);
-            substitute_var(rhs, name, atom);
-        }
-        TermKind::Neg(inner) => substitute_var(inner, name, atom),
         _ => {}
     }
 }

@@ -22,6 +22,9 @@ mod geotiff;
 mod heatmap;
 mod legend;
 mod npy;
+mod terminal;
+
+pub use terminal::{render_terminal, TerminalStyle};
 
 use crate::atomic::AtomicError;
 use crate::grid::Grid;
@@ -34,6 +37,28 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Overlay {
     pub shapes: Vec<OverlayShape>,
+}
+
+impl Overlay {
+    /// Every feature of a map as an outline (polygons closed, lines open, points as markers).
+    pub fn from_map(map: &crate::map::Map) -> Overlay {
+        let mut shapes = Vec::new();
+        for feature in &map.features {
+            for part in &feature.parts {
+                let (rings, closed) = match part {
+                    crate::map::Part::Polygon(rings) => (rings.clone(), true),
+                    crate::map::Part::Line(line) => (vec![line.clone()], false),
+                    crate::map::Part::Point(point) => (vec![vec![*point]], false),
+                };
+                shapes.push(OverlayShape {
+                    tag: feature.tag.clone(),
+                    rings,
+                    closed,
+                });
+            }
+        }
+        Overlay { shapes }
+    }
 }
 
 /// One map feature: its tag (which picks its colour) and its outline rings. A ring of one point is

@@ -10,10 +10,12 @@
 
 pub mod atomic;
 pub mod batch;
+pub mod explain;
 pub mod grid;
 pub mod landscape;
 pub mod landscape_output;
 pub mod map;
+pub mod point;
 pub mod query;
 pub mod render;
 pub mod starmap;

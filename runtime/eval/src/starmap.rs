@@ -90,6 +90,31 @@ impl Layer {
     }
 }
 
+/// Every relation of every tag (depth only where a feature has the depth property).
+pub fn all_keys(map: &Map, config: &MapConfig) -> Vec<RelationKey> {
+    let mut keys = Vec::new();
+    for tag in map.tags() {
+        keys.push(RelationKey {
+            relation: Relation::Over,
+            tag: tag.clone(),
+        });
+        keys.push(RelationKey {
+            relation: Relation::Distance,
+            tag: tag.clone(),
+        });
+        let has_depth = map.features.iter().any(|feature| {
+            feature.tag == tag && feature.properties.contains_key(config.depth_property())
+        });
+        if has_depth {
+            keys.push(RelationKey {
+                relation: Relation::Depth,
+                tag,
+            });
+        }
+    }
+    keys
+}
+
 /// Builds the StaR Map of `keys` over `grid`; `on_row` is called once per finished grid row (progress).
 pub fn build(
     map: &Map,

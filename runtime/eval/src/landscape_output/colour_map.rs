@@ -59,7 +59,7 @@ pub(super) fn named(tag: &str) -> Option<Rgb<u8>> {
 }
 
 /// The colour of `value` (a probability); NaN is `NO_DATA`.
-pub(super) fn colour(value: f64) -> Rgb<u8> {
+pub(crate) fn colour(value: f64) -> Rgb<u8> {
     if value.is_nan() {
         return NO_DATA;
     }

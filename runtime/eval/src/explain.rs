@@ -1,0 +1,578 @@
+//! Why an answer is what it is: a query broken down through the rules that derive it (`:explain` in the
+//! REPL, `coco explain` on the command line).
+//!
+//! How it works. The goal is unified with the head of every clause of its predicate; each applicable
+//! clause's body, and each of its top-level literals (the conjuncts of a conjunction, the branches of a
+//! disjunction), gets a probability of its own. Each such probability is exact: the literal (after the
+//! head's substitution) becomes the body of a temporary clause `coco_explain_N(Loc) :- literal.`, and that
+//! clause is answered by the same compiled inference as the query itself, at the same point. A literal
+//! that calls a user predicate is broken down the same way, up to a depth limit. Each temporary clause is
+//! an extra source beside the program for its own query, so the program itself is never changed.
+//!
+//! From the tree come the two things a rule author asks: the most probable proof (at each predicate the
+//! clause whose body is most probable; in a disjunction the most probable branch) and the literal that
+//! costs most compliance (the least probable literal of the most probable clause at the top).
+
+use coco_grammar::ast::{self, Body, BodyKind, Head, Item, Term, TermKind};
+use coco_grammar::print;
+use coco_grammar::{Diagnostic, SourceKind, SourceMap, Span};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// The variable that carries the location (the goal's first argument) through the temporary clauses.
+const LOCATION_VAR: &str = "CocoExplainLocation";
+const TEMP_PREFIX: &str = "coco_explain_";
+
+/// How deep the breakdown goes below the goal, and how many probabilities it computes at most.
+#[derive(Clone, Copy, Debug)]
+pub struct ExplainConfig {
+    pub max_depth: usize,
+    pub max_nodes: usize,
+}
+
+impl Default for ExplainConfig {
+    fn default() -> ExplainConfig {
+        ExplainConfig {
+            max_depth: 3,
+            max_nodes: 200,
+        }
+    }
+}
+
+/// A goal with its probability and the clauses that derive it.
+#[derive(Clone, Debug)]
+pub struct Explanation {
+    pub goal: String,
+    pub probability: f64,
+    pub clauses: Vec<ClauseExplanation>,
+}
+
+/// One clause of the goal's predicate, its body's probability, and its literals.
+#[derive(Clone, Debug)]
+pub struct ClauseExplanation {
+    /// The clause as written.
+    pub text: String,
+    pub span: Span,
+    /// The probability of the body (of the fact, for a clause without one).
+    pub probability: f64,
+    /// True when the literals are the branches of a disjunction rather than conjuncts.
+    pub alternatives: bool,
+    pub literals: Vec<LiteralExplanation>,
+}
+
+/// One literal of a clause body after the head's substitution.
+#[derive(Clone, Debug)]
+pub struct LiteralExplanation {
+    pub text: String,
+    pub span: Span,
+    pub probability: f64,
+    /// The breakdown of a call to a user predicate.
+    pub sub: Option<Explanation>,
+}
+
+/// Answers one temporary query: the sources are the program's, the temporary clauses and the query.
+pub type Evaluate<'a> = dyn FnMut(&SourceMap) -> Result<f64, Vec<Diagnostic>> + 'a;
+
+/// The tree before evaluation: every node names the temporary predicate whose probability it needs.
+struct Plan<'a> {
+    program: &'a ast::SourceFile,
+    /// The temporary clauses, indexed by their number.
+    clauses: Vec<String>,
+    n_temps: usize,
+    config: ExplainConfig,
+    /// The location's text in the goal (`(1.8, 1.4)`), when the goal has one.
+    location: Option<String>,
+}
+
+struct PlannedGoal {
+    goal: String,
+    temp: usize,
+    clauses: Vec<PlannedClause>,
+}
+
+struct PlannedClause {
+    text: String,
+    span: Span,
+    temp: usize,
+    alternatives: bool,
+    literals: Vec<PlannedLiteral>,
+}
+
+struct PlannedLiteral {
+    text: String,
+    span: Span,
+    temp: usize,
+    sub: Option<PlannedGoal>,
+}
+
+/// Why an explanation failed: the diagnostics, and the sources they point into (the program, the
+/// temporary clauses and the query that failed).
+#[derive(Debug)]
+pub struct ExplainError {
+    pub sources: SourceMap,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Explains `goal` in the program of `sources`. With `has_location`, the goal's first argument is the
+/// location (a point), kept as one argument of every temporary predicate; `evaluate` answers each
+/// temporary query at that location.
+pub fn explain(
+    sources: &SourceMap,
+    program: &ast::SourceFile,
+    goal: &Term,
+    has_location: bool,
+    config: ExplainConfig,
+    evaluate: &mut Evaluate<'_>,
+) -> Result<Explanation, ExplainError> {
+    let mut args: Vec<Term> = goal.args().to_vec();
+    let location = if has_location && !args.is_empty() {
+        let text = location_text(&args[0]);
+        args[0] = var(LOCATION_VAR);
+        Some(text)
+    } else {
+        None
+    };
+    let name = goal.functor().map_or("", |(name, _)| name).to_string();
+    let mut plan = Plan {
+        program,
+        clauses: Vec::new(),
+        n_temps: 0,
+        config,
+        location,
+    };
+    let planned = plan.goal(&name, &args, 0);
+    let mut probabilities = BTreeMap::new();
+    for (temp, clause) in plan.clauses.iter().enumerate() {
+        let query = match &plan.location {
+            Some(location) => format!("{TEMP_PREFIX}{temp}({location})"),
+            None => format!("{TEMP_PREFIX}{temp}"),
+        };
+        let mut run = sources.clone();
+        run.add("(explain)", clause.clone(), SourceKind::ReplLine);
+        run.add("(explain query)", query, SourceKind::Query);
+        match evaluate(&run) {
+            Ok(probability) => probabilities.insert(temp, probability),
+            Err(diagnostics) => {
+                return Err(ExplainError {
+                    sources: run,
+                    diagnostics,
+                })
+            }
+        };
+    }
+    Ok(resolve(planned, &probabilities))
+}
+
+impl Plan<'_> {
+    /// A temporary clause whose body is `body` (with the location variable substituted back).
+    fn temp(&mut self, body: &str) -> usize {
+        let id = self.n_temps;
+        self.n_temps += 1;
+        let head = match self.location {
+            Some(_) => format!("{TEMP_PREFIX}{id}({LOCATION_VAR})"),
+            None => format!("{TEMP_PREFIX}{id}"),
+        };
+        self.clauses.push(format!("{head} :- {body}."));
+        id
+    }
+
+    /// Text for people: the location variable shown as the location itself.
+    fn show(&self, text: &str) -> String {
+        match &self.location {
+            Some(location) => text.replace(LOCATION_VAR, location),
+            None => text.to_string(),
+        }
+    }
+
+    fn goal(&mut self, name: &str, args: &[Term], depth: usize) -> PlannedGoal {
+        let goal_term = compound(name, args);
+        let goal_text = print::term(&goal_term);
+        let temp = self.temp(&goal_text);
+        let mut clauses = Vec::new();
+        let program = self.program;
+        for item in &program.items {
+            let Item::Clause(clause) = item else {
+                continue;
+            };
+            let heads: Vec<&Term> = match &clause.head {
+                Head::Atom { atom, .. } | Head::Distribution { atom, .. } => vec![atom],
+                Head::Disjunction(choices) => choices.iter().map(|choice| &choice.atom).collect(),
+            };
+            let Some(head) = heads
+                .into_iter()
+                .find(|head| head.functor() == Some((name, args.len())))
+            else {
+                continue;
+            };
+            if self.n_temps >= self.config.max_nodes {
+                break;
+            }
+            let Some(substitution) = unify_head(head.args(), args) else {
+                continue;
+            };
+            let text = clause_text(clause);
+            match &clause.body {
+                None => {
+                    let fact = print::term(&substitute(head, &substitution));
+                    let temp = self.temp(&fact);
+                    clauses.push(PlannedClause {
+                        text,
+                        span: clause.span,
+                        temp,
+                        alternatives: false,
+                        literals: Vec::new(),
+                    });
+                }
+                Some(body) => {
+                    let body = substitute_body(body, &substitution);
+                    let temp = self.temp(&print::body_text(&body));
+                    let (alternatives, parts) = match &body.kind {
+                        BodyKind::And(parts) => (false, parts.clone()),
+                        BodyKind::Or(parts) => (true, parts.clone()),
+                        _ => (false, vec![body.clone()]),
+                    };
+                    let literals = parts
+                        .iter()
+                        .map(|literal| self.literal(literal, depth))
+                        .collect();
+                    clauses.push(PlannedClause {
+                        text,
+                        span: clause.span,
+                        temp,
+                        alternatives,
+                        literals,
+                    });
+                }
+            }
+        }
+        PlannedGoal {
+            goal: self.show(&goal_text),
+            temp,
+            clauses,
+        }
+    }
+
+    fn literal(&mut self, literal: &Body, depth: usize) -> PlannedLiteral {
+        let text = print::body_text(literal);
+        let temp = self.temp(&text);
+        let sub = match &literal.kind {
+            BodyKind::Goal(term) if depth + 1 < self.config.max_depth => match term.functor() {
+                Some((name, arity)) if self.defines(name, arity) => {
+                    Some(self.goal(name, term.args(), depth + 1))
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        PlannedLiteral {
+            text: self.show(&text),
+            span: literal.span,
+            temp,
+            sub,
+        }
+    }
+
+    /// True when a clause of the program (not a temporary one) defines `name/arity`.
+    fn defines(&self, name: &str, arity: usize) -> bool {
+        self.program.items.iter().any(|item| match item {
+            Item::Clause(clause) => match &clause.head {
+                Head::Atom { atom, .. } | Head::Distribution { atom, .. } => {
+                    atom.functor() == Some((name, arity))
+                }
+                Head::Disjunction(choices) => choices
+                    .iter()
+                    .any(|choice| choice.atom.functor() == Some((name, arity))),
+            },
+            _ => false,
+        })
+    }
+}
+
+fn resolve(goal: PlannedGoal, probabilities: &BTreeMap<usize, f64>) -> Explanation {
+    let p = |temp: usize| probabilities.get(&temp).copied().unwrap_or(f64::NAN);
+    Explanation {
+        goal: goal.goal,
+        probability: p(goal.temp),
+        clauses: goal
+            .clauses
+            .into_iter()
+            .map(|clause| ClauseExplanation {
+                text: clause.text,
+                span: clause.span,
+                probability: p(clause.temp),
+                alternatives: clause.alternatives,
+                literals: clause
+                    .literals
+                    .into_iter()
+                    .map(|literal| LiteralExplanation {
+                        text: literal.text,
+                        span: literal.span,
+                        probability: p(literal.temp),
+                        sub: literal.sub.map(|sub| resolve(sub, probabilities)),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+impl Explanation {
+    /// The clause whose body is most probable (the first of equals).
+    pub fn best_clause(&self) -> Option<&ClauseExplanation> {
+        self.clauses.iter().fold(
+            None,
+            |best: Option<&ClauseExplanation>, clause| match best {
+                Some(best) if best.probability >= clause.probability => Some(best),
+                _ => Some(clause),
+            },
+        )
+    }
+
+    /// The least probable literal of the most probable clause: the one that costs most compliance.
+    pub fn costliest_literal(&self) -> Option<&LiteralExplanation> {
+        let clause = self.best_clause()?;
+        if clause.alternatives {
+            // In a disjunction the best branch decides; the one that costs most is the best one.
+            return clause.literals.iter().fold(
+                None,
+                |best: Option<&LiteralExplanation>, literal| match best {
+                    Some(best) if best.probability >= literal.probability => Some(best),
+                    _ => Some(literal),
+                },
+            );
+        }
+        clause.literals.iter().fold(
+            None,
+            |worst: Option<&LiteralExplanation>, literal| match worst {
+                Some(worst) if worst.probability <= literal.probability => Some(worst),
+                _ => Some(literal),
+            },
+        )
+    }
+
+    /// The breakdown as indented text; `place` turns a span into `file:line` for the clause lines.
+    pub fn render(&self, place: &dyn Fn(Span) -> String) -> String {
+        let mut out = format!("{}: {}\n", self.goal, probability_text(self.probability));
+        render_clauses(self, 1, place, &mut out);
+        out.push_str("most probable proof:\n");
+        render_proof(self, 1, &mut out);
+        if let Some(literal) = self.costliest_literal() {
+            // Point at the rule that defines the costly literal when there is one, else at the literal.
+            let span = literal
+                .sub
+                .as_ref()
+                .and_then(|sub| sub.best_clause())
+                .map_or(literal.span, |clause| clause.span);
+            let _ = writeln!(
+                out,
+                "costs most compliance: {} ({}), {}",
+                literal.text,
+                probability_text(literal.probability),
+                place(span)
+            );
+        }
+        out
+    }
+}
+
+fn render_clauses(
+    explanation: &Explanation,
+    depth: usize,
+    place: &dyn Fn(Span) -> String,
+    out: &mut String,
+) {
+    let indent = "  ".repeat(depth);
+    if explanation.clauses.is_empty() {
+        let _ = writeln!(out, "{indent}(no clause defines it)");
+    }
+    for clause in &explanation.clauses {
+        let _ = writeln!(
+            out,
+            "{indent}{}: {}   [{}]",
+            probability_text(clause.probability),
+            clause.text,
+            place(clause.span)
+        );
+        let joiner = if clause.alternatives { "or " } else { "" };
+        for literal in &clause.literals {
+            let _ = writeln!(
+                out,
+                "{indent}  {joiner}{}: {}",
+                literal.text,
+                probability_text(literal.probability)
+            );
+            if let Some(sub) = &literal.sub {
+                render_clauses(sub, depth + 2, place, out);
+            }
+        }
+    }
+}
+
+fn render_proof(explanation: &Explanation, depth: usize, out: &mut String) {
+    let indent = "  ".repeat(depth);
+    let _ = writeln!(
+        out,
+        "{indent}{}: {}",
+        explanation.goal,
+        probability_text(explanation.probability)
+    );
+    let Some(clause) = explanation.best_clause() else {
+        return;
+    };
+    let chosen: Vec<&LiteralExplanation> = if clause.alternatives {
+        clause
+            .literals
+            .iter()
+            .fold(
+                None,
+                |best: Option<&LiteralExplanation>, literal| match best {
+                    Some(best) if best.probability >= literal.probability => Some(best),
+                    _ => Some(literal),
+                },
+            )
+            .into_iter()
+            .collect()
+    } else {
+        clause.literals.iter().collect()
+    };
+    for literal in chosen {
+        match &literal.sub {
+            Some(sub) => render_proof(sub, depth + 1, out),
+            None => {
+                let _ = writeln!(
+                    out,
+                    "{indent}  {}: {}",
+                    literal.text,
+                    probability_text(literal.probability)
+                );
+            }
+        }
+    }
+}
+
+/// A clause as one line, without its doc comment.
+fn clause_text(clause: &ast::Clause) -> String {
+    match &clause.body {
+        Some(body) => format!(
+            "{} :- {}.",
+            print::head_text(&clause.head),
+            print::body_text(body)
+        ),
+        None => format!("{}.", print::head_text(&clause.head)),
+    }
+}
+
+/// A location as written for people and in the temporary queries: a point as `(X, Y)`.
+fn location_text(term: &Term) -> String {
+    match &term.kind {
+        TermKind::Compound(functor, args) if functor == "," && args.len() == 2 => {
+            format!("({}, {})", print::term(&args[0]), print::term(&args[1]))
+        }
+        _ => print::term(term),
+    }
+}
+
+/// Probabilities in explanations: 6 decimals (a breakdown is read, not diffed against ProbLog).
+fn probability_text(value: f64) -> String {
+    format!("{value:.6}")
+}
+
+fn var(name: &str) -> Term {
+    Term::new(TermKind::Var(name.to_string()), Span::default())
+}
+
+fn compound(name: &str, args: &[Term]) -> Term {
+    let kind = if args.is_empty() {
+        TermKind::Atom(name.to_string())
+    } else {
+        TermKind::Compound(name.to_string(), args.to_vec())
+    };
+    Term::new(kind, Span::default())
+}
+
+/// Binds the head's variables to the goal's arguments; `None` when a head constant differs from the
+/// goal's (the clause does not apply). A goal variable against a head constant applies (the clause may
+/// bind it).
+fn unify_head(head_args: &[Term], goal_args: &[Term]) -> Option<BTreeMap<String, Term>> {
+    let mut substitution: BTreeMap<String, Term> = BTreeMap::new();
+    for (head_arg, goal_arg) in head_args.iter().zip(goal_args) {
+        match (&head_arg.kind, &goal_arg.kind) {
+            (TermKind::Var(name), _) if name == "_" => {}
+            (TermKind::Var(name), _) => match substitution.get(name) {
+                Some(bound) if print::term(bound) != print::term(goal_arg) => return None,
+                _ => {
+                    substitution.insert(name.clone(), goal_arg.clone());
+                }
+            },
+            (_, TermKind::Var(_)) => {}
+            _ if print::term(head_arg) == print::term(goal_arg) => {}
+            _ => return None,
+        }
+    }
+    Some(substitution)
+}
+
+fn substitute(term: &Term, substitution: &BTreeMap<String, Term>) -> Term {
+    let kind = match &term.kind {
+        TermKind::Var(name) => match substitution.get(name) {
+            Some(bound) => return bound.clone(),
+            None => TermKind::Var(name.clone()),
+        },
+        TermKind::Compound(name, args) => TermKind::Compound(
+            name.clone(),
+            args.iter()
+                .map(|arg| substitute(arg, substitution))
+                .collect(),
+        ),
+        TermKind::List(items, tail) => TermKind::List(
+            items
+                .iter()
+                .map(|item| substitute(item, substitution))
+                .collect(),
+            tail.as_ref()
+                .map(|tail| Box::new(substitute(tail, substitution))),
+        ),
+        TermKind::Set(items) => TermKind::Set(
+            items
+                .iter()
+                .map(|item| substitute(item, substitution))
+                .collect(),
+        ),
+        TermKind::BinOp(op, lhs, rhs) => TermKind::BinOp(
+            *op,
+            Box::new(substitute(lhs, substitution)),
+            Box::new(substitute(rhs, substitution)),
+        ),
+        TermKind::Neg(inner) => TermKind::Neg(Box::new(substitute(inner, substitution))),
+        other => other.clone(),
+    };
+    Term::new(kind, term.span)
+}
+
+fn substitute_body(body: &Body, substitution: &BTreeMap<String, Term>) -> Body {
+    let s = |term: &Term| substitute(term, substitution);
+    let kind = match &body.kind {
+        BodyKind::Goal(term) => BodyKind::Goal(s(term)),
+        BodyKind::Not(inner) => BodyKind::Not(Box::new(substitute_body(inner, substitution))),
+        BodyKind::And(parts) => BodyKind::And(
+            parts
+                .iter()
+                .map(|part| substitute_body(part, substitution))
+                .collect(),
+        ),
+        BodyKind::Or(parts) => BodyKind::Or(
+            parts
+                .iter()
+                .map(|part| substitute_body(part, substitution))
+                .collect(),
+        ),
+        BodyKind::Compare(op, lhs, rhs) => BodyKind::Compare(*op, s(lhs), s(rhs)),
+        BodyKind::Is(lhs, rhs) => BodyKind::Is(s(lhs), s(rhs)),
+        BodyKind::Unify(lhs, rhs) => BodyKind::Unify(s(lhs), s(rhs)),
+        BodyKind::NotUnify(lhs, rhs) => BodyKind::NotUnify(s(lhs), s(rhs)),
+    };
+    Body {
+        kind,
+        span: body.span,
+    }
+}
