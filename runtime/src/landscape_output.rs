@@ -14,7 +14,7 @@
 //! the previous file (if any) untouched. The folder must exist; the writer does not create folders, so a
 //! typo in a path is an error naming the folder rather than a new directory tree.
 
-mod canvas;
+pub mod canvas;
 mod colour_map;
 mod csv;
 mod font;
@@ -192,6 +192,42 @@ pub fn write_landscape(
             write_atomically(path, |out| out.write_all(&encoded))
         }
     }
+}
+
+/// A heat map rendered in memory with the place of its map in the image, for callers that draw on it
+/// (a planned path, a flown track) before writing it with [`write_png`].
+pub struct HeatmapPicture {
+    pub image: image::RgbImage,
+    /// The map area in image pixels; a point (x, y) of the grid's frame is at
+    /// `map.x + (x - x_min) / (x_max - x_min) * map.width`, `map.y + (y_max - y) / (y_max - y_min) * map.height`.
+    pub map: canvas::Rect,
+}
+
+/// Renders the PNG heat map of `write_landscape` without writing it.
+pub fn render_heatmap_picture(
+    grid: &Grid,
+    values: &[f64],
+    overlay: &Overlay,
+    meta: &LandscapeMeta,
+) -> HeatmapPicture {
+    let any_no_data = values.iter().any(|value| value.is_nan());
+    HeatmapPicture {
+        image: heatmap::render_heatmap(grid, values, overlay, meta),
+        map: heatmap::layout(grid, overlay, any_no_data).map,
+    }
+}
+
+/// Encodes an image as PNG and writes it atomically, as `write_landscape` does.
+pub fn write_png(path: &Path, image: &image::RgbImage) -> Result<(), OutputError> {
+    let folder = folder_of(path);
+    if !folder.is_dir() {
+        return Err(OutputError::MissingFolder { folder });
+    }
+    let encoded = heatmap::encode_png(image).map_err(|error| OutputError::Encode {
+        path: path.to_path_buf(),
+        message: error.to_string(),
+    })?;
+    write_atomically(path, |out| out.write_all(&encoded))
 }
 
 /// The folder a file path lives in (`.` for a bare file name).

@@ -1,14 +1,14 @@
-//! Drawing primitives for the heat map on an RGB image: filled rectangles, frames, thick line segments
-//! (Bresenham's algorithm, stamping a square brush at every step), and text in the embedded 5x7 font.
-//! Every primitive clips to a rectangle, so nothing drawn for a map feature spills into the legend and
-//! nothing can index outside the image.
+//! Drawing primitives on an RGB image for the heat map (public, so the planner draws its paths and plots
+//! with them too): filled rectangles, frames, thick line segments (Bresenham's algorithm, stamping a
+//! square brush at every step), and text in the embedded 5x7 font. Every primitive clips to a rectangle,
+//! so nothing drawn for a map feature spills into the legend and nothing can index outside the image.
 
 use super::font;
 use image::{Rgb, RgbImage};
 
 /// A rectangle in image pixels: `x..x + width`, `y..y + height`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) struct Rect {
+pub struct Rect {
     pub x: u32,
     pub y: u32,
     pub width: u32,
@@ -16,24 +16,24 @@ pub(super) struct Rect {
 }
 
 impl Rect {
-    pub(super) fn contains(&self, x: i64, y: i64) -> bool {
+    pub fn contains(&self, x: i64, y: i64) -> bool {
         x >= i64::from(self.x)
             && y >= i64::from(self.y)
             && x < i64::from(self.x) + i64::from(self.width)
             && y < i64::from(self.y) + i64::from(self.height)
     }
 
-    pub(super) fn right(&self) -> u32 {
+    pub fn right(&self) -> u32 {
         self.x + self.width
     }
 
-    pub(super) fn bottom(&self) -> u32 {
+    pub fn bottom(&self) -> u32 {
         self.y + self.height
     }
 }
 
 /// Sets one pixel if it lies in `clip` and in the image.
-pub(super) fn put(image: &mut RgbImage, clip: &Rect, x: i64, y: i64, colour: Rgb<u8>) {
+pub fn put(image: &mut RgbImage, clip: &Rect, x: i64, y: i64, colour: Rgb<u8>) {
     if !clip.contains(x, y) {
         return;
     }
@@ -46,7 +46,7 @@ pub(super) fn put(image: &mut RgbImage, clip: &Rect, x: i64, y: i64, colour: Rgb
 }
 
 /// The whole image as a clipping rectangle.
-pub(super) fn full(image: &RgbImage) -> Rect {
+pub fn full(image: &RgbImage) -> Rect {
     Rect {
         x: 0,
         y: 0,
@@ -55,7 +55,7 @@ pub(super) fn full(image: &RgbImage) -> Rect {
     }
 }
 
-pub(super) fn fill_rect(image: &mut RgbImage, rect: &Rect, colour: Rgb<u8>) {
+pub fn fill_rect(image: &mut RgbImage, rect: &Rect, colour: Rgb<u8>) {
     let clip = full(image);
     for y in rect.y..rect.bottom() {
         for x in rect.x..rect.right() {
@@ -65,7 +65,7 @@ pub(super) fn fill_rect(image: &mut RgbImage, rect: &Rect, colour: Rgb<u8>) {
 }
 
 /// A one-pixel frame just outside `rect`.
-pub(super) fn frame_rect(image: &mut RgbImage, rect: &Rect, colour: Rgb<u8>) {
+pub fn frame_rect(image: &mut RgbImage, rect: &Rect, colour: Rgb<u8>) {
     let clip = full(image);
     let left = i64::from(rect.x) - 1;
     let top = i64::from(rect.y) - 1;
@@ -82,7 +82,7 @@ pub(super) fn frame_rect(image: &mut RgbImage, rect: &Rect, colour: Rgb<u8>) {
 }
 
 /// A square of side `size` centred (to the pixel) on `(x, y)`, clipped.
-pub(super) fn stamp(image: &mut RgbImage, clip: &Rect, x: i64, y: i64, size: i64, colour: Rgb<u8>) {
+pub fn stamp(image: &mut RgbImage, clip: &Rect, x: i64, y: i64, size: i64, colour: Rgb<u8>) {
     let start = -(size / 2);
     for dy in start..start + size {
         for dx in start..start + size {
@@ -94,7 +94,7 @@ pub(super) fn stamp(image: &mut RgbImage, clip: &Rect, x: i64, y: i64, size: i64
 /// A segment between two points in image pixels, `thickness` pixels wide, clipped to `clip`.
 /// Endpoints far outside the image are first clamped so the walk stays short; a segment is at most a few
 /// thousand steps for the image sizes the heat map uses.
-pub(super) fn line(
+pub fn line(
     image: &mut RgbImage,
     clip: &Rect,
     from: [f64; 2],
@@ -174,14 +174,7 @@ fn clip_segment(clip: &Rect, from: [f64; 2], to: [f64; 2]) -> Option<([i64; 2], 
 
 /// Draws `text` with its top-left corner at `(x, y)`, each font pixel `scale` x `scale` image pixels;
 /// returns the width drawn.
-pub(super) fn text(
-    image: &mut RgbImage,
-    x: u32,
-    y: u32,
-    text: &str,
-    scale: u32,
-    colour: Rgb<u8>,
-) -> u32 {
+pub fn text(image: &mut RgbImage, x: u32, y: u32, text: &str, scale: u32, colour: Rgb<u8>) -> u32 {
     let clip = full(image);
     for (index, character) in text.chars().enumerate() {
         let glyph = font::glyph(character);
@@ -209,7 +202,7 @@ pub(super) fn text(
 }
 
 /// `text` cut to at most `max_width` pixels at `scale`, ending in `...` when it was cut.
-pub(super) fn fit_text(text: &str, scale: u32, max_width: u32) -> String {
+pub fn fit_text(text: &str, scale: u32, max_width: u32) -> String {
     if font::text_width(text, scale) <= max_width {
         return text.to_string();
     }
