@@ -8,10 +8,17 @@
 //! and seed; no HashMap order reaches output.
 
 pub mod astar;
+pub mod calibrate;
 pub mod error;
+pub mod experiment;
 pub mod explicit_graph;
+pub mod flight_log;
 pub mod graph;
+pub mod landscapes;
 pub mod output;
 pub mod path;
+pub mod picture;
+pub mod simulate;
+pub mod validate;
 
 pub use error::PlanError;

@@ -65,12 +65,11 @@ impl Path {
             let heading = heading.unwrap_or(0);
             let speed = graph.speeds.get(speed_idx).copied().unwrap_or(0.0);
             if idx > 0 {
-                let (previous_speed_idx, previous_cell) = graph.split(plan.states[idx - 1]);
+                let (_, previous_cell) = graph.split(plan.states[idx - 1]);
                 if previous_cell == cell {
                     cumulative_cost += graph.speed_change_cost();
                     time += graph.config.speed_change_time;
                 } else {
-                    let _ = previous_speed_idx;
                     cumulative_cost += graph.move_cost(speed_idx, heading, cell);
                     time += graph.move_length(heading) / speed;
                 }
