@@ -1,0 +1,67 @@
+//! `coco-plan experiment CONFIG.toml [--logs FOLDER] [--output FOLDER]`: the paper's flight experiment
+//! (`coco_plan::experiment`): plans with the baseline and with CoCo at every speed and in the
+//! dynamic-speed mode, flies each plan in simulation with recorded tracking errors, prints the table and
+//! writes it with the path pictures to the output folder.
+
+use crate::common::Failure;
+use coco_plan::experiment::{run as run_experiment, ExperimentConfig};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct ExperimentArgs {
+    /// The experiment config (TOML); its paths are relative to it.
+    #[arg(value_name = "CONFIG")]
+    config: PathBuf,
+    /// The flight-log folder instead of the config's `logs`.
+    #[arg(long, value_name = "FOLDER")]
+    logs: Option<PathBuf>,
+    /// The output folder instead of the config's `output`.
+    #[arg(long, value_name = "FOLDER")]
+    output: Option<PathBuf>,
+}
+
+pub fn run(args: &ExperimentArgs) -> u8 {
+    match run_inner(args) {
+        Ok(()) => 0,
+        Err(failure) => failure.report(),
+    }
+}
+
+fn run_inner(args: &ExperimentArgs) -> Result<(), Failure> {
+    let name = args.config.display().to_string();
+    let text = std::fs::read_to_string(&args.config)
+        .map_err(|error| Failure::usage(format!("cannot read '{name}': {error}")))?;
+    let mut config = ExperimentConfig::from_toml(&text, &name)?;
+    let folder = args
+        .config
+        .parent()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("."));
+    config.resolve(&folder);
+    if let Some(logs) = &args.logs {
+        config.logs = logs.clone();
+    }
+    if let Some(output) = &args.output {
+        config.output = output.clone();
+    }
+    if !config.logs.is_dir() {
+        return Err(Failure::usage(format!(
+            "the flight-log folder '{}' does not exist (give one with --logs)",
+            config.logs.display()
+        )));
+    }
+    let report = run_experiment(&config, None, &mut |line| eprintln!("{line}"))?;
+    println!("{}", report.table());
+    eprintln!(
+        "calibration: {}; recorded cruising errors: {}; wrote {}",
+        report.calibrator,
+        report
+            .n_recorded_errors
+            .iter()
+            .map(|(speed, count)| format!("{count} at {speed} m/s"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        config.output.join("table.txt").display()
+    );
+    Ok(())
+}
