@@ -23,8 +23,9 @@ mod programs;
 mod render_fuzz;
 mod repl;
 
-use coco_runtime::pipeline::{check_source, CheckConfig};
-use coco_runtime::render::render_text;
+use coco_compiler::FrontConfig;
+use coco_eval::render::render_text;
+use coco_grammar::{FileId, SourceMap};
 use libtest_mimic::{Arguments, Failed, Trial};
 use std::path::{Path, PathBuf};
 
@@ -74,6 +75,12 @@ fn main() {
             move || check().map_err(Failed::from),
         ));
     }
+    trials.push(Trial::test("architecture/light_core_crates", || {
+        light_core_crates().map_err(Failed::from)
+    }));
+    trials.push(Trial::test("architecture/one_front_end_path", || {
+        one_front_end_path().map_err(Failed::from)
+    }));
     trials.push(Trial::test("harness/render_never_panics", || {
         render_fuzz::render_never_panics().map_err(Failed::from)
     }));
@@ -98,12 +105,11 @@ fn display_name(path: &Path) -> String {
 /// A well-formed file: no syntax diagnostics, the expected tree, and a re-printing that parses back to it.
 fn parse_ok(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
-    let (source_file, diagnostics) = coco_grammar::parse(&source);
+    let (source_file, diagnostics) = coco_grammar::parse(FileId::default(), &source);
     if !diagnostics.is_empty() {
         return Err(render_text(
             &diagnostics,
-            &display_name(path),
-            &source,
+            &SourceMap::single(display_name(path), source),
             false,
         ));
     }
@@ -116,9 +122,13 @@ fn parse_ok(path: &Path) -> Result<(), String> {
     tree_file.assert_eq(&tree);
 
     let printed = coco_grammar::print::program(&source_file);
-    let (reparsed, diagnostics) = coco_grammar::parse(&printed);
+    let (reparsed, diagnostics) = coco_grammar::parse(FileId::default(), &printed);
     if !diagnostics.is_empty() {
-        let report = render_text(&diagnostics, "(re-printed)", &printed, false);
+        let report = render_text(
+            &diagnostics,
+            &SourceMap::single("(re-printed)", printed.clone()),
+            false,
+        );
         return Err(format!(
             "the re-printed program does not parse:\n{printed}\n{report}"
         ));
@@ -135,7 +145,7 @@ fn parse_ok(path: &Path) -> Result<(), String> {
 /// A file with syntax errors: exactly the expected syntax diagnostics.
 fn parse_err(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
-    let (_, diagnostics) = coco_grammar::parse(&source);
+    let (_, diagnostics) = coco_grammar::parse(FileId::default(), &source);
     if diagnostics.is_empty() {
         return Err(
             "the parser reported nothing for a file meant to have syntax errors".to_string(),
@@ -148,7 +158,7 @@ fn parse_err(path: &Path) -> Result<(), String> {
 fn diagnostics(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
     let name = display_name(path);
-    let diagnostics = check_source(&name, &source, &CheckConfig::default());
+    let diagnostics = check_source(&name, &source);
     expectations::match_expectations(&name, &source, &diagnostics)
 }
 
@@ -161,10 +171,110 @@ fn program_answers(path: &Path) -> Result<(), String> {
 fn checks_clean(path: &Path) -> Result<(), String> {
     let source = files::read(path)?;
     let name = display_name(path);
-    let diagnostics = check_source(&name, &source, &CheckConfig::default());
+    let diagnostics = check_source(&name, &source);
     if diagnostics.is_empty() {
         Ok(())
     } else {
-        Err(render_text(&diagnostics, &name, &source, false))
+        Err(render_text(
+            &diagnostics,
+            &SourceMap::single(name, source),
+            false,
+        ))
+    }
+}
+
+/// Every diagnostic of one file, through the compiler's driver (as `coco check` reports them).
+fn check_source(name: &str, source: &str) -> Vec<coco_grammar::Diagnostic> {
+    let sources = SourceMap::single(name, source);
+    coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics
+}
+
+/// Architecture invariant: only the compiler's driver parses and checks a program (the stdlib table parses
+/// its own embedded declarations; tests may parse). Any other caller of the parser or the checker in the
+/// compiler, the runtime or the CLI is a second front-end path.
+fn one_front_end_path() -> Result<(), String> {
+    let root = files::workspace_root();
+    let allowed = ["compiler/src/driver.rs", "compiler/src/stdlib.rs"];
+    let mut offenders = Vec::new();
+    let mut checked_any = false;
+    for folder in ["compiler/src", "runtime"] {
+        for path in rust_files_under(&root.join(folder)) {
+            let relative = display_name(&path);
+            let is_test = relative.ends_with("/tests.rs") || relative.contains("/tests/");
+            if allowed.contains(&relative.as_str()) || is_test {
+                continue;
+            }
+            let text = files::read(&path)?;
+            checked_any = true;
+            for (line_idx, line) in text.lines().enumerate() {
+                let calls_front_end = line.contains("coco_grammar::parse(")
+                    || line.contains("check::check(")
+                    || line.contains("check_with_builtins(");
+                if calls_front_end && !line.trim_start().starts_with("//") {
+                    offenders.push(format!("{relative}:{}: {}", line_idx + 1, line.trim()));
+                }
+            }
+        }
+    }
+    if offenders.is_empty() && checked_any {
+        Ok(())
+    } else {
+        Err(format!(
+            "a second front-end path (call coco_compiler::analyse instead):\n{}",
+            offenders.join("\n")
+        ))
+    }
+}
+
+/// Every `.rs` file below `dir`, sorted.
+fn rust_files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut found = files::files_with_extension(dir, "rs");
+    let mut folders: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .map(|entry| entry.path())
+                .filter(|path| path.is_dir())
+                .collect()
+        })
+        .unwrap_or_default();
+    folders.sort();
+    for folder in folders {
+        found.extend(rust_files_under(&folder));
+    }
+    found
+}
+
+/// Architecture invariant: the grammar, the compiler and the evaluator build without the heavy or
+/// front-end dependencies (the language server's types, the terminal, the doubt model's tensors, Python).
+fn light_core_crates() -> Result<(), String> {
+    let root = files::workspace_root();
+    let heavy = [
+        "lsp-types",
+        "lsp-server",
+        "rustyline",
+        "clap",
+        "candle-core",
+        "candle-nn",
+        "pyo3",
+    ];
+    let mut problems = Vec::new();
+    for manifest in [
+        "grammar/Cargo.toml",
+        "compiler/Cargo.toml",
+        "runtime/eval/Cargo.toml",
+    ] {
+        let text = files::read(&root.join(manifest))?;
+        for line in text.lines() {
+            let name = line.split(['.', '=', ' ']).next().unwrap_or("").trim();
+            if heavy.contains(&name) {
+                problems.push(format!("{manifest}: depends on `{name}`"));
+            }
+        }
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(problems.join("\n"))
     }
 }

@@ -1,5 +1,5 @@
 //! The ProbLog corpus: programs in `tests/programs/` whose answers ProbLog 2 computed, checked against
-//! exact inference (`coco_runtime::query`), and the circuit of each checked for its structural properties.
+//! exact inference (`coco_eval::query`), and the circuit of each checked for its structural properties.
 //!
 //! Every `tests/programs/*.pl` (or `*.coco`) has a sibling `.out` file written by
 //! `bench/problog_reference.py` (ProbLog 2 is the oracle; our own output is never blessed into a `.out`).
@@ -20,8 +20,8 @@
 //! expectations (`% error[E0103]`, see `expectations.rs`) matched against the check pipeline.
 
 use coco_compiler::inference::CompiledProgram;
-use coco_runtime::query::{self, Answer, QueryRequest};
-use coco_runtime::render::render_text;
+use coco_eval::query::{self, Answer, QueryRequest};
+use coco_eval::render::render_text;
 use std::path::{Path, PathBuf};
 
 /// How far a probability may be from ProbLog's.
@@ -92,14 +92,15 @@ enum Outcome {
 /// Compiles and answers the program; `Err` is a failure unrelated to the expectation (an unreadable file).
 fn run(path: &Path, name: &str) -> Result<(Outcome, Option<CompiledProgram>), String> {
     let text = crate::files::read(path)?;
-    let (compiled, diagnostics) = query::compile(&text, &QueryRequest::default())?;
+    let sources = coco_grammar::SourceMap::single(name, text);
+    let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
     let errors: Vec<_> = diagnostics
         .iter()
         .filter(|diagnostic| diagnostic.severity == coco_grammar::Severity::Error)
         .cloned()
         .collect();
     if let Some(first) = errors.first() {
-        let report = render_text(&errors, name, &text, false);
+        let report = render_text(&errors, &sources, false);
         return Ok((
             Outcome::Error(first.code.as_str().to_string(), report),
             None,

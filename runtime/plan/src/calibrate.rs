@@ -21,7 +21,7 @@
 use crate::error::PlanError;
 use crate::flight_log::ErrorLibrary;
 use crate::graph::{heading_of_class, N_HEADINGS};
-use coco_runtime::grid::Grid;
+use coco_eval::grid::Grid;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

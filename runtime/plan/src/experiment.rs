@@ -23,10 +23,10 @@ use crate::output::write_atomically;
 use crate::path::Path;
 use crate::picture::{overlay_of, path_picture};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
-use coco_runtime::grid::Grid;
-use coco_runtime::landscape_output::{write_png, LandscapeMeta};
-use coco_runtime::map::{self, MapConfig};
-use coco_runtime::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
+use coco_eval::grid::Grid;
+use coco_eval::landscape_output::{write_png, LandscapeMeta};
+use coco_eval::map::{self, MapConfig};
+use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use serde::Deserialize;
 use std::path::{Path as FilePath, PathBuf};
 

@@ -25,7 +25,7 @@
 //! cost of any path to the goal, so A* with it is exact.
 
 use crate::error::PlanError;
-use coco_runtime::grid::Grid;
+use coco_eval::grid::Grid;
 
 /// The 8 moves `(dx, dy)` in cells, indexed by heading class: 0 = east, then counter-clockwise.
 pub const MOVES: [(i64, i64); 8] = [

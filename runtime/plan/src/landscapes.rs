@@ -2,17 +2,17 @@
 //!
 //! The speed enters the constitution through its perception: a template clause with the placeholder
 //! `{v}`, e.g. `velocity(z) ~ normal({v}, 0.05).`, is filled in with each speed and replaces the file's
-//! clauses of the same head (the `--set` mechanism of `coco eval`, `coco_runtime::landscape::prepare`).
+//! clauses of the same head (the `--set` mechanism of `coco eval`, `coco_eval::landscape::prepare`).
 //! The program is compiled once per speed; the StaR Map of the relations it reads is sampled once and
 //! shared by all speeds (the relations do not depend on the speed). [`point_compliance`] evaluates the
 //! same program at one arbitrary point: a StaR Map of a single cell centred on the point, with the same
 //! seed, so at a cell centre it gives the value the grid landscape has there.
 
 use crate::error::PlanError;
-use coco_runtime::grid::Grid;
-use coco_runtime::landscape::{self, EvalRequest, Prepared};
-use coco_runtime::map::{Map, MapConfig};
-use coco_runtime::starmap::{self, SampleConfig, StarMap};
+use coco_eval::grid::Grid;
+use coco_eval::landscape::{self, Prepared};
+use coco_eval::map::{Map, MapConfig};
+use coco_eval::starmap::{self, SampleConfig, StarMap};
 
 /// The default perception template: the measured speed as a narrow normal around the commanded one.
 pub const DEFAULT_PERCEPTION: &str = "velocity(z) ~ normal({v}, 0.05).";
@@ -41,23 +41,19 @@ pub fn prepare_for_speed(
     speed: f64,
     query: Option<&str>,
 ) -> Result<Prepared, PlanError> {
-    let request = EvalRequest {
-        query: query.map(str::to_string),
-        set_clauses: vec![perception_clause(template, speed)?],
+    let flags = coco_compiler::Flags {
+        set: vec![perception_clause(template, speed)?],
+        queries: query.map(str::to_string).into_iter().collect(),
         evidence: Vec::new(),
     };
-    let preparation = landscape::prepare(&constitution.text, &request)
-        .map_err(|message| PlanError::Input(format!("{}: {message}", constitution.file_name)))?;
-    let has_errors = preparation
-        .diagnostics
-        .iter()
-        .any(|diagnostic| diagnostic.is_error());
-    match preparation.prepared {
+    let sources = coco_compiler::flag_sources(&constitution.file_name, &constitution.text, &flags);
+    let (prepared, diagnostics) = landscape::prepare(&sources);
+    let has_errors = diagnostics.iter().any(|diagnostic| diagnostic.is_error());
+    match prepared {
         Some(prepared) if !has_errors => Ok(prepared),
-        _ => Err(PlanError::Input(coco_runtime::render::render_text(
-            &preparation.diagnostics,
-            &constitution.file_name,
-            &preparation.text,
+        _ => Err(PlanError::Input(coco_eval::render::render_text(
+            &diagnostics,
+            &sources,
             false,
         ))),
     }

@@ -1,5 +1,5 @@
 //! Pictures of paths and tracks, drawn on the landscape heat map of `coco eval`
-//! (`coco_runtime::landscape_output::render_heatmap_picture`) with its public canvas primitives.
+//! (`coco_eval::landscape_output::render_heatmap_picture`) with its public canvas primitives.
 //!
 //! A path picture is the heat map of one landscape with the map's features, each path drawn on top as a
 //! 3-pixel line whose colour says the commanded speed of the segment (one colour per speed of the speed
@@ -9,12 +9,10 @@
 //! over time in a frame from 0 to 1, the threshold as a red line, and time ticks in seconds.
 
 use crate::path::Path;
-use coco_runtime::grid::Grid;
-use coco_runtime::landscape_output::canvas::{self, Rect};
-use coco_runtime::landscape_output::{
-    render_heatmap_picture, LandscapeMeta, Overlay, OverlayShape,
-};
-use coco_runtime::map::{Map, Part};
+use coco_eval::grid::Grid;
+use coco_eval::landscape_output::canvas::{self, Rect};
+use coco_eval::landscape_output::{render_heatmap_picture, LandscapeMeta, Overlay, OverlayShape};
+use coco_eval::map::{Map, Part};
 use image::{Rgb, RgbImage};
 
 const SPEED_COLOURS: [Rgb<u8>; 6] = [

@@ -23,7 +23,7 @@
 use crate::error::PlanError;
 use crate::flight_log::{ErrorLibrary, SpeedErrors};
 use crate::path::Path;
-use coco_runtime::map::{Map, Part};
+use coco_eval::map::{Map, Part};
 use parry2d_f64::math::Vector;
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::Polyline;

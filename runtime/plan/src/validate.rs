@@ -18,8 +18,8 @@
 
 use crate::error::PlanError;
 use crate::landscapes::{point_compliance, prepare_for_speed, Constitution, LandscapeSource};
-use coco_runtime::grid::Grid;
-use coco_runtime::landscape::Prepared;
+use coco_eval::grid::Grid;
+use coco_eval::landscape::Prepared;
 use std::collections::BTreeMap;
 
 /// One row of a track.

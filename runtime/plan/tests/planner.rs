@@ -3,12 +3,12 @@
 //! the known shortest time on an open grid, and forbidden cells against the path.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use coco_eval::grid::Grid;
 use coco_plan::astar::{astar, search, Guidance};
 use coco_plan::error::{Endpoint, PlanError};
 use coco_plan::explicit_graph;
 use coco_plan::graph::{Landscapes, PlanConfig, PlanGraph, N_HEADINGS};
 use coco_plan::path::Path;
-use coco_runtime::grid::Grid;
 use proptest::prelude::*;
 
 /// A landscape from a seed: a mix of safe cells, risky cells and walls.

@@ -1,0 +1,101 @@
+//! `coco compile FILE -o OUT` writes the compiled program (`coco-program 1`: queries, evidence, inputs and
+//! the `coco-circuit 1` circuit), and `coco emit --stage ground|circuit FILE` prints a stage's stable text
+//! dump on stdout (the expected output of the compiler's data tests).
+
+use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::output::{write, write_line, Outcome, Stream};
+use coco_compiler::inference::CompiledProgram;
+use coco_compiler::Flags;
+use coco_eval::atomic::write_file_atomically;
+use coco_eval::query::{self, QueryRequest};
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct CompileArgs {
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// Where to write the compiled program.
+    #[arg(short = 'o', long = "output", value_name = "OUT")]
+    output: PathBuf,
+    /// A query atom; replaces the file's `query/1` directives. Repeatable.
+    #[arg(long = "query", value_name = "ATOM")]
+    queries: Vec<String>,
+    /// Evidence `ATOM=true|false`. Repeatable.
+    #[arg(long = "evidence", value_name = "ATOM=BOOL")]
+    evidence: Vec<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EmitArgs {
+    /// Which stage to print.
+    #[arg(long, value_enum)]
+    stage: Stage,
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// A query atom; replaces the file's `query/1` directives. Repeatable.
+    #[arg(long = "query", value_name = "ATOM")]
+    queries: Vec<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Stage {
+    Ground,
+    Circuit,
+}
+
+/// Reads, checks and compiles, showing the diagnostics; `Ok(None)` when the program has errors.
+fn compile(
+    file: &std::path::Path,
+    queries: &[String],
+    evidence: &[String],
+) -> Result<Option<CompiledProgram>, Failure> {
+    let flags = Flags {
+        queries: queries.to_vec(),
+        evidence: parse_all_evidence(evidence)?,
+        ..Flags::default()
+    };
+    let sources = read_program(file, &flags)?;
+    let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
+    show_diagnostics(&diagnostics, &sources);
+    Ok(compiled)
+}
+
+pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
+    let Some(compiled) = compile(&args.file, &args.queries, &args.evidence)? else {
+        return Ok(Outcome::InputErrors);
+    };
+    if compiled.samples.is_some() {
+        return Err(Failure::input(
+            "this program needs Monte Carlo draws (warning W0404), which the circuit file cannot hold yet",
+        ));
+    }
+    write_file_atomically(&args.output, compiled.to_text().as_bytes()).map_err(|reason| {
+        Failure::usage(format!(
+            "cannot write '{}': {reason}",
+            args.output.display()
+        ))
+    })?;
+    write_line(
+        Stream::Stderr,
+        &format!(
+            "compiled {} queries into {} circuit nodes ({} edges): {}",
+            compiled.queries.len(),
+            compiled.circuit.n_nodes(),
+            compiled.circuit.n_edges(),
+            args.output.display()
+        ),
+    );
+    Ok(Outcome::Success)
+}
+
+pub fn run_emit(args: &EmitArgs) -> Result<Outcome, Failure> {
+    let Some(compiled) = compile(&args.file, &args.queries, &[])? else {
+        return Ok(Outcome::InputErrors);
+    };
+    let text = match args.stage {
+        Stage::Ground => compiled.ground_text.clone(),
+        Stage::Circuit => compiled.circuit.dump(),
+    };
+    write(Stream::Stdout, &text);
+    Ok(Outcome::Success)
+}

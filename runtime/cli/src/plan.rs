@@ -1,0 +1,230 @@
+//! `coco plan FILE --map MAP --from X,Y --to X,Y [--speeds 0.2,0.5,1.0] [--fixed-speed V]
+//! [--perception CLAUSE] [--alpha A] [--beta B] [--min-compliance P] -o path.csv [--geojson F] [--png F]`:
+//! one landscape per speed (the perception template filled with each speed), A* over (x, y, v)
+//! (`coco_plan`), the path as CSV, GeoJSON and PNG. Without a doubt model the landscapes are used as
+//! they are; the summary on stderr gives cost, length, time, the lowest compliance and the timings.
+
+use crate::common::Failure;
+use crate::output::{write_line, Outcome, Stream};
+use crate::starmap::{grid_for, load_map, MapArgs};
+use coco_eval::landscape_output::{write_png, LandscapeMeta};
+use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
+use coco_plan::astar::astar;
+use coco_plan::graph::{Landscapes, PlanConfig, PlanGraph};
+use coco_plan::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT_PERCEPTION};
+use coco_plan::path::Path;
+use coco_plan::picture::{overlay_of, path_picture};
+use coco_plan::PlanError;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// The constitution (`.coco`).
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// The map: `.geojson`/`.json`, or a `.csv` of detected boxes (with --map-config).
+    #[arg(long, value_name = "MAP")]
+    map: PathBuf,
+    #[command(flatten)]
+    map_args: MapArgs,
+    /// Start `X,Y` in metres.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    from: String,
+    /// Goal `X,Y` in metres.
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    to: String,
+    /// The speeds the planner may choose from per segment, m/s.
+    #[arg(long, value_name = "V,...", default_value = "0.2,0.5,1.0")]
+    speeds: String,
+    /// Fly at this one speed instead of choosing per segment.
+    #[arg(long, value_name = "V")]
+    fixed_speed: Option<f64>,
+    /// The perception clause per speed, `{v}` standing for the speed.
+    #[arg(long, value_name = "CLAUSE", default_value = DEFAULT_PERCEPTION)]
+    perception: String,
+    /// The query, its first argument the location (default: the file's query or constitution(X, z)).
+    #[arg(long, value_name = "ATOM")]
+    query: Option<String>,
+    /// Weight of -ln P (0: time only).
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
+    alpha: f64,
+    /// Weight of the travel time.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    beta: f64,
+    /// Weight of the energy term length * v^2.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    energy: f64,
+    /// Cells whose compliance is below this at every heading are forbidden.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    min_compliance: f64,
+    /// The path as CSV: x,y,v,heading,p,cost,time.
+    #[arg(short, long, value_name = "path.csv")]
+    output: PathBuf,
+    /// Also write the path as a GeoJSON LineString with the speeds as properties.
+    #[arg(long, value_name = "FILE")]
+    geojson: Option<PathBuf>,
+    /// Also draw the path on the landscape of the fastest speed as PNG.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+}
+
+/// A planner error as a failure: the input's fault (exit 1) or an IO problem (exit 2).
+pub fn plan_failure(error: PlanError) -> Failure {
+    if error.is_input_problem() {
+        Failure::input(error.to_string().trim_end())
+    } else {
+        Failure::usage(error.to_string())
+    }
+}
+
+/// Reads the constitution.
+pub fn read_constitution(path: &std::path::Path) -> Result<Constitution, Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|error| Failure::usage(format!("cannot read '{}': {error}", path.display())))?;
+    Ok(Constitution {
+        file_name: path.display().to_string(),
+        text,
+    })
+}
+
+/// The file name without its folders, for picture titles.
+pub fn file_title(path: &std::path::Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |name| name.to_string_lossy().into_owned(),
+    )
+}
+
+/// Parses `X,Y` (negative numbers allowed) for the flag `flag`.
+fn parse_point(text: &str, flag: &str) -> Result<[f64; 2], Failure> {
+    let numbers: Vec<Option<f64>> = text
+        .split(',')
+        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match numbers.as_slice() {
+        [Some(x), Some(y)] => Ok([*x, *y]),
+        _ => Err(Failure::usage(format!(
+            "{flag} `{text}` is not a point X,Y in metres, e.g. 0.3,1.4"
+        ))),
+    }
+}
+
+/// Parses a comma-separated list of positive speeds for the flag `flag`.
+pub fn parse_speeds(text: &str, flag: &str) -> Result<Vec<f64>, Failure> {
+    let speeds: Result<Vec<f64>, _> = text.split(',').map(|part| part.trim().parse()).collect();
+    match speeds {
+        Ok(speeds) if speeds.iter().all(|v: &f64| v.is_finite() && *v > 0.0) => Ok(speeds),
+        _ => Err(Failure::usage(format!(
+            "{flag} `{text}` is not a list of positive speeds in m/s, e.g. 0.2,0.5,1.0"
+        ))),
+    }
+}
+
+pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
+    let started = Instant::now();
+    let start = parse_point(&args.from, "--from")?;
+    let goal = parse_point(&args.to, "--to")?;
+    let speeds = match args.fixed_speed {
+        Some(speed) if speed.is_finite() && speed > 0.0 => vec![speed],
+        Some(speed) => {
+            return Err(Failure::usage(format!(
+                "--fixed-speed {speed} is not a positive speed in m/s"
+            )))
+        }
+        None => parse_speeds(&args.speeds, "--speeds")?,
+    };
+    let config = PlanConfig {
+        alpha: args.alpha,
+        beta: args.beta,
+        energy_weight: args.energy,
+        min_compliance: args.min_compliance,
+        ..PlanConfig::default()
+    };
+    config
+        .validate()
+        .map_err(|error| Failure::usage(error.to_string()))?;
+    let constitution = read_constitution(&args.file)?;
+    let (map, map_config) = load_map(&args.map, &args.map_args)?;
+    let grid = grid_for(&map, &args.map_args)?;
+    let source = LandscapeSource {
+        map: &map,
+        map_config: &map_config,
+        grid: &grid,
+        sample_config: SampleConfig {
+            n_samples: args.map_args.samples.max(1),
+            seed: args.map_args.seed,
+        },
+        min_sigma: DEFAULT_MIN_SIGMA,
+    };
+    let landscapes = speed_landscapes(
+        &constitution,
+        &args.perception,
+        &speeds,
+        args.query.as_deref(),
+        &source,
+    )
+    .map_err(plan_failure)?;
+    let evaluated = Instant::now();
+    let graph = PlanGraph::new(
+        grid.clone(),
+        speeds.clone(),
+        Landscapes::per_speed(landscapes.values.clone()),
+        config,
+    )
+    .map_err(plan_failure)?;
+    let plan = astar(&graph, start, goal).map_err(plan_failure)?;
+    let planned = Instant::now();
+    let path = Path::from_plan(&graph, &plan);
+    path.write_csv(&args.output).map_err(plan_failure)?;
+    if let Some(file) = &args.geojson {
+        path.write_geojson(file).map_err(plan_failure)?;
+    }
+    if let Some(file) = &args.png {
+        let fastest = speeds
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map_or(0, |(idx, _)| idx);
+        let top = speeds.get(fastest).copied().unwrap_or(0.0);
+        let meta = LandscapeMeta {
+            title: format!("{}: path", file_title(&args.file)),
+            query: format!(
+                "landscape at {top} m/s; cost {:.3}, {:.2} m, {:.1} s",
+                path.cost,
+                path.length(),
+                path.duration()
+            ),
+        };
+        let landscape = landscapes
+            .values
+            .get(fastest)
+            .map_or(&[][..], Vec::as_slice);
+        let image = path_picture(
+            &grid,
+            landscape,
+            &overlay_of(&map),
+            &meta,
+            &[&path],
+            &speeds,
+        );
+        write_png(file, &image).map_err(|error| Failure::usage(error.to_string()))?;
+    }
+    write_line(
+        Stream::Stderr,
+        &format!(
+            "wrote {}: {} waypoints, cost {:.4}, {:.3} m, {:.2} s, lowest P {:.4}; landscapes {:.3} s, plan {:.3} s ({} states expanded), total {:.3} s",
+            args.output.display(),
+            path.waypoints.len(),
+            path.cost,
+            path.length(),
+            path.duration(),
+            path.min_compliance(),
+            (evaluated - started).as_secs_f64(),
+            (planned - evaluated).as_secs_f64(),
+            plan.expanded,
+            started.elapsed().as_secs_f64()
+        ),
+    );
+    Ok(Outcome::Success)
+}

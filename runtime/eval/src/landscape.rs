@@ -1,0 +1,289 @@
+//! Compliance landscapes: a constitution evaluated over every cell of a StaR Map (`coco eval`).
+//!
+//! [`prepare`] runs the compiler's driver on the sources (the file and its `--set`, `--query` and
+//! `--evidence` values, each a source of its own) with `constitution/2` required, and compiles the checked
+//! program once for one query whose first argument is the location. A variable there
+//! (`constitution(X, z)`, the default) is replaced by the atom [`CELL_ATOM`], which then stands for "the
+//! grid cell being evaluated"; an atom there is used as that cell atom. Every per-cell input of the circuit
+//! must read a StaR Map relation (`over/2`, `distance/2`, `depth/2`) at the cell atom; the relations the
+//! program reads are the only ones the StaR Map needs to compute ([`Prepared::keys`]).
+//!
+//! [`evaluate`] fills one input column per circuit input from the StaR Map (an over-probability, a
+//! distance mean, a floored distance sigma), evaluates the circuit in batch over all cells, and divides by
+//! the evidence per cell.
+
+use crate::batch::{self, InputTable};
+use crate::starmap::{RelationKey, StarMap};
+use coco_compiler::circuit::Tape;
+use coco_compiler::driver::sort_diagnostics;
+use coco_compiler::ground::InputStat;
+use coco_compiler::inference::{CompiledProgram, InferenceConfig};
+use coco_compiler::{Checked, FrontConfig};
+use coco_grammar::ast::{self, TermKind};
+use coco_grammar::diagnostic::has_errors;
+use coco_grammar::{Code, Diagnostic, FileId, SourceMap, Span};
+use std::collections::BTreeSet;
+
+/// The atom that stands for the evaluated cell when the query's location is a variable.
+pub const CELL_ATOM: &str = "x";
+
+/// The query used when neither `--query` nor a `query/1` directive of the file names one.
+pub const DEFAULT_QUERY: &str = "constitution(X, z)";
+
+/// A program compiled for a landscape.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    pub compiled: CompiledProgram,
+    /// The ground query as printed: `constitution(x,z)`.
+    pub query: String,
+    /// The StaR Map relations the circuit reads, sorted.
+    pub keys: Vec<RelationKey>,
+}
+
+/// Analyses the sources through the driver (constitution required), chooses the query, and compiles it
+/// once. The program is `None` when a diagnostic is an error; a query or map read that a landscape
+/// cannot evaluate is a diagnostic too (E0409, E0410).
+pub fn prepare(sources: &SourceMap) -> (Option<Prepared>, Vec<Diagnostic>) {
+    let config = FrontConfig {
+        require_constitution: true,
+    };
+    let (checked, mut diagnostics) = coco_compiler::analyse(sources, &config).into_checked();
+    let Some(checked) = checked else {
+        return (None, diagnostics);
+    };
+    let (query, cell_atom) = match choose_query(&checked) {
+        Ok(chosen) => chosen,
+        Err(diagnostic) => {
+            diagnostics.push(*diagnostic);
+            return (None, diagnostics);
+        }
+    };
+    let query_span = query.span;
+    let config = InferenceConfig {
+        queries: vec![query],
+        ..InferenceConfig::default()
+    };
+    let (compiled, compile_diagnostics) = crate::query::compile_with_large_stack(&checked, &config);
+    diagnostics.extend(compile_diagnostics);
+    sort_diagnostics(&mut diagnostics);
+    let Some(compiled) = compiled.filter(|_| !has_errors(&diagnostics)) else {
+        return (None, diagnostics);
+    };
+    let query = match compiled.queries.as_slice() {
+        [query] => query.text.clone(),
+        many => {
+            let texts: Vec<&str> = many.iter().map(|q| q.text.as_str()).collect();
+            let message = match many {
+                [] => "the query has no instance to evaluate".to_string(),
+                _ => format!(
+                    "the query has {} instances ({}); a landscape needs one",
+                    many.len(),
+                    texts.join(", ")
+                ),
+            };
+            diagnostics.push(
+                Diagnostic::new(Code::LandscapeQuery, query_span, message)
+                    .with_label("this query")
+                    .with_help("make it ground with --query, e.g. --query 'constitution(X, z)'"),
+            );
+            return (None, diagnostics);
+        }
+    };
+    match relation_keys(&compiled, &cell_atom, query_span) {
+        Ok(keys) => (
+            Some(Prepared {
+                compiled,
+                query,
+                keys,
+            }),
+            diagnostics,
+        ),
+        Err(diagnostic) => {
+            diagnostics.push(*diagnostic);
+            (None, diagnostics)
+        }
+    }
+}
+
+/// The query term with its location replaced by the cell atom, and that atom: the program's single query
+/// (after `--query`), else [`DEFAULT_QUERY`].
+fn choose_query(checked: &Checked) -> Result<(ast::Term, String), Box<Diagnostic>> {
+    let queries: Vec<&ast::Query> = checked.queries().collect();
+    let mut query = match queries.as_slice() {
+        [] => {
+            let (atom, _) = coco_grammar::parse_atom(FileId::default(), DEFAULT_QUERY);
+            let mut atom = atom.ok_or_else(|| internal("the default query does not parse"))?;
+            // The default query is written nowhere: it has no place in the file.
+            set_spans(&mut atom, Span::default());
+            atom
+        }
+        [query] => query.atom.clone(),
+        [_, second, ..] => {
+            return Err(Box::new(
+                Diagnostic::new(
+                    Code::LandscapeQuery,
+                    second.span,
+                    format!(
+                        "the program has {} queries; a landscape evaluates one",
+                        queries.len()
+                    ),
+                )
+                .with_label("a second query")
+                .with_help("choose the one to evaluate with --query"),
+            ))
+        }
+    };
+    let cell_atom = match query.args().first().map(|arg| &arg.kind) {
+        Some(TermKind::Var(name)) => {
+            let name = name.clone();
+            substitute_var(&mut query, &name, CELL_ATOM);
+            CELL_ATOM.to_string()
+        }
+        Some(TermKind::Atom(atom)) => atom.clone(),
+        _ => {
+            return Err(Box::new(
+                Diagnostic::new(
+                    Code::LandscapeQuery,
+                    query.span,
+                    format!(
+                        "the query `{}` has no location as its first argument",
+                        coco_grammar::print::term(&query)
+                    ),
+                )
+                .with_label("a landscape query")
+                .with_help("the first argument is the location: a variable such as X, or an atom"),
+            ))
+        }
+    };
+    Ok((query, cell_atom))
+}
+
+fn internal(what: &str) -> Box<Diagnostic> {
+    Box::new(Diagnostic::new(
+        Code::Internal,
+        Span::default(),
+        format!("internal error: {what}, please report"),
+    ))
+}
+
+fn set_spans(term: &mut ast::Term, span: Span) {
+    term.span = span;
+    match &mut term.kind {
+        TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => {
+            args.iter_mut().for_each(|arg| set_spans(arg, span))
+        }
+        TermKind::List(items, Some(tail)) => {
+            items.iter_mut().for_each(|item| set_spans(item, span));
+            set_spans(tail, span);
+        }
+        TermKind::BinOp(_, lhs, rhs) => {
+            set_spans(lhs, span);
+            set_spans(rhs, span);
+        }
+        TermKind::Neg(inner) => set_spans(inner, span),
+        _ => {}
+    }
+}
+
+fn substitute_var(term: &mut ast::Term, name: &str, atom: &str) {
+    match &mut term.kind {
+        TermKind::Var(var) if var == name => term.kind = TermKind::Atom(atom.to_string()),
+        TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => args
+            .iter_mut()
+            .for_each(|arg| substitute_var(arg, name, atom)),
+        TermKind::List(items, Some(tail)) => {
+            items
+                .iter_mut()
+                .for_each(|item| substitute_var(item, name, atom));
+            substitute_var(tail, name, atom);
+        }
+        TermKind::BinOp(_, lhs, rhs) => {
+            substitute_var(lhs, name, atom);
+            substitute_var(rhs, name, atom);
+        }
+        TermKind::Neg(inner) => substitute_var(inner, name, atom),
+        _ => {}
+    }
+}
+
+/// The relations the circuit reads; an input at another location than the cell, or of a relation that
+/// no StaR Map computes, is E0409 (at the query: the ground program keeps no span per input).
+fn relation_keys(
+    compiled: &CompiledProgram,
+    cell_atom: &str,
+    query_span: Span,
+) -> Result<Vec<RelationKey>, Box<Diagnostic>> {
+    let misplaced = |message: String| {
+        Box::new(
+            Diagnostic::new(Code::MapInputMisplaced, query_span, message)
+                .with_label("evaluating this query")
+                .with_help("read the map at the location the rule is about, e.g. `over(X, red)`"),
+        )
+    };
+    let mut keys = BTreeSet::new();
+    for input in &compiled.inputs {
+        let call = format!("{}({})", input.relation.name(), input.args.join(", "));
+        let [location, tag] = input.args.as_slice() else {
+            return Err(misplaced(format!("`{call}` needs a location and a tag")));
+        };
+        if location != cell_atom {
+            return Err(misplaced(format!(
+                "`{call}` reads the map at `{location}`, but a landscape is evaluated at the cell `{cell_atom}`"
+            )));
+        }
+        keys.insert(RelationKey {
+            relation: input.relation,
+            tag: tag.clone(),
+        });
+    }
+    Ok(keys.into_iter().collect())
+}
+
+/// The keys of `prepared` that the map has no feature for (their relation is then 0 / far everywhere).
+pub fn missing_tags(prepared: &Prepared, map_tags: &BTreeSet<String>) -> Vec<RelationKey> {
+    prepared
+        .keys
+        .iter()
+        .filter(|key| !map_tags.contains(&key.tag))
+        .cloned()
+        .collect()
+}
+
+/// `P(query | evidence)` in every cell of the StaR Map; NaN where the evidence has probability 0.
+pub fn evaluate(
+    prepared: &Prepared,
+    star_map: &StarMap,
+    min_sigma: f64,
+) -> Result<Vec<f64>, String> {
+    let n_cells = star_map.grid.n_cells();
+    let mut columns = Vec::with_capacity(prepared.compiled.inputs.len());
+    for input in &prepared.compiled.inputs {
+        let key = RelationKey {
+            relation: input.relation,
+            tag: input.args.get(1).cloned().unwrap_or_default(),
+        };
+        let layer = star_map.layer(&key).ok_or_else(|| {
+            format!("the StaR Map has no layer for `{key}`; build it for this program")
+        })?;
+        columns.push(match input.stat {
+            InputStat::Probability | InputStat::Mean => layer.mean.clone(),
+            InputStat::Sigma => layer.sigma(min_sigma),
+        });
+    }
+    let table = InputTable::new(n_cells, columns).map_err(|error| error.to_string())?;
+    let tape = Tape::new(&prepared.compiled.circuit);
+    let roots = batch::evaluate_batch(&tape, &table).map_err(|error| error.to_string())?;
+    let mut root_values = vec![0.0; roots.len()];
+    let mut values = Vec::with_capacity(n_cells);
+    for cell in 0..n_cells {
+        for (value, root) in root_values.iter_mut().zip(&roots) {
+            *value = root.get(cell).copied().unwrap_or(f64::NAN);
+        }
+        let probability = prepared.compiled.probabilities(&root_values);
+        values.push(probability.first().copied().unwrap_or(f64::NAN));
+    }
+    Ok(values)
+}
+
+#[cfg(test)]
+mod tests;
