@@ -255,3 +255,43 @@ fn dynamic_speed_slows_over_a_slow_zone() {
     assert_eq!(speed_at(1.55), 0.2);
     assert_eq!(speed_at(2.55), 1.0);
 }
+
+/// The CSV and GeoJSON writers carry every waypoint with its speed, and are written atomically.
+#[test]
+fn paths_round_trip_through_csv_and_geojson() {
+    let grid = Grid::new([0.0, 0.0, 1.0, 0.5], 10, 5).unwrap();
+    let graph = PlanGraph::new(
+        grid,
+        vec![0.5, 1.0],
+        Landscapes::per_speed(vec![vec![0.9; 50], vec![0.8; 50]]),
+        PlanConfig::default(),
+    )
+    .unwrap();
+    let path = Path::from_plan(&graph, &astar(&graph, [0.05, 0.05], [0.95, 0.45]).unwrap());
+    let csv = path.to_csv();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("x,y,v,heading,p,cost,time"));
+    assert_eq!(lines.count(), path.waypoints.len());
+    let geojson: serde_json::Value = serde_json::from_str(&path.to_geojson()).unwrap();
+    let feature = &geojson["features"][0];
+    assert_eq!(feature["geometry"]["type"], "LineString");
+    let coordinates = feature["geometry"]["coordinates"].as_array().unwrap();
+    assert_eq!(coordinates.len(), path.waypoints.len());
+    let speeds = feature["properties"]["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), path.waypoints.len());
+    assert_eq!(speeds[0].as_f64(), Some(path.waypoints[0].speed));
+    let folder = std::env::temp_dir().join(format!("coco-plan-writers-{}", std::process::id()));
+    std::fs::create_dir_all(&folder).unwrap();
+    path.write_csv(&folder.join("path.csv")).unwrap();
+    path.write_geojson(&folder.join("path.geojson")).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(folder.join("path.csv")).unwrap(),
+        csv
+    );
+    assert_eq!(std::fs::read_dir(&folder).unwrap().count(), 2);
+    let missing = path
+        .write_csv(&folder.join("no-such-folder/path.csv"))
+        .unwrap_err();
+    assert!(missing.to_string().contains("does not exist"), "{missing}");
+    std::fs::remove_dir_all(folder).unwrap();
+}
