@@ -1,7 +1,8 @@
 //! The `coco` command: a thin dispatcher from the command line (clap derive) to one module per subcommand.
 //!
 //! Exit codes are the same for every subcommand: 0 when the job succeeded, 1 when the input has errors (or
-//! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2).
+//! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2),
+//! and 3 from `coco validate --threshold T` when compliance dropped below T along the track.
 //! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
 
 mod check;
