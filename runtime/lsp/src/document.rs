@@ -9,8 +9,8 @@
 //! `note:` lines appended), and secondary labels as related information.
 
 use super::position::PositionIndex;
-use coco_compiler::check::Symbols;
 use coco_compiler::FrontConfig;
+use coco_compiler::Symbols;
 use coco_grammar::{ast, Diagnostic, Severity, SourceMap};
 use lsp_types::{
     DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString, Position, Range,
@@ -143,21 +143,20 @@ mod tests {
     }
 
     #[test]
-    fn a_syntax_error_hides_checker_diagnostics_but_keeps_symbols() -> Result<(), String> {
-        let document = document("a.\nb :- a(.\nc :- a.\nquery(c).\n")?;
+    fn a_syntax_error_hides_no_other_problem_and_keeps_symbols() -> Result<(), String> {
+        // `b`'s clause does not parse; `c :- b` must not call `b` unknown, but `nope` is.
+        let document = document("a.\nb :- a(.\nc :- a, b.\nd :- nope.\nquery(c).\nquery(d).\n")?;
         let codes: Vec<&str> = document
             .diagnostics
             .iter()
             .map(|diagnostic| diagnostic.code.as_str())
             .collect();
-        assert!(
-            !codes.is_empty() && codes.iter().all(|code| code.starts_with("E00")),
-            "{codes:?}"
-        );
+        assert_eq!(codes, ["E0010", "E0101"]);
+        assert!(document.diagnostics[1].message.contains("nope"));
         assert!(document
             .symbols
             .predicates
-            .contains_key(&coco_compiler::check::PredicateKey::new("c", 0)));
+            .contains_key(&coco_compiler::PredicateKey::new("c", 0)));
         Ok(())
     }
 
