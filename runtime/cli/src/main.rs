@@ -1,19 +1,23 @@
 //! The `coco` command: a thin dispatcher from the command line (clap derive) to one module per subcommand.
 //!
 //! Exit codes are the same for every subcommand: 0 when the job succeeded, 1 when the input has errors (or
-//! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2).
+//! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2),
+//! and 3 from `coco validate --threshold T` when compliance dropped below T along the track.
 //! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
 
 mod check;
 mod common;
 mod compile;
 mod eval;
+mod experiment;
 mod explain;
 mod lsp;
 mod output;
+mod plan;
 mod query;
 mod repl;
 mod starmap;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -46,6 +50,12 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
     Starmap(starmap::StarmapArgs),
+    /// Plan a path over (x, y, v) through the constitution's landscapes (A*), as CSV/GeoJSON/PNG.
+    Plan(plan::PlanArgs),
+    /// The instantaneous compliance P(C_t) along a flown or planned track (exit 3 below --threshold).
+    Validate(validate::ValidateArgs),
+    /// The paper's flight experiment from a TOML config: plans, simulated flights, the crash table.
+    Experiment(experiment::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +70,9 @@ fn main() -> ExitCode {
         Command::Eval(args) => eval::run(&args),
         Command::Explain(args) => explain::run(&args),
         Command::Starmap(args) => starmap::run(&args),
+        Command::Plan(args) => plan::run(&args),
+        Command::Validate(args) => validate::run(&args),
+        Command::Experiment(args) => experiment::run(&args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),

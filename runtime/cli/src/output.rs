@@ -17,6 +17,8 @@ pub enum Outcome {
     InputErrors,
     /// A usage or IO problem, such as an unreadable file: exit 2.
     Trouble,
+    /// `coco validate --threshold T`: compliance dropped below T along the track: exit 3.
+    BelowThreshold,
 }
 
 impl Outcome {
@@ -25,6 +27,7 @@ impl Outcome {
             Outcome::Success => ExitCode::SUCCESS,
             Outcome::InputErrors => ExitCode::from(1),
             Outcome::Trouble => ExitCode::from(2),
+            Outcome::BelowThreshold => ExitCode::from(3),
         }
     }
 }
