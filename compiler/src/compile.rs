@@ -7,9 +7,12 @@
 //! point (`coco query`) and a whole grid (`coco eval`).
 
 mod artifact;
+mod bdd;
 mod continuous;
+mod fixpoint;
 mod formula;
 mod montecarlo;
+mod scc;
 
 pub use montecarlo::SampleTable;
 
@@ -62,6 +65,10 @@ pub struct CompileConfig {
     /// Draws of the Monte Carlo fallback (default 10,000) and its seed (default 0).
     pub samples: Option<usize>,
     pub seed: Option<u64>,
+    /// Nodes the compilation may build (each cyclic component's decision diagrams, and the circuit);
+    /// default [`DEFAULT_NODE_BUDGET`]. Past it, compilation stops with an error naming the largest
+    /// predicates instead of running out of memory.
+    pub node_budget: Option<usize>,
 }
 
 impl CompiledProgram {
@@ -165,7 +172,8 @@ pub fn compile(
         seed: config.seed.unwrap_or(0),
         first_input: program.inputs.len() as u32,
     };
-    let compiled = compile_ground(&program, sampling, &mut diagnostics);
+    let node_budget = config.node_budget.unwrap_or(DEFAULT_NODE_BUDGET).max(16);
+    let compiled = compile_ground(&program, sampling, node_budget, &mut diagnostics);
     (compiled, diagnostics)
 }
 
@@ -221,12 +229,17 @@ fn mentions_any(
     false
 }
 
+/// Nodes a compilation may build when the caller does not say: about 2.5 GB of decision diagrams, far
+/// more than any program that finishes in minutes needs (the 6 x 6 grid reliability takes 19 million).
+pub const DEFAULT_NODE_BUDGET: usize = 25_000_000;
+
 /// Draws of the Monte Carlo fallback when the caller does not say.
 pub const DEFAULT_SAMPLES: usize = 10_000;
 
 fn compile_ground(
     program: &GroundProgram,
     sampling: continuous::SamplingConfig,
+    node_budget: usize,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<CompiledProgram> {
     let mut arena = FormulaArena::new();
@@ -277,7 +290,7 @@ fn compile_ground(
     let first_sample_input = sampling.first_input;
     let sampled_vars: std::collections::BTreeSet<crate::logic::VarId> =
         arena_sampled_vars(&arena, first_sample_input, samples.is_some());
-    let mut builder = formula::FormulaBuilder::new(program, arena, continuous);
+    let mut builder = formula::FormulaBuilder::new(program, arena, continuous, node_budget);
     let mut evidence_parts = Vec::new();
     for (atom, value, _) in &program.evidence {
         let formula = builder.atom(*atom);
@@ -333,7 +346,20 @@ fn compile_ground(
         roots.push(evidence_formula);
         Some(roots.len() - 1)
     };
-    let circuit = crate::knowledge::to_ddnnf(&builder.arena, &roots);
+    if let Some(atoms) = &builder.over_budget {
+        diagnostics.push(over_budget(
+            program,
+            atoms,
+            node_budget,
+            "its cyclic rules' least fixpoint",
+        ));
+        return None;
+    }
+    let Some(circuit) = crate::knowledge::to_ddnnf_within(&builder.arena, &roots, node_budget)
+    else {
+        diagnostics.push(over_budget(program, &[], node_budget, "the circuit"));
+        return None;
+    };
     Some(CompiledProgram {
         circuit,
         queries,
@@ -342,4 +368,71 @@ fn compile_ground(
         ground_text: program.dump(),
         samples,
     })
+}
+
+/// The predicate (`name/arity`) of a ground atom's text.
+fn predicate_of(text: &str) -> String {
+    match text.split_once('(') {
+        Some((name, args)) => {
+            // Commas at nesting depth zero separate the arguments.
+            let mut depth = 0usize;
+            let mut arity = 1usize;
+            for ch in args.chars() {
+                match ch {
+                    '(' | '[' => depth += 1,
+                    ')' | ']' => depth = depth.saturating_sub(1),
+                    ',' if depth == 0 => arity += 1,
+                    _ => {}
+                }
+            }
+            format!("{name}/{arity}")
+        }
+        None => format!("{text}/0"),
+    }
+}
+
+/// The error for a compilation over its node budget: what went over, and the predicates with the most
+/// ground rules (those of the cyclic component first, when it was one).
+fn over_budget(
+    program: &GroundProgram,
+    component: &[ground::AtomId],
+    node_budget: usize,
+    what: &str,
+) -> Diagnostic {
+    let mut rules_per_predicate: BTreeMap<String, usize> = BTreeMap::new();
+    let atoms: Vec<ground::AtomId> = if component.is_empty() {
+        program.rules.keys().copied().collect()
+    } else {
+        component.to_vec()
+    };
+    for atom in atoms {
+        let n_rules = program.rules.get(&atom).map_or(0, Vec::len);
+        *rules_per_predicate
+            .entry(predicate_of(&program.atom_text(atom)))
+            .or_default() += n_rules;
+    }
+    let mut largest: Vec<(usize, String)> = rules_per_predicate
+        .into_iter()
+        .map(|(predicate, n)| (n, predicate))
+        .collect();
+    largest.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+    let named: Vec<String> = largest
+        .iter()
+        .take(3)
+        .map(|(n, predicate)| format!("{predicate} ({n} ground rules)"))
+        .collect();
+    let span = program
+        .queries
+        .first()
+        .map_or(Span::default(), |query| query.span);
+    Diagnostic::new(
+        Code::GroundingLimit,
+        span,
+        format!("compiling {what} needs more than {node_budget} nodes"),
+    )
+    .with_label("exact inference for this query is too large")
+    .with_note(format!("the largest grounding: {}", named.join(", ")))
+    .with_help(
+        "raise the node budget, or query a smaller part of the program (fewer nodes, fewer cycles)",
+    )
 }

@@ -49,6 +49,16 @@ use condition::VarSets;
 /// Compiles all roots into one circuit (roots in the given order). The arena is cloned, so the caller's
 /// arena is left as it was.
 pub fn to_ddnnf(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
+    to_ddnnf_within(arena, roots, usize::MAX).unwrap_or_else(|| empty_circuit(arena.vars()))
+}
+
+/// [`to_ddnnf`] that gives up (`None`) once the circuit has more than `node_budget` nodes. The budget is
+/// checked between roots and at every branching, so it is overshot by at most one branching's nodes.
+pub fn to_ddnnf_within(
+    arena: &FormulaArena,
+    roots: &[FormulaId],
+    node_budget: usize,
+) -> Option<Circuit> {
     // A noisy-or compiles to about eight nodes per formula node; a guess, only to spare rehashing.
     let mut builder = CircuitBuilder::with_capacity(arena.vars().to_vec(), 8 * arena.n_formulas());
     let one = builder.constant(1.0);
@@ -63,15 +73,22 @@ pub fn to_ddnnf(arena: &FormulaArena, roots: &[FormulaId]) -> Circuit {
         var_sets: VarSets::default(),
         one,
         root_context,
+        node_budget,
+        over_budget: false,
     };
-    let root_nodes: Vec<NodeId> = roots
-        .iter()
-        .map(|root| compiler.compile(*root, root_context).node)
-        .collect();
-    compiler
-        .builder
-        .finish(root_nodes)
-        .unwrap_or_else(|_| empty_circuit(arena.vars()))
+    let mut root_nodes: Vec<NodeId> = Vec::with_capacity(roots.len());
+    for root in roots {
+        root_nodes.push(compiler.compile(*root, root_context).node);
+        if compiler.over_budget {
+            return None;
+        }
+    }
+    Some(
+        compiler
+            .builder
+            .finish(root_nodes)
+            .unwrap_or_else(|_| empty_circuit(arena.vars())),
+    )
 }
 
 /// The fallback for a builder bug (children always precede parents, so `finish` cannot fail).
@@ -102,6 +119,10 @@ struct Compiler {
     var_sets: VarSets,
     one: NodeId,
     root_context: Context,
+    node_budget: usize,
+    /// Set once the circuit went over the budget; from then on every branching is the zero node, so the
+    /// compilation unwinds quickly and its result is thrown away.
+    over_budget: bool,
 }
 
 impl Compiler {
@@ -285,6 +306,13 @@ impl Compiler {
     /// `sum_k [var = k] * compile(f | var = k)` on the most frequent variable, each child padded for the
     /// variables of `f` that its residual lost.
     fn branch(&mut self, formula: FormulaId, context: Context) -> Compiled {
+        if self.over_budget || self.builder.n_nodes() > self.node_budget {
+            self.over_budget = true;
+            return Compiled {
+                node: self.root_context.on_false,
+                pad: self.one,
+            };
+        }
         let Some(var) = condition::most_frequent_var(&self.arena, &mut self.var_sets, formula)
         else {
             // No variable left: the formula is constant, but the constructors did not fold it.

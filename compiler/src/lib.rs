@@ -35,6 +35,6 @@ pub use stdlib::MapRelation;
 pub mod testing {
     pub use crate::compile::compile as compile_program;
     pub use crate::compile::CompileConfig;
-    pub use crate::knowledge::to_ddnnf;
+    pub use crate::knowledge::{to_ddnnf, to_ddnnf_within};
     pub use crate::logic::*;
 }

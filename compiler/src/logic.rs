@@ -170,6 +170,11 @@ impl FormulaArena {
         self.nodes.get(id.0 as usize).unwrap_or(&Formula::False)
     }
 
+    /// The id of a formula already in the arena (`None` when it was never built).
+    pub fn formula_id_of(&self, formula: &Formula) -> Option<FormulaId> {
+        self.index.get(formula).copied()
+    }
+
     /// The constant true formula.
     pub fn tru(&self) -> FormulaId {
         FormulaId(0)

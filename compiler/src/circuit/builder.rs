@@ -41,6 +41,11 @@ impl CircuitBuilder {
         }
     }
 
+    /// The number of nodes built so far.
+    pub(crate) fn n_nodes(&self) -> usize {
+        self.nodes.len()
+    }
+
     /// The node `[var = value]`.
     pub(crate) fn indicator(&mut self, var: VarId, value: u32) -> NodeId {
         self.intern(Key::Indicator(var, value), Node::Indicator { var, value })

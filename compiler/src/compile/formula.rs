@@ -2,13 +2,18 @@
 //! choices, the probabilistic builtins and the interval variables of the continuous random variables.
 //!
 //! An atom holds when one of its rules fires: the rule's choice takes the rule's value and every body
-//! literal holds. Positive recursion is handled as ProbLog does, by the least model: an atom is true when it
-//! has a derivation that does not use itself, so while building the formula of `a`, a call of `a` inside its
-//! own derivation is false (the cycle is cut). A formula that was built with a cut of an atom further up
-//! the stack depends on that context and is not memoised; every other formula is memoised per atom. Negation
-//! (stratified, checked before) builds the negated atom's formula in an empty context.
+//! literal holds. Positive recursion has ProbLog's meaning, the least model. The positive dependency graph
+//! is split into strongly connected components first (`scc.rs`): an atom outside every cycle gets the
+//! disjunction of its rules, memoised per atom, so trees, chains and DAGs cost one formula node per rule.
+//! The atoms of a cyclic component get their least fixpoint computed once for the whole component, as
+//! reduced ordered BDDs over the component's inputs (`fixpoint.rs`), and every atom of the component is
+//! then one shared formula, whatever context calls it. Negation (stratified, checked before) and the
+//! definedness conditions of comparisons refer to lower strata, so they are built as ordinary formulas.
 
+use super::bdd::BddBudgetExceeded;
 use super::continuous::Continuous;
+use super::fixpoint::{self, SolvedComponent};
+use super::scc::{self, CyclicComponents};
 use crate::ground::{AtomId, GroundProgram, Lit};
 use crate::logic::{FormulaArena, FormulaId, RandomVar, VarId};
 use std::collections::HashMap;
@@ -20,7 +25,13 @@ pub(crate) struct FormulaBuilder<'a> {
     choice_vars: HashMap<u32, VarId>,
     input_vars: HashMap<AtomId, VarId>,
     memo: HashMap<AtomId, FormulaId>,
-    stack: Vec<AtomId>,
+    cyclic: CyclicComponents,
+    /// The solved fixpoint of each cyclic component, once asked for.
+    solved: Vec<Option<SolvedComponent>>,
+    /// Nodes a cyclic component's diagrams may use.
+    pub bdd_node_budget: usize,
+    /// The atoms of the first component whose fixpoint went over the budget.
+    pub over_budget: Option<Vec<AtomId>>,
 }
 
 impl<'a> FormulaBuilder<'a> {
@@ -28,7 +39,10 @@ impl<'a> FormulaBuilder<'a> {
         program: &'a GroundProgram,
         arena: FormulaArena,
         continuous: Continuous,
+        bdd_node_budget: usize,
     ) -> FormulaBuilder<'a> {
+        let cyclic = scc::cyclic_components(program);
+        let solved = (0..cyclic.components.len()).map(|_| None).collect();
         FormulaBuilder {
             program,
             arena,
@@ -36,25 +50,17 @@ impl<'a> FormulaBuilder<'a> {
             choice_vars: HashMap::new(),
             input_vars: HashMap::new(),
             memo: HashMap::new(),
-            stack: Vec::new(),
+            cyclic,
+            solved,
+            bdd_node_budget,
+            over_budget: None,
         }
     }
 
-    /// The formula of a ground atom, in an empty context.
+    /// The formula of a ground atom.
     pub fn atom(&mut self, atom: AtomId) -> FormulaId {
-        let saved = std::mem::take(&mut self.stack);
-        let (formula, _) = self.atom_in_context(atom);
-        self.stack = saved;
-        formula
-    }
-
-    /// Returns the formula and the lowest stack depth of a cut it depends on (`usize::MAX`: none).
-    fn atom_in_context(&mut self, atom: AtomId) -> (FormulaId, usize) {
         if let Some(&formula) = self.memo.get(&atom) {
-            return (formula, usize::MAX);
-        }
-        if let Some(depth) = self.stack.iter().position(|&a| a == atom) {
-            return (self.arena.fls(), depth);
+            return formula;
         }
         if let Some(&input) = self.program.input_facts.get(&atom) {
             let var = match self.input_vars.get(&atom) {
@@ -70,47 +76,75 @@ impl<'a> FormulaBuilder<'a> {
             };
             let formula = self.arena.boolean(var);
             self.memo.insert(atom, formula);
-            return (formula, usize::MAX);
+            return formula;
         }
-        let depth = self.stack.len();
-        self.stack.push(atom);
-        let mut lowest_cut = usize::MAX;
+        if let Some(&component) = self.cyclic.component_of.get(&atom) {
+            let formula = self.cyclic_atom(component, atom);
+            self.memo.insert(atom, formula);
+            return formula;
+        }
         let mut alternatives = Vec::new();
         let rules = self.program.rules.get(&atom).cloned().unwrap_or_default();
         for rule in &rules {
             let mut parts = Vec::with_capacity(rule.body.len() + 1);
             if let Some((choice, value)) = rule.choice {
-                let var = self.choice_var(choice);
-                parts.push(self.arena.value(var, value));
+                parts.push(self.choice_value(choice, value));
             }
             for lit in &rule.body {
-                let (formula, cut) = self.lit(lit);
-                lowest_cut = lowest_cut.min(cut);
-                parts.push(formula);
+                parts.push(self.lit(lit));
             }
             alternatives.push(self.arena.and(parts));
         }
-        self.stack.pop();
         let formula = self.arena.or(alternatives);
-        // A cut of this atom itself is resolved here; cuts further up make the formula context-dependent.
-        if lowest_cut >= depth {
-            self.memo.insert(atom, formula);
-            (formula, usize::MAX)
-        } else {
-            (formula, lowest_cut)
+        self.memo.insert(atom, formula);
+        formula
+    }
+
+    /// The formula of an atom of a cyclic component: its least-fixpoint diagram as a formula, solving the
+    /// component first when this is the first of its atoms asked for.
+    fn cyclic_atom(&mut self, component: usize, atom: AtomId) -> FormulaId {
+        let needs_solving = matches!(self.solved.get(component), Some(None));
+        if needs_solving {
+            let atoms = self
+                .cyclic
+                .components
+                .get(component)
+                .cloned()
+                .unwrap_or_default();
+            // A placeholder first: if a checker bug let a negated goal of this component reach back into
+            // it, the inner call reads false instead of solving the component again, forever.
+            if let Some(slot) = self.solved.get_mut(component) {
+                *slot = Some(SolvedComponent::all_false(&atoms));
+            }
+            let solved = match fixpoint::solve(self, &atoms, self.bdd_node_budget) {
+                Ok(solved) => solved,
+                Err(BddBudgetExceeded) => {
+                    if self.over_budget.is_none() {
+                        self.over_budget = Some(atoms.clone());
+                    }
+                    SolvedComponent::all_false(&atoms)
+                }
+            };
+            if let Some(slot) = self.solved.get_mut(component) {
+                *slot = Some(solved);
+            }
+        }
+        match self.solved.get_mut(component) {
+            Some(Some(solved)) => solved.formula(&mut self.arena, atom),
+            _ => self.arena.fls(),
         }
     }
 
-    fn lit(&mut self, lit: &Lit) -> (FormulaId, usize) {
+    pub fn lit(&mut self, lit: &Lit) -> FormulaId {
         match lit {
-            Lit::Pos(atom) => self.atom_in_context(*atom),
+            Lit::Pos(atom) => self.atom(*atom),
             Lit::Neg(proofs) => {
                 let any = self.proofs(proofs);
-                (self.arena.not(any), usize::MAX)
+                self.arena.not(any)
             }
             Lit::Compare(id) => {
                 let Some(formula) = self.continuous.comparison(*id) else {
-                    return (self.arena.fls(), usize::MAX);
+                    return self.arena.fls();
                 };
                 let formula = formula.clone();
                 let mut parts = Vec::new();
@@ -124,26 +158,29 @@ impl<'a> FormulaBuilder<'a> {
                 for condition in &formula.conditions {
                     parts.push(self.proofs(condition));
                 }
-                (self.arena.and(parts), usize::MAX)
+                self.arena.and(parts)
             }
         }
     }
 
-    /// "One of these proofs holds", built in an empty context: negated goals and the definedness of random
-    /// variables belong to lower strata, so no cut of the current derivation applies to them.
+    /// "One of these proofs holds". Negated goals and the definedness of random variables belong to lower
+    /// strata, so their atoms are never in the component that is being solved.
     fn proofs(&mut self, proofs: &[Vec<Lit>]) -> FormulaId {
-        let saved = std::mem::take(&mut self.stack);
         let mut alternatives = Vec::with_capacity(proofs.len());
         for proof in proofs {
             let mut parts = Vec::with_capacity(proof.len());
             for lit in proof {
-                let (formula, _) = self.lit(lit);
-                parts.push(formula);
+                parts.push(self.lit(lit));
             }
             alternatives.push(self.arena.and(parts));
         }
-        self.stack = saved;
         self.arena.or(alternatives)
+    }
+
+    /// "Choice `choice` takes `value`", allocating the choice's variable on first use.
+    pub fn choice_value(&mut self, choice: u32, value: u32) -> FormulaId {
+        let var = self.choice_var(choice);
+        self.arena.value(var, value)
     }
 
     fn choice_var(&mut self, choice: u32) -> VarId {

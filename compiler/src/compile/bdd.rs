@@ -1,0 +1,206 @@
+//! A small reduced ordered binary decision diagram (ROBDD) manager, used to compute the least fixpoint of
+//! a cyclic component (`fixpoint.rs`).
+//!
+//! Nodes are `(level, low, high)` triples, hash-consed in a unique table, so two equal Boolean functions
+//! over the same order are the same node: that is what lets the fixpoint iteration stop by comparing node
+//! ids, and what shares work across contexts (the function of `path(z, t)` is built once and reused by every
+//! rule that calls it). Node 0 is false, node 1 is true; a node's children always have larger levels, and
+//! were always created before it, so increasing node ids are a topological order (children first).
+//! `and`/`or` are the textbook recursive apply with a computed table; the recursion is as deep as the
+//! number of levels, not the number of nodes. A node budget turns a blow-up into an error instead of an
+//! out-of-memory kill.
+
+use rustc_hash::FxHashMap as HashMap;
+
+pub(crate) type BddNode = u32;
+
+pub(crate) const BDD_FALSE: BddNode = 0;
+pub(crate) const BDD_TRUE: BddNode = 1;
+
+/// The level terminals sit at: below every variable.
+const TERMINAL_LEVEL: u32 = u32::MAX;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct BddTriple {
+    pub level: u32,
+    pub low: BddNode,
+    pub high: BddNode,
+}
+
+/// The diagram grew past its node budget.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BddBudgetExceeded;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Operation {
+    And,
+    Or,
+}
+
+pub(crate) struct BddManager {
+    nodes: Vec<BddTriple>,
+    unique: HashMap<BddTriple, BddNode>,
+    computed: HashMap<(Operation, BddNode, BddNode), BddNode>,
+    node_budget: usize,
+}
+
+impl BddManager {
+    pub fn new(node_budget: usize) -> BddManager {
+        let terminal = |node| BddTriple {
+            level: TERMINAL_LEVEL,
+            low: node,
+            high: node,
+        };
+        BddManager {
+            nodes: vec![terminal(BDD_FALSE), terminal(BDD_TRUE)],
+            unique: HashMap::default(),
+            computed: HashMap::default(),
+            node_budget,
+        }
+    }
+
+    /// The triple of a node (terminals have level `u32::MAX`).
+    pub fn triple(&self, node: BddNode) -> BddTriple {
+        self.nodes.get(node as usize).copied().unwrap_or(BddTriple {
+            level: TERMINAL_LEVEL,
+            low: BDD_FALSE,
+            high: BDD_FALSE,
+        })
+    }
+
+    /// The function "the variable at `level` is true" (`positive`) or "... is false".
+    pub fn literal(&mut self, level: u32, positive: bool) -> Result<BddNode, BddBudgetExceeded> {
+        if positive {
+            self.make(level, BDD_FALSE, BDD_TRUE)
+        } else {
+            self.make(level, BDD_TRUE, BDD_FALSE)
+        }
+    }
+
+    /// Forgets the computed table (after a fixpoint: its entries are never asked again).
+    pub fn clear_computed(&mut self) {
+        self.computed = HashMap::default();
+    }
+
+    fn make(
+        &mut self,
+        level: u32,
+        low: BddNode,
+        high: BddNode,
+    ) -> Result<BddNode, BddBudgetExceeded> {
+        if low == high {
+            return Ok(low);
+        }
+        let triple = BddTriple { level, low, high };
+        if let Some(&node) = self.unique.get(&triple) {
+            return Ok(node);
+        }
+        if self.nodes.len() >= self.node_budget {
+            return Err(BddBudgetExceeded);
+        }
+        let node = BddNode::try_from(self.nodes.len()).map_err(|_| BddBudgetExceeded)?;
+        self.nodes.push(triple);
+        self.unique.insert(triple, node);
+        Ok(node)
+    }
+
+    pub fn and(&mut self, a: BddNode, b: BddNode) -> Result<BddNode, BddBudgetExceeded> {
+        self.apply(Operation::And, a, b)
+    }
+
+    pub fn or(&mut self, a: BddNode, b: BddNode) -> Result<BddNode, BddBudgetExceeded> {
+        self.apply(Operation::Or, a, b)
+    }
+
+    fn apply(
+        &mut self,
+        operation: Operation,
+        a: BddNode,
+        b: BddNode,
+    ) -> Result<BddNode, BddBudgetExceeded> {
+        // Terminal cases: the absorbing element, the neutral element, idempotence.
+        let (absorbing, neutral) = match operation {
+            Operation::And => (BDD_FALSE, BDD_TRUE),
+            Operation::Or => (BDD_TRUE, BDD_FALSE),
+        };
+        if a == absorbing || b == absorbing {
+            return Ok(absorbing);
+        }
+        if a == neutral || a == b {
+            return Ok(b);
+        }
+        if b == neutral {
+            return Ok(a);
+        }
+        // Both operations are commutative: one cache entry per unordered pair.
+        let key = (operation, a.min(b), a.max(b));
+        if let Some(&done) = self.computed.get(&key) {
+            return Ok(done);
+        }
+        let (ta, tb) = (self.triple(a), self.triple(b));
+        let level = ta.level.min(tb.level);
+        let (a_low, a_high) = if ta.level == level {
+            (ta.low, ta.high)
+        } else {
+            (a, a)
+        };
+        let (b_low, b_high) = if tb.level == level {
+            (tb.low, tb.high)
+        } else {
+            (b, b)
+        };
+        let low = self.apply(operation, a_low, b_low)?;
+        let high = self.apply(operation, a_high, b_high)?;
+        let result = self.make(level, low, high)?;
+        self.computed.insert(key, result);
+        Ok(result)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    /// Evaluates a node under an assignment of the levels.
+    fn eval(manager: &BddManager, mut node: BddNode, assignment: &[bool]) -> bool {
+        while node > BDD_TRUE {
+            let triple = manager.triple(node);
+            node = if assignment[triple.level as usize] {
+                triple.high
+            } else {
+                triple.low
+            };
+        }
+        node == BDD_TRUE
+    }
+
+    #[test]
+    fn apply_matches_truth_tables_and_is_canonical() {
+        let mut manager = BddManager::new(1000);
+        let x: Vec<BddNode> = (0..3).map(|l| manager.literal(l, true).unwrap()).collect();
+        // (x0 & x1) | (x1 & x2) | (x0 & x2): the majority of three.
+        let a = manager.and(x[0], x[1]).unwrap();
+        let b = manager.and(x[1], x[2]).unwrap();
+        let c = manager.and(x[0], x[2]).unwrap();
+        let ab = manager.or(a, b).unwrap();
+        let majority = manager.or(ab, c).unwrap();
+        for bits in 0..8u32 {
+            let assignment: Vec<bool> = (0..3).map(|l| bits >> l & 1 == 1).collect();
+            let expected = assignment.iter().filter(|v| **v).count() >= 2;
+            assert_eq!(eval(&manager, majority, &assignment), expected);
+        }
+        // The same function built in another order is the same node.
+        let ca = manager.or(c, a).unwrap();
+        let again = manager.or(b, ca).unwrap();
+        assert_eq!(again, majority);
+    }
+
+    #[test]
+    fn budget_is_an_error_not_a_crash() {
+        let mut manager = BddManager::new(4);
+        let x0 = manager.literal(0, true).unwrap();
+        let x1 = manager.literal(1, false).unwrap();
+        assert_eq!(manager.and(x0, x1), Err(BddBudgetExceeded));
+    }
+}

@@ -1,0 +1,251 @@
+//! Differential test of exact inference on cyclic programs: reachability over random dense digraphs and
+//! over grids of probabilistic edges (the programs whose least fixpoint `compile/fixpoint.rs` computes),
+//! against a brute-force oracle that enumerates every subset of the edges and searches the graph. Each
+//! program also asks a two-way question (`connected(X, Y) :- path(X, Y), path(Y, X)`: two components that
+//! share every edge variable) and a negated one (`cut :- \+ path(s, t)`, a lower stratum over a cycle),
+//! and some carry evidence on another reachability atom.
+
+// Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
+#![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
+use coco_compiler::testing::{self, CompileConfig};
+use proptest::prelude::*;
+use std::collections::BTreeMap;
+
+#[derive(Clone, Debug)]
+struct Graph {
+    n_nodes: usize,
+    /// Directed edges with their probability.
+    edges: Vec<(usize, usize, f64)>,
+    /// Edges go both ways (one fact per undirected edge, `link/2` in both directions).
+    undirected: bool,
+    source: usize,
+    target: usize,
+    /// Evidence `path(a, b)` = value.
+    evidence: Option<(usize, usize, bool)>,
+}
+
+fn text(graph: &Graph) -> String {
+    let mut out = String::new();
+    for (from, to, p) in &graph.edges {
+        out.push_str(&format!("{p}::e(n{from},n{to}).\n"));
+    }
+    out.push_str("link(X,Y) :- e(X,Y).\n");
+    if graph.undirected {
+        out.push_str("link(X,Y) :- e(Y,X).\n");
+    }
+    out.push_str("path(X,Y) :- link(X,Y).\npath(X,Y) :- link(X,Z), path(Z,Y).\n");
+    out.push_str("connected(X,Y) :- path(X,Y), path(Y,X).\n");
+    let (s, t) = (graph.source, graph.target);
+    out.push_str(&format!("cut :- \\+ path(n{s},n{t}).\n"));
+    out.push_str(&format!(
+        "query(path(n{s},n{t})).\nquery(connected(n{s},n{t})).\nquery(cut).\n"
+    ));
+    if let Some((a, b, value)) = graph.evidence {
+        out.push_str(&format!("evidence(path(n{a},n{b}), {value}).\n"));
+    }
+    out
+}
+
+/// Whether `to` is reachable from `from` in one or more steps over the edges that are on.
+fn reaches(graph: &Graph, on: &[bool], from: usize, to: usize) -> bool {
+    let mut seen = vec![false; graph.n_nodes];
+    let mut stack = vec![from];
+    while let Some(node) = stack.pop() {
+        for ((a, b, _), &is_on) in graph.edges.iter().zip(on) {
+            if !is_on {
+                continue;
+            }
+            let mut step = |x: usize, y: usize| {
+                if x == node && !seen[y] {
+                    seen[y] = true;
+                    stack.push(y);
+                }
+            };
+            step(*a, *b);
+            if graph.undirected {
+                step(*b, *a);
+            }
+        }
+    }
+    seen[to]
+}
+
+/// The oracle: `[P(path(s,t)), P(connected(s,t)), P(cut)]` given the evidence, by enumerating every
+/// subset of the edges; `None` when the evidence is impossible.
+fn brute_force(graph: &Graph) -> Option<Vec<f64>> {
+    let n = graph.edges.len();
+    let mut joint = [0.0; 3];
+    let mut evidence_mass = 0.0;
+    for world in 0..(1u64 << n) {
+        let on: Vec<bool> = (0..n).map(|i| world >> i & 1 == 1).collect();
+        let weight: f64 = graph
+            .edges
+            .iter()
+            .zip(&on)
+            .map(|((_, _, p), &is_on)| if is_on { *p } else { 1.0 - p })
+            .product();
+        if let Some((a, b, value)) = graph.evidence {
+            if reaches(graph, &on, a, b) != value {
+                continue;
+            }
+        }
+        evidence_mass += weight;
+        let forward = reaches(graph, &on, graph.source, graph.target);
+        let backward = reaches(graph, &on, graph.target, graph.source);
+        let answers = [forward, forward && backward, !forward];
+        for (slot, holds) in joint.iter_mut().zip(answers) {
+            if holds {
+                *slot += weight;
+            }
+        }
+    }
+    (evidence_mass > 1e-12).then(|| joint.iter().map(|j| j / evidence_mass).collect())
+}
+
+fn pipeline(source: &str) -> Result<Option<Vec<f64>>, String> {
+    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
+    if !diagnostics.is_empty() {
+        return Err(format!("parse: {diagnostics:?}"));
+    }
+    let (compiled, diagnostics) =
+        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
+    let Some(compiled) = compiled else {
+        return Err(format!("compile: {diagnostics:?}"));
+    };
+    coco_compiler::Circuit::check_properties(&compiled.circuit)
+        .map_err(|e| format!("circuit: {e}"))?;
+    let values = compiled.circuit.evaluate(&[]);
+    if compiled.evidence_probability(&values) <= 0.0 {
+        return Ok(None);
+    }
+    Ok(Some(compiled.probabilities(&values)))
+}
+
+fn check(graph: &Graph) -> Result<(), String> {
+    let source = text(graph);
+    let expected = brute_force(graph);
+    let actual = pipeline(&source).map_err(|e| format!("{e}\n{source}"))?;
+    match (&expected, &actual) {
+        (Some(e), Some(a)) if e.len() == a.len() => {
+            for (x, y) in e.iter().zip(a) {
+                if (x - y).abs() > 1e-9 {
+                    return Err(format!("expected {e:?}, got {a:?} for\n{source}"));
+                }
+            }
+            Ok(())
+        }
+        (None, None) => Ok(()),
+        _ => Err(format!(
+            "expected {expected:?}, got {actual:?} for\n{source}"
+        )),
+    }
+}
+
+fn grid(n: usize, p: f64) -> Graph {
+    let node = |i: usize, j: usize| i * n + j;
+    let mut edges = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            if j + 1 < n {
+                edges.push((node(i, j), node(i, j + 1), p));
+            }
+            if i + 1 < n {
+                edges.push((node(i, j), node(i + 1, j), p));
+            }
+        }
+    }
+    Graph {
+        n_nodes: n * n,
+        edges,
+        undirected: true,
+        source: 0,
+        target: n * n - 1,
+        evidence: None,
+    }
+}
+
+#[test]
+fn grid_reliability_matches_enumeration() {
+    for n in [2, 3] {
+        check(&grid(n, 0.6)).unwrap();
+    }
+    // 3 x 3 with evidence that the middle node reaches the corner opposite the source's.
+    let mut with_evidence = grid(3, 0.7);
+    with_evidence.evidence = Some((4, 6, true));
+    check(&with_evidence).unwrap();
+    // A 2 x 5 ladder: long and thin, many cycles through the rungs.
+    let ladder = Graph {
+        n_nodes: 10,
+        edges: (0..4)
+            .flat_map(|k| [(k, k + 1, 0.5), (k + 5, k + 6, 0.6)])
+            .chain((0..5).map(|k| (k, k + 5, 0.4)))
+            .collect(),
+        undirected: true,
+        source: 0,
+        target: 9,
+        evidence: None,
+    };
+    check(&ladder).unwrap();
+}
+
+/// A random digraph on up to 5 nodes with up to 12 edges (possibly self-loops and both directions),
+/// directed or undirected.
+fn graph() -> impl Strategy<Value = Graph> {
+    (2usize..6).prop_flat_map(|n_nodes| {
+        (
+            proptest::collection::vec((0..n_nodes, 0..n_nodes, 1u32..10), 1..13),
+            any::<bool>(),
+            0..n_nodes,
+            0..n_nodes,
+            proptest::option::of((0..n_nodes, 0..n_nodes, any::<bool>())),
+        )
+            .prop_map(move |(edges, undirected, source, target, evidence)| {
+                let mut edges: Vec<(usize, usize, f64)> = edges
+                    .into_iter()
+                    .map(|(a, b, p)| (a, b, f64::from(p) / 10.0))
+                    .collect();
+                // One fact per edge: a repeated `p::e(a,b).` would be two independent facts in ProbLog,
+                // which the oracle does not model.
+                edges.sort_by_key(|(a, b, _)| (*a, *b));
+                edges.dedup_by_key(|(a, b, _)| (*a, *b));
+                Graph {
+                    n_nodes,
+                    edges,
+                    undirected,
+                    source,
+                    target,
+                    evidence,
+                }
+            })
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn dense_digraph_reachability_matches_enumeration(graph in graph()) {
+        check(&graph).map_err(TestCaseError::fail)?;
+    }
+}
+
+#[test]
+fn a_compilation_over_its_node_budget_names_the_largest_predicates() {
+    let source = text(&grid(4, 0.6));
+    let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), &source);
+    let config = CompileConfig {
+        node_budget: Some(500),
+        ..CompileConfig::default()
+    };
+    let (compiled, diagnostics) = testing::compile_program(&file, &BTreeMap::new(), &config);
+    assert!(compiled.is_none());
+    let rendered = format!("{diagnostics:?}");
+    assert!(rendered.contains("needs more than 500 nodes"), "{rendered}");
+    assert!(rendered.contains("path/2"), "{rendered}");
+    // The same program within the default budget compiles.
+    let (compiled, _) =
+        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
+    assert!(compiled.is_some());
+}
