@@ -291,16 +291,32 @@ fn compile_ground(
     let sampled_vars: std::collections::BTreeSet<crate::logic::VarId> =
         arena_sampled_vars(&arena, first_sample_input, samples.is_some());
     let mut builder = formula::FormulaBuilder::new(program, arena, continuous, node_budget);
-    let mut evidence_parts = Vec::new();
-    for (atom, value, _) in &program.evidence {
-        let formula = builder.atom(*atom);
-        evidence_parts.push(if *value {
-            formula
-        } else {
-            builder.arena.not(formula)
-        });
+    // Exactness per query: a formula is first built with the exact forms of the comparisons that are only
+    // sampled because they share a random variable with an inexact one; only when it still needs a draw
+    // (an inexact comparison) is it rebuilt with every entangled comparison sampled, so the draws see the
+    // shared variables jointly. Either form is a correct encoding, so roots may mix them.
+    let try_exact = builder.continuous.has_entangled_exact_forms();
+    let evidence_in_mode = |builder: &mut formula::FormulaBuilder<'_>| {
+        let mut evidence_parts = Vec::new();
+        for (atom, value, _) in &program.evidence {
+            let formula = builder.atom(*atom);
+            evidence_parts.push(if *value {
+                formula
+            } else {
+                builder.arena.not(formula)
+            });
+        }
+        builder.arena.and(evidence_parts)
+    };
+    builder.set_exact_mode(try_exact);
+    let mut evidence_formula = evidence_in_mode(&mut builder);
+    // Evidence that needs a draw is conditioned on jointly with every query: then all of them are sampled.
+    let try_exact = try_exact && !mentions_any(&builder.arena, evidence_formula, &sampled_vars);
+    builder.set_exact_mode(false);
+    let sampled_evidence = evidence_in_mode(&mut builder);
+    if !try_exact {
+        evidence_formula = sampled_evidence;
     }
-    let evidence_formula = builder.arena.and(evidence_parts);
     let mut roots = Vec::new();
     let mut queries = Vec::new();
     for query in &program.queries {
@@ -328,9 +344,16 @@ fn compile_ground(
         answers.sort();
         answers.dedup();
         for (_, atom) in answers {
+            builder.set_exact_mode(try_exact);
             let formula = builder.atom(atom);
-            let joint = builder.arena.and([formula, evidence_formula]);
-            let estimated = mentions_any(&builder.arena, joint, &sampled_vars);
+            let mut joint = builder.arena.and([formula, evidence_formula]);
+            let mut estimated = mentions_any(&builder.arena, joint, &sampled_vars);
+            if try_exact && estimated {
+                builder.set_exact_mode(false);
+                let formula = builder.atom(atom);
+                joint = builder.arena.and([formula, sampled_evidence]);
+                estimated = mentions_any(&builder.arena, joint, &sampled_vars);
+            }
             queries.push(CompiledQuery {
                 text: program.atom_text(atom),
                 root: roots.len(),

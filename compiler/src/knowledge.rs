@@ -14,8 +14,8 @@
 //!   as deep as one group, not as long as the chain. A conjunction whose `F` is zero (a root) is simply the
 //!   product of its groups: decomposable by construction;
 //! - a negated `and`/`or` is rewritten by De Morgan one level down;
-//! - anything else (atoms, connected junctions) branches on a variable `v` of a top-level atom, else the one
-//!   mentioned by the most top-level children (ties: the smallest id):
+//! - anything else (atoms, connected junctions) branches on the smallest variable `v` of a top-level atom,
+//!   else the smallest variable mentioned (the global order the cyclic components' BDDs are built in):
 //!   `sum_k [v = k] * compile(f | v = k)`, deterministic by construction since the children carry distinct
 //!   values of one variable.
 //!
@@ -303,7 +303,7 @@ impl Compiler {
         }
     }
 
-    /// `sum_k [var = k] * compile(f | var = k)` on the most frequent variable, each child padded for the
+    /// `sum_k [var = k] * compile(f | var = k)` on the branching variable, each child padded for the
     /// variables of `f` that its residual lost.
     fn branch(&mut self, formula: FormulaId, context: Context) -> Compiled {
         if self.over_budget || self.builder.n_nodes() > self.node_budget {

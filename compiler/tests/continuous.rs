@@ -116,11 +116,11 @@ fn nonlinear_comparisons_fall_back_to_seeded_sampling() {
     assert!(estimated);
     let (second, _) = answers(source, &config);
     assert_eq!(first, second, "the same seed gives the same estimate");
-    // s is a plain interval of a, but a is sampled jointly with p: the estimate must be close to exact.
+    // s is a plain interval of a: it shares a with the sampled p, but its own circuit needs no draw, so
+    // it is exact (to rounding), not an estimate.
     let exact_s = normal_cdf(1.0) - 0.5;
-    let standard_error = (exact_s * (1.0 - exact_s) / 20_000.0).sqrt();
     assert!(
-        (first[1].1 - exact_s).abs() < 4.0 * standard_error,
+        (first[1].1 - exact_s).abs() < 1e-12,
         "{} vs {exact_s}",
         first[1].1
     );
@@ -155,4 +155,48 @@ fn only_queries_that_depend_on_draws_are_estimates() {
             ("coin".to_string(), false)
         ]
     );
+}
+
+/// Which queries of a compiled program are marked as estimates.
+fn estimated_queries(source: &str) -> Vec<(String, bool)> {
+    let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), source);
+    let (compiled, diagnostics) =
+        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
+    let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
+    compiled
+        .queries
+        .iter()
+        .map(|q| (q.text.clone(), q.estimated))
+        .collect()
+}
+
+#[test]
+fn only_queries_whose_circuit_samples_are_estimates() {
+    // `both` needs the product (inexact) and the interval of a jointly: sampled, with a and b drawn
+    // together. `s` and `t` use a and b alone: exact, although they share variables with the product.
+    let source = "a ~ normal(0, 1).\nb ~ normal(0, 1).\np :- a * b > 0.5.\ns :- a > 0.\nt :- b < 1.\nboth :- p, s.\nquery(p).\nquery(s).\nquery(t).\nquery(both).\n";
+    let marks = estimated_queries(source);
+    assert_eq!(
+        marks,
+        vec![
+            ("p".to_string(), true),
+            ("s".to_string(), false),
+            ("t".to_string(), false),
+            ("both".to_string(), true),
+        ]
+    );
+    let config = CompileConfig {
+        samples: Some(20_000),
+        seed: Some(3),
+        ..CompileConfig::default()
+    };
+    let (values, _) = answers(source, &config);
+    assert!((values[1].1 - 0.5).abs() < 1e-12);
+    assert!((values[2].1 - normal_cdf(1.0)).abs() < 1e-12);
+    // P(a b > 0.5, a > 0) = P(a b > 0.5) / 2 by symmetry; the joint draws must agree within noise.
+    let standard_error = (values[3].1 * (1.0 - values[3].1) / 20_000.0).sqrt();
+    assert!((values[3].1 - values[0].1 / 2.0).abs() < 5.0 * standard_error + 0.01);
+    // Evidence that needs a draw makes every query sampled (they are conditioned on it jointly).
+    let with_evidence = format!("{source}evidence(p, true).\n");
+    assert!(estimated_queries(&with_evidence).iter().all(|(_, e)| *e));
 }

@@ -35,6 +35,11 @@ pub(crate) struct Continuous {
     pub samples: Option<super::montecarlo::SampleTable>,
     /// Why sampling was impossible, when it was.
     pub sampling_error: Option<String>,
+    /// The exact forms of the entangled comparisons: a query that needs no inexact comparison reads these
+    /// instead of the draws, so it stays exact (`exact_mode`).
+    exact_entangled: HashMap<u32, ComparisonFormula>,
+    /// Whether `comparison` answers with the exact forms of entangled comparisons.
+    pub exact_mode: bool,
 }
 
 /// How many draws the Monte Carlo fallback takes, with which seed, and where its input columns start.
@@ -47,7 +52,17 @@ pub(crate) struct SamplingConfig {
 
 impl Continuous {
     pub fn comparison(&self, id: u32) -> Option<&ComparisonFormula> {
+        if self.exact_mode {
+            if let Some(exact) = self.exact_entangled.get(&id) {
+                return Some(exact);
+            }
+        }
         self.formulas.get(&id)
+    }
+
+    /// Whether some comparison has both an exact and a sampled form (so queries may differ in exactness).
+    pub fn has_entangled_exact_forms(&self) -> bool {
+        !self.exact_entangled.is_empty()
     }
 }
 
@@ -319,8 +334,16 @@ pub(crate) fn build(
     // Thresholds per variable; combinations become derived normals.
     let mut cuts: BTreeMap<AtomId, BTreeSet<u64>> = BTreeMap::new();
     let mut single = Vec::new();
+    // Entangled comparisons get their exact forms too (for the queries that need no inexact one); the
+    // sampled forms are set aside meanwhile and put back below.
+    let mut sampled_forms: HashMap<u32, ComparisonFormula> = HashMap::new();
+    for id in &continuous.entangled {
+        if let Some(form) = continuous.formulas.remove(id) {
+            sampled_forms.insert(*id, form);
+        }
+    }
     for (id, op, form) in forms {
-        if sampled.contains(&id) {
+        if sampled.contains(&id) && !sampled_forms.contains_key(&id) {
             continue;
         }
         let Ok(form) = form else { continue };
@@ -441,6 +464,11 @@ pub(crate) fn build(
             },
         };
         continuous.formulas.insert(id, formula);
+    }
+    for (id, sampled_form) in sampled_forms {
+        if let Some(exact) = continuous.formulas.insert(id, sampled_form) {
+            continuous.exact_entangled.insert(id, exact);
+        }
     }
     continuous
 }

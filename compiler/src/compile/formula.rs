@@ -32,6 +32,8 @@ pub(crate) struct FormulaBuilder<'a> {
     pub bdd_node_budget: usize,
     /// The atoms of the first component whose fixpoint went over the budget.
     pub over_budget: Option<Vec<AtomId>>,
+    /// The memo and the solved components of the other comparison mode (`set_exact_mode`).
+    other_mode: (HashMap<AtomId, FormulaId>, Vec<Option<SolvedComponent>>),
 }
 
 impl<'a> FormulaBuilder<'a> {
@@ -43,6 +45,7 @@ impl<'a> FormulaBuilder<'a> {
     ) -> FormulaBuilder<'a> {
         let cyclic = scc::cyclic_components(program);
         let solved = (0..cyclic.components.len()).map(|_| None).collect();
+        let other_solved = (0..cyclic.components.len()).map(|_| None).collect();
         FormulaBuilder {
             program,
             arena,
@@ -54,6 +57,18 @@ impl<'a> FormulaBuilder<'a> {
             solved,
             bdd_node_budget,
             over_budget: None,
+            other_mode: (HashMap::new(), other_solved),
+        }
+    }
+
+    /// Switches between the sampled forms of entangled comparisons (the default) and their exact forms.
+    /// Formulas depend on the mode, so each mode keeps its own memo and solved components; variables are
+    /// shared.
+    pub fn set_exact_mode(&mut self, exact: bool) {
+        if self.continuous.exact_mode != exact {
+            self.continuous.exact_mode = exact;
+            std::mem::swap(&mut self.memo, &mut self.other_mode.0);
+            std::mem::swap(&mut self.solved, &mut self.other_mode.1);
         }
     }
 

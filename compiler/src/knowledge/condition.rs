@@ -5,8 +5,7 @@
 //! as they are, so the work is proportional to the part of the formula that mentions `var`. Variable sets
 //! are computed on demand and cached per formula id (the arena grows during compilation, so the cache
 //! grows with it). `most_frequent_var` prefers a variable with an atom directly under the top node (settling
-//! that child at once), then the variable mentioned by the most children of the top node, then the
-//! smallest id.
+//! that child at once), then the smallest variable id (the global order the cyclic components' BDDs use).
 
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -109,10 +108,16 @@ fn condition_rec(
     result
 }
 
-/// The branching variable: a variable with an atom directly under the formula's top node (branching on it
-/// settles that child at once, like unit propagation) if there is one, then the variable mentioned by the
-/// most children of the top node (by their cached variable sets, so no traversal), then the smallest id.
+/// The branching variable: the smallest variable with an atom directly under the formula's top node
+/// (branching on it settles that child at once, like unit propagation) if there is one, else the smallest
+/// variable the formula mentions (the first of each child's cached sorted variable set, so no traversal).
 /// `None` for a constant.
+///
+/// The smallest id, not the variable most children mention: the least fixpoints of cyclic components are
+/// ordered BDDs over the global variable order (`compile/fixpoint.rs`), and branching on the smallest
+/// variable conditions each of them on its top variable only, like a BDD apply. Measured on
+/// bench/programs/graph_20_17.pl: 7,393 circuit nodes against 10,272 with "most children first"; the
+/// grids take the same time.
 pub(super) fn most_frequent_var(
     arena: &FormulaArena,
     var_sets: &mut VarSets,
@@ -130,32 +135,12 @@ pub(super) fn most_frequent_var(
         Formula::And(children) | Formula::Or(children) => children,
         _ => std::slice::from_ref(&formula),
     };
-    let mut direct: Vec<VarId> = children.iter().filter_map(atom_var).collect();
-    direct.sort_unstable();
-    direct.dedup();
-    // Occurrences per variable: one per child that mentions it.
-    let mut counts: Vec<(u32, u32)> = Vec::new();
-    for child in children {
-        counts.extend(var_sets.of(arena, *child).iter().map(|var| (*var, 1)));
+    if let Some(direct) = children.iter().filter_map(atom_var).min() {
+        return Some(direct);
     }
-    counts.sort_by_key(|(var, _)| *var);
-    counts.dedup_by(|next, kept| {
-        let same = next.0 == kept.0;
-        if same {
-            kept.1 += next.1;
-        }
-        same
-    });
-    // A total order on (direct, count, smaller id), independent of any iteration order.
-    let key = |(var, count): &(u32, u32)| {
-        (
-            direct.binary_search(&VarId(*var)).is_ok(),
-            *count,
-            std::cmp::Reverse(*var),
-        )
-    };
-    counts
+    children
         .iter()
-        .max_by_key(|entry| key(entry))
-        .map(|(var, _)| VarId(*var))
+        .filter_map(|child| var_sets.of(arena, *child).first().copied())
+        .min()
+        .map(VarId)
 }

@@ -1,0 +1,126 @@
+#!/usr/bin/env bash
+# Inference at scale, beside ProbLog: time and peak memory of `coco query` (release build) and of ProbLog 2
+# on the same generated programs, one fresh process per run (start-up included), measured with GNU time.
+#
+# The programs (written to a temporary folder):
+#   grid_N      two-terminal reliability on an N x N grid, N = 3..7: one `0.6::e(a,b).` per undirected edge,
+#               `link/2` both ways, `path/2` by linear recursion, query path(corner, opposite corner);
+#   graph_20_17 bench/programs/graph_20_17.pl (20 edges on 8 nodes with cycles, 17 rules, 7 queries);
+#   noisy_or_K  K = 10 .. 10^4 independent causes of one atom;
+#   chain_K     K = 10^3 .. 10^5 rules `cI :- cJ, fI.` in a row, each step with its own fact.
+# ProbLog is $PROBLOG, else `problog` on the PATH, else /tmp/plvenv/bin/problog (make it with
+# `python3 -m venv /tmp/plvenv && /tmp/plvenv/bin/pip install problog pysdd`); without it its columns say
+# "skipped". Every run is cut at $BENCH_TIMEOUT seconds (default 300) and then shows "> T s".
+#
+#   bench/scale.sh                  # from anywhere in the workspace
+#   BENCH_ONLY=grid bench/scale.sh  # only the programs whose name contains "grid"
+set -euo pipefail
+
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+target="${CARGO_TARGET_DIR:-$root/target}"
+cargo build --release -p coco-cli --bin coco >/dev/null 2>&1 || cargo build --release -p coco-cli --bin coco
+coco="$target/release/coco"
+timeout_s="${BENCH_TIMEOUT:-300}"
+only="${BENCH_ONLY:-}"
+
+problog="${PROBLOG:-}"
+if [ -z "$problog" ]; then
+    if command -v problog >/dev/null 2>&1; then
+        problog="$(command -v problog)"
+    elif [ -x /tmp/plvenv/bin/problog ]; then
+        problog=/tmp/plvenv/bin/problog
+    fi
+fi
+
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+
+grid() {
+    local n=$1 file="$work/grid_$1.pl"
+    : >"$file"
+    for ((i = 0; i < n; i++)); do
+        for ((j = 0; j < n; j++)); do
+            if ((j + 1 < n)); then echo "0.6::e(n${i}_${j},n${i}_$((j + 1)))." >>"$file"; fi
+            if ((i + 1 < n)); then echo "0.6::e(n${i}_${j},n$((i + 1))_${j})." >>"$file"; fi
+        done
+    done
+    cat >>"$file" <<EOF
+link(X,Y) :- e(X,Y).
+link(X,Y) :- e(Y,X).
+path(X,Y) :- link(X,Y).
+path(X,Y) :- link(X,Z), path(Z,Y).
+query(path(n0_0,n$((n - 1))_$((n - 1)))).
+EOF
+    echo "$file"
+}
+
+noisy_or() {
+    local k=$1 file="$work/noisy_or_$1.pl"
+    awk -v k="$k" 'BEGIN { for (i = 1; i <= k; i++) print "0.1::f" i "."; for (i = 1; i <= k; i++) print "q :- f" i "."; print "query(q)." }' >"$file"
+    echo "$file"
+}
+
+chain() {
+    local k=$1 file="$work/chain_$1.pl"
+    awk -v k="$k" 'BEGIN { print "c0."; for (i = 1; i <= k; i++) { print "0.999::f" i "."; print "c" i " :- c" i - 1 ", f" i "." } print "query(c" k ")." }' >"$file"
+    echo "$file"
+}
+
+programs=()
+for n in 3 4 5 6 7; do programs+=("$(grid "$n")"); done
+programs+=("$root/bench/programs/graph_20_17.pl")
+for k in 10 100 1000 10000; do programs+=("$(noisy_or "$k")"); done
+for k in 1000 10000 100000; do programs+=("$(chain "$k")"); done
+
+# Prints "seconds peak_MB status" for one run; status is ok, timeout or error.
+measure() {
+    local log="$work/time.log" status=ok
+    if ! /usr/bin/time -f "%e %M" -o "$log" timeout "$timeout_s" "$@" >"$work/out.txt" 2>"$work/err.txt"; then
+        status=error
+        if grep -q "Command exited with non-zero status 124" "$log"; then status=timeout; fi
+    fi
+    local seconds kb
+    seconds=$(tail -1 "$log" | awk '{ print $1 }')
+    kb=$(tail -1 "$log" | awk '{ print $2 }')
+    echo "$seconds $((kb / 1024)) $status"
+}
+
+cell() {
+    # seconds, MB, status -> "1.23 s 45 MB" or "> 300 s" or "error"
+    case "$3" in
+        ok) printf '%8s s %6s MB' "$1" "$2" ;;
+        timeout) printf '%8s   %9s' "> ${timeout_s} s" "" ;;
+        *) printf '%8s   %9s' "error" "" ;;
+    esac
+}
+
+printf '%-14s | %-21s | %-21s | %s\n' program coco problog "speed-up"
+printf '%-14s-+-%-21s-+-%-21s-+-%s\n' -------------- --------------------- --------------------- --------
+for file in "${programs[@]}"; do
+    name="$(basename "$file" .pl)"
+    if [ -n "$only" ] && [[ "$name" != *"$only"* ]]; then continue; fi
+    read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file")
+    if [ "$ours_status" = error ]; then
+        # An over-budget compilation is an error with a diagnostic: show its first line.
+        ours_note=" ($(grep -m1 -E 'error' "$work/err.txt" | cut -c1-60))"
+    else
+        ours_note=""
+    fi
+    if [ -z "$problog" ]; then
+        printf '%-14s | %s | %-21s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" skipped - "$ours_note"
+        continue
+    fi
+    read -r theirs_s theirs_mb theirs_status < <(measure "$problog" "$file")
+    ratio=-
+    if [ "$ours_status" = ok ] && [ "$theirs_status" = ok ]; then
+        ratio=$(echo "$theirs_s $ours_s" | awk '{ if ($2 > 0) printf "%.0fx", $1 / $2; else print ">100x" }')
+    elif [ "$ours_status" = ok ] && [ "$theirs_status" = timeout ]; then
+        ratio=$(echo "$timeout_s $ours_s" | awk '{ if ($2 > 0) printf "> %.0fx", $1 / $2; else print "> 100x" }')
+    fi
+    printf '%-14s | %s | %s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" \
+        "$(cell "$theirs_s" "$theirs_mb" "$theirs_status")" "$ratio" "$ours_note"
+done
+echo
+echo "machine: $(uname -srm), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+if [ -z "$problog" ]; then echo "ProbLog not installed, skipped (see the header of this script)"; fi
