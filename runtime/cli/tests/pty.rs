@@ -1,0 +1,88 @@
+//! The REPL at a real terminal: `coco repl` in a pseudo-terminal (rexpect), typed at as a user types.
+//!
+//! One session checks what only a terminal shows: a clause spread over two lines is read until its `.`,
+//! Tab completes a command, two lines typed ahead are answered in order, Ctrl-C cancels the line being
+//! typed and the session goes on, Ctrl-D leaves with exit code 0, and the history lands in the user's data
+//! directory. Each expectation waits at most a few seconds, so a hang fails the test instead of the CI.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rexpect::session::{spawn_command, PtySession};
+use std::process::Command;
+
+const TIMEOUT_MS: u64 = 20_000;
+
+fn expect(session: &mut PtySession, text: &str) {
+    if let Err(error) = session.exp_string(text) {
+        panic!("the REPL did not print `{text}`: {error}");
+    }
+}
+
+/// Types keys (sent at once, as a fast typist or a paste would).
+fn keys(session: &mut PtySession, text: &str) {
+    session.send(text).expect("write to the pty");
+    session.flush().expect("flush the pty");
+}
+
+/// Waits for the prompt, and a moment for the editor to switch the terminal to raw mode: keys sent
+/// before that would go through the terminal's line discipline instead of the editor.
+fn prompt(session: &mut PtySession) {
+    expect(session, "coco> ");
+    std::thread::sleep(std::time::Duration::from_millis(200));
+}
+
+#[test]
+fn a_terminal_session_as_a_user_types_it() {
+    let data_home = std::env::temp_dir().join(format!("coco-pty-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&data_home);
+    let mut command = Command::new(env!("CARGO_BIN_EXE_coco"));
+    command
+        .arg("repl")
+        .env("XDG_DATA_HOME", &data_home)
+        .env("NO_COLOR", "1")
+        .env("TERM", "xterm");
+    let mut session = spawn_command(command, Some(TIMEOUT_MS)).expect("spawn coco repl in a pty");
+    prompt(&mut session);
+    keys(&mut session, "0.3::rain.\r");
+    expect(&mut session, "ok");
+
+    // A clause over two lines: the first is not finished, so the editor goes on reading.
+    prompt(&mut session);
+    keys(&mut session, "wet :-\r");
+    keys(&mut session, "  rain.\r");
+    expect(&mut session, "ok");
+
+    // Tab completes the command.
+    prompt(&mut session);
+    keys(&mut session, ":evid\t");
+    keys(&mut session, " rain=true\r");
+    expect(&mut session, "evidence rain=true");
+
+    // Two lines typed ahead are answered in order.
+    prompt(&mut session);
+    keys(&mut session, "wet\r?- rain.\r");
+    expect(&mut session, "wet: 1.000000000000");
+    expect(&mut session, "rain: 1.000000000000");
+
+    // Ctrl-C cancels the line being typed; the session (program and evidence) goes on.
+    prompt(&mut session);
+    keys(&mut session, "some unfinished input");
+    session.send_control('c').unwrap();
+    prompt(&mut session);
+    keys(&mut session, "wet\r");
+    expect(&mut session, "wet: 1.000000000000");
+
+    // Ctrl-D leaves.
+    prompt(&mut session);
+    session.send_control('d').unwrap();
+    session.exp_eof().expect("the REPL ends on Ctrl-D");
+    let status = format!("{:?}", session.process_mut().wait().expect("exit status"));
+    assert!(
+        status.starts_with("Exited(") && status.ends_with(", 0)"),
+        "{status}"
+    );
+
+    let history = std::fs::read_to_string(data_home.join("coco/history")).unwrap_or_default();
+    assert!(history.contains("0.3::rain."), "history: {history:?}");
+    let _ = std::fs::remove_dir_all(&data_home);
+}
