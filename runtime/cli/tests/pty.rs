@@ -5,7 +5,7 @@
 //! typed and the session goes on, Ctrl-D leaves with exit code 0, and the history lands in the user's data
 //! directory. Each expectation waits at most a few seconds, so a hang fails the test instead of the CI.
 
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use rexpect::session::{spawn_command, PtySession};
 use std::process::Command;
