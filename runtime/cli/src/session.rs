@@ -86,6 +86,7 @@ program:   :load FILE  :reload  :program  :list [PRED]  :type PRED  :set CLAUSE 
            :evidence ATOM=true|false  :evidence  :clear
 maps:      :map MAP  :grid WxH  :bbox X0,Y0,X1,Y1  :samples N  :seed S  :point NAME X,Y  :plot OUT
            :explain QUERY   (the answer broken down through the rules, at a point or the last one asked)
+           :plan X1,Y1 X2,Y2   (A* over position and speed 0.2, 0.5, 1.0 m/s through the landscapes)
 session:   :help  :quit";
 
 /// The commands, for completion.
@@ -109,6 +110,7 @@ pub const COMMANDS: &[&str] = &[
     ":point",
     ":plot",
     ":explain",
+    ":plan",
 ];
 
 impl Session {
@@ -311,6 +313,7 @@ impl Session {
             "point" => self.point(argument),
             "plot" => self.maps.plot(argument, &self.name()),
             "explain" | "x" => self.explain(argument),
+            "plan" => self.plan(argument),
             _ => format!("unknown command `:{name}`; :help lists the commands\n"),
         };
         (out, Flow::Continue)
@@ -412,6 +415,19 @@ impl Session {
             text.push('\n');
         }
         text
+    }
+
+    /// The program as one text for tools that take a file's text (the planner): the file and the lines
+    /// added; the `:set` clauses replace theirs as `--set` would.
+    fn program_text_for_tools(&self) -> String {
+        let sources = self.program_sources();
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        analysis
+            .program()
+            .items
+            .iter()
+            .map(|item| format!("{}\n", coco_grammar::print::item_text(item)))
+            .collect()
     }
 
     /// `:list [PRED]`: the program's clauses, or those of one predicate.

@@ -466,6 +466,94 @@ fn landscape_config() -> FrontConfig {
     }
 }
 
+impl Session {
+    /// `:plan X1,Y1 X2,Y2`: A* over (x, y, v) through one landscape per speed (0.2, 0.5, 1.0 m/s, the
+    /// perception `velocity(z) ~ normal(V, 0.05).`), as `coco plan` does with its defaults.
+    pub(super) fn plan(&mut self, argument: &str) -> String {
+        let usage = "usage: :plan X1,Y1 X2,Y2   (start and goal in metres)\n".to_string();
+        let points: Vec<Option<[f64; 2]>> = argument.split_whitespace().map(parse_xy).collect();
+        let [Some(start), Some(goal)] = points.as_slice() else {
+            return usage;
+        };
+        let Some(attached) = &self.maps.attached else {
+            return "error: no map is attached: use :map MAP\n".to_string();
+        };
+        let grid = match self.maps.grid(attached) {
+            Ok(grid) => grid,
+            Err(reason) => return format!("error: {reason}\n"),
+        };
+        let constitution = coco_plan::landscapes::Constitution {
+            file_name: self.name(),
+            text: self.program_text_for_tools(),
+        };
+        let source = coco_plan::landscapes::LandscapeSource {
+            map: &attached.map,
+            map_config: &attached.config,
+            grid: &grid,
+            sample_config: self.maps.sample_config(),
+            min_sigma: starmap::DEFAULT_MIN_SIGMA,
+        };
+        let speeds = vec![0.2, 0.5, 1.0];
+        let planned = coco_plan::landscapes::speed_landscapes(
+            &constitution,
+            coco_plan::landscapes::DEFAULT_PERCEPTION,
+            &speeds,
+            None,
+            &source,
+        )
+        .and_then(|landscapes| {
+            let graph = coco_plan::graph::PlanGraph::new(
+                grid.clone(),
+                speeds.clone(),
+                coco_plan::graph::Landscapes::per_speed(landscapes.values),
+                coco_plan::graph::PlanConfig::default(),
+            )?;
+            let plan = coco_plan::astar::astar(&graph, *start, *goal)?;
+            Ok(coco_plan::path::Path::from_plan(&graph, &plan))
+        });
+        match planned {
+            Ok(path) => {
+                let lowest = path
+                    .waypoints
+                    .iter()
+                    .map(|waypoint| waypoint.compliance)
+                    .fold(f64::INFINITY, f64::min);
+                let mut out = format!(
+                    "path of {} waypoints: {:.2} m in {:.1} s, cost {:.3}, lowest compliance {lowest:.3}\n",
+                    path.waypoints.len(),
+                    path.length(),
+                    path.duration(),
+                    path.cost
+                );
+                // The speed segments: where the commanded speed changes.
+                let mut previous = f64::NAN;
+                for waypoint in &path.waypoints {
+                    if waypoint.speed != previous {
+                        out.push_str(&format!(
+                            "  from ({:.2}, {:.2}) at {} m/s\n",
+                            waypoint.x, waypoint.y, waypoint.speed
+                        ));
+                        previous = waypoint.speed;
+                    }
+                }
+                out
+            }
+            Err(error) => format!("error: {}\n", error.to_string().trim_end()),
+        }
+    }
+}
+
+fn parse_xy(text: &str) -> Option<[f64; 2]> {
+    let parts: Vec<Option<f64>> = text
+        .split(',')
+        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match parts.as_slice() {
+        [Some(x), Some(y)] => Some([*x, *y]),
+        _ => None,
+    }
+}
+
 fn internal(what: &str) -> Diagnostic {
     Diagnostic::new(
         Code::Internal,
