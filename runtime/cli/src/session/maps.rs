@@ -1,8 +1,8 @@
 //! The session's map: `:map`, the grid settings, landscapes and points, `:plot` and `:explain`.
 //!
-//! The StaR Map of every relation of every tag the map has (plus any the program reads of a tag the map
-//! lacks) is sampled once and reused until the map, the grid, the bounding box, the number of samples or
-//! the seed changes; a query over the whole map then costs one compilation and one batch evaluation. A
+//! The StaR Map of the relations the queries read is sampled once and reused (a query that reads a new
+//! relation adds its layer) until the map, the grid, the bounding box, the number of samples or the seed
+//! changes; a query over the whole map then costs one compilation and one batch evaluation. A
 //! point is evaluated as the one cell of a grid centred on it (`coco_eval::point`), which equals the
 //! landscape at a cell centre.
 
