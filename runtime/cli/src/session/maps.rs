@@ -298,7 +298,19 @@ impl Session {
         let (prepared, diagnostics) = landscape::prepare_with(&sources, &landscape_config());
         let errors: Vec<Diagnostic> = diagnostics.into_iter().filter(|d| d.is_error()).collect();
         let Some(prepared) = prepared.filter(|_| errors.is_empty()) else {
-            return render_text(&errors, &sources, false);
+            let mut out = render_text(&errors, &sources, false);
+            let unbound = variables_after_location(&goal_text);
+            if !unbound.is_empty() {
+                out.push_str(&format!(
+                    "note: over a map only the location may be a variable; give {} a value (e.g. `constitution(X, z)`)\n",
+                    unbound
+                        .iter()
+                        .map(|name| format!("`{name}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            return out;
         };
         if !self.maps.is_attached() {
             if prepared.keys.is_empty() {
@@ -560,6 +572,32 @@ fn internal(what: &str) -> Diagnostic {
         Span::default(),
         format!("internal error: {what}, please report"),
     )
+}
+
+/// The variables of a goal other than its first argument (the location), in order of appearance.
+fn variables_after_location(goal: &str) -> Vec<String> {
+    let (Some(atom), _) = coco_grammar::parse_atom(coco_grammar::FileId::default(), goal) else {
+        return Vec::new();
+    };
+    let mut names = Vec::new();
+    for arg in atom.args().iter().skip(1) {
+        collect_variables(arg, &mut names);
+    }
+    names
+}
+
+fn collect_variables(term: &Term, names: &mut Vec<String>) {
+    match &term.kind {
+        TermKind::Var(name) if name != "_" && !names.contains(name) => names.push(name.clone()),
+        TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => {
+            args.iter().for_each(|arg| collect_variables(arg, names))
+        }
+        TermKind::List(items, Some(tail)) => {
+            items.iter().for_each(|item| collect_variables(item, names));
+            collect_variables(tail, names);
+        }
+        _ => {}
+    }
 }
 
 /// `goal` with its first argument (the text `name`) written as `replacement`.
