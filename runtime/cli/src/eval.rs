@@ -109,6 +109,21 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     let values =
         landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
     let evaluated_at = Instant::now();
+    let n_impossible = values.iter().filter(|value| value.is_nan()).count();
+    if n_impossible == values.len() {
+        return Err(Failure::input(
+            "the evidence has probability 0 in every cell (E0403): no landscape exists, and no file was written",
+        ));
+    }
+    if n_impossible > 0 {
+        write_line(
+            Stream::Stderr,
+            &format!(
+                "warning: the evidence has probability 0 in {n_impossible} of {} cells; they have no value (NaN)",
+                values.len()
+            ),
+        );
+    }
     let meta = LandscapeMeta {
         title: args
             .file
