@@ -341,8 +341,17 @@ impl Session {
         "ok\n".to_string()
     }
 
-    /// `:set CLAUSE`: replaces the program's clauses with the clause's head, for the rest of the session.
+    /// `:set CLAUSE`: replaces the program's clauses with the clause's head, for the rest of the session
+    /// (and an earlier `:set` of the same head).
     fn set(&mut self, clause: &str) -> String {
+        let heads = clause_heads(clause);
+        let earlier = std::mem::take(&mut self.set_clauses);
+        let (replaced, kept): (Vec<_>, Vec<_>) = earlier.into_iter().partition(|(_, earlier)| {
+            clause_heads(earlier)
+                .iter()
+                .any(|head| heads.contains(head))
+        });
+        self.set_clauses = kept;
         let mut sources = self.program_sources();
         let name = format!(":set ({})", self.line_name());
         let file = sources.add(name.clone(), clause.to_string(), SourceKind::Set);
@@ -352,6 +361,8 @@ impl Session {
             .filter(|d| d.span.file == file && d.is_error())
             .collect();
         if !in_clause.is_empty() {
+            // The session keeps what it had.
+            self.set_clauses.extend(replaced);
             return render_text(&in_clause, &sources, false);
         }
         self.set_clauses.push((name, clause.to_string()));
@@ -364,32 +375,39 @@ impl Session {
         let before = coco_compiler::analyse(&sources, &FrontConfig::default());
         let file = sources.add(self.line_name(), head.to_string(), SourceKind::Retract);
         let after = coco_compiler::analyse(&sources, &FrontConfig::default());
-        let removed = before
-            .program()
-            .items
-            .len()
-            .saturating_sub(after.program().items.len());
         let problems: Vec<Diagnostic> = after
             .diagnostics
-            .into_iter()
+            .iter()
             .filter(|d| d.span.file == file && d.is_error())
+            .cloned()
             .collect();
         if !problems.is_empty() {
             return render_text(&problems, &sources, false);
         }
-        if removed == 0 {
+        // Set clauses come after retractions in the driver: drop the ones for this head here.
+        let (name, arity) = match head.rsplit_once('/') {
+            Some((name, arity)) => (name.trim(), arity.trim().parse::<usize>().ok()),
+            None => (head.trim(), None),
+        };
+        let matches = |key: &(String, usize)| key.0 == name && arity.is_none_or(|a| a == key.1);
+        let n_sets = self.set_clauses.len();
+        self.set_clauses
+            .retain(|(_, clause)| !clause_heads(clause).iter().any(matches));
+        let removed_sets = n_sets - self.set_clauses.len();
+        // The file's and the lines' clauses the retraction drops, plus the set clauses dropped above.
+        let removed_program = before
+            .program()
+            .items
+            .len()
+            .saturating_sub(after.program().items.len());
+        let total = removed_program + removed_sets;
+        if total == 0 {
             return format!("no clause of `{head}` to retract\n");
         }
         self.retracted.push(head.to_string());
-        // Set clauses come after retractions; drop the ones for this head so it is really gone.
-        self.set_clauses.retain(|(_, clause)| {
-            let mut probe = SourceMap::single("probe", clause.clone());
-            probe.add("r", head.to_string(), SourceKind::Retract);
-            after_len(&probe) > 0
-        });
         format!(
-            "retracted {removed} clause{} of `{head}`\n",
-            if removed == 1 { "" } else { "s" }
+            "retracted {total} clause{} of `{head}`\n",
+            if total == 1 { "" } else { "s" }
         )
     }
 
@@ -614,12 +632,10 @@ impl Session {
     }
 }
 
-/// The number of items in the merged program of some sources.
-fn after_len(sources: &SourceMap) -> usize {
-    coco_compiler::analyse(sources, &FrontConfig::default())
-        .program()
-        .items
-        .len()
+/// The predicates a clause's text defines (nothing when it does not parse).
+fn clause_heads(clause: &str) -> Vec<(String, usize)> {
+    let (parsed, _) = coco_grammar::parse(FileId::default(), clause);
+    parsed.items.iter().flat_map(item_heads).collect()
 }
 
 /// The predicates a clause item defines.
