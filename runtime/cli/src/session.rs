@@ -634,8 +634,13 @@ impl Session {
 
 /// The predicates a clause's text defines (nothing when it does not parse).
 fn clause_heads(clause: &str) -> Vec<(String, usize)> {
-    let (parsed, _) = coco_grammar::parse(FileId::default(), clause);
-    parsed.items.iter().flat_map(item_heads).collect()
+    let sources = SourceMap::single("clause", clause);
+    coco_compiler::analyse(&sources, &FrontConfig::default())
+        .program()
+        .items
+        .iter()
+        .flat_map(item_heads)
+        .collect()
 }
 
 /// The predicates a clause item defines.
