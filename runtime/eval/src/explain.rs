@@ -207,13 +207,20 @@ impl Plan<'_> {
             if self.n_temps >= self.config.max_nodes {
                 break;
             }
+            // Rename the clause's variables apart from the goal's (a recursive call `path(Z, 5)` against
+            // `path(X, Y) :- edge(X, Z), path(Z, Y)` must not capture the clause's own Z).
+            let mut taken = Vec::new();
+            args.iter().for_each(|arg| collect_vars(arg, &mut taken));
+            let renaming = renaming_apart(clause, &taken);
+            let head = substitute(head, &renaming);
             let Some(substitution) = unify_head(head.args(), args) else {
                 continue;
             };
+            let substitution = compose(&renaming, &substitution);
             let text = clause_text(clause);
             match &clause.body {
                 None => {
-                    let fact = print::term(&substitute(head, &substitution));
+                    let fact = print::term(&substitute(&head, &substitution));
                     let temp = self.temp(&fact);
                     clauses.push(PlannedClause {
                         text,
@@ -383,7 +390,7 @@ fn render_clauses(
 ) {
     let indent = "  ".repeat(depth);
     if explanation.clauses.is_empty() {
-        let _ = writeln!(out, "{indent}(no clause defines it)");
+        let _ = writeln!(out, "{indent}(no clause applies)");
     }
     for clause in &explanation.clauses {
         let _ = writeln!(
@@ -512,6 +519,85 @@ fn unify_head(head_args: &[Term], goal_args: &[Term]) -> Option<BTreeMap<String,
     Some(substitution)
 }
 
+fn collect_vars(term: &Term, names: &mut Vec<String>) {
+    match &term.kind {
+        TermKind::Var(name) if !names.contains(name) => names.push(name.clone()),
+        TermKind::Compound(_, items) | TermKind::Set(items) | TermKind::List(items, None) => {
+            items.iter().for_each(|item| collect_vars(item, names))
+        }
+        TermKind::List(items, Some(tail)) => {
+            items.iter().for_each(|item| collect_vars(item, names));
+            collect_vars(tail, names);
+        }
+        TermKind::BinOp(_, lhs, rhs) => {
+            collect_vars(lhs, names);
+            collect_vars(rhs, names);
+        }
+        TermKind::Neg(inner) => collect_vars(inner, names),
+        _ => {}
+    }
+}
+
+fn collect_body_vars(body: &Body, names: &mut Vec<String>) {
+    match &body.kind {
+        BodyKind::Goal(term) => collect_vars(term, names),
+        BodyKind::Not(inner) => collect_body_vars(inner, names),
+        BodyKind::And(parts) | BodyKind::Or(parts) => {
+            parts.iter().for_each(|part| collect_body_vars(part, names))
+        }
+        BodyKind::Compare(_, lhs, rhs)
+        | BodyKind::Is(lhs, rhs)
+        | BodyKind::Unify(lhs, rhs)
+        | BodyKind::NotUnify(lhs, rhs) => {
+            collect_vars(lhs, names);
+            collect_vars(rhs, names);
+        }
+    }
+}
+
+/// New names for the clause's variables that the goal also uses (`Z` -> `Z1`), fresh in both.
+fn renaming_apart(clause: &ast::Clause, taken: &[String]) -> BTreeMap<String, Term> {
+    let mut clause_vars = Vec::new();
+    match &clause.head {
+        Head::Atom { atom, .. } | Head::Distribution { atom, .. } => {
+            collect_vars(atom, &mut clause_vars)
+        }
+        Head::Disjunction(choices) => choices
+            .iter()
+            .for_each(|choice| collect_vars(&choice.atom, &mut clause_vars)),
+    }
+    if let Some(body) = &clause.body {
+        collect_body_vars(body, &mut clause_vars);
+    }
+    let mut renaming = BTreeMap::new();
+    for name in clause_vars
+        .iter()
+        .filter(|name| taken.contains(name) && *name != "_")
+    {
+        let fresh = (1..)
+            .map(|k| format!("{name}{k}"))
+            .find(|candidate| !taken.contains(candidate) && !clause_vars.contains(candidate))
+            .unwrap_or_else(|| format!("{name}_"));
+        renaming.insert(name.clone(), var(&fresh));
+    }
+    renaming
+}
+
+/// The renaming followed by the head's substitution, as one substitution on the clause's variables.
+fn compose(
+    renaming: &BTreeMap<String, Term>,
+    substitution: &BTreeMap<String, Term>,
+) -> BTreeMap<String, Term> {
+    let mut composed: BTreeMap<String, Term> = renaming
+        .iter()
+        .map(|(name, renamed)| (name.clone(), substitute(renamed, substitution)))
+        .collect();
+    for (name, term) in substitution {
+        composed.entry(name.clone()).or_insert_with(|| term.clone());
+    }
+    composed
+}
+
 fn substitute(term: &Term, substitution: &BTreeMap<String, Term>) -> Term {
     let kind = match &term.kind {
         TermKind::Var(name) => match substitution.get(name) {
@@ -574,5 +660,68 @@ fn substitute_body(body: &Body, substitution: &BTreeMap<String, Term>) -> Body {
     Body {
         kind,
         span: body.span,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::query::{self, QueryRequest};
+    use coco_compiler::FrontConfig;
+
+    const GRAPH: &str = "0.6::edge(1, 2).\n0.1::edge(1, 3).\n0.4::edge(2, 5).\n0.8::edge(3, 5).\n\
+                         path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y).\n";
+
+    fn exact(run: &SourceMap) -> Result<f64, Vec<Diagnostic>> {
+        let (compiled, diagnostics) = query::compile(run, &QueryRequest::default());
+        let compiled = compiled.ok_or(diagnostics)?;
+        let answers = query::answer(&compiled).map_err(|diagnostic| vec![*diagnostic])?;
+        Ok(answers.first().map_or(0.0, |answer| answer.probability))
+    }
+
+    #[test]
+    fn a_recursive_query_breaks_down_into_exact_clause_and_literal_probabilities(
+    ) -> Result<(), String> {
+        let sources = SourceMap::single("graph.pl", GRAPH);
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let (goal, _) = coco_grammar::parse_atom(coco_grammar::FileId(7), "path(1, 5)");
+        let goal = goal.ok_or("no goal")?;
+        let explanation = explain(
+            &sources,
+            analysis.program(),
+            &goal,
+            false,
+            ExplainConfig::default(),
+            &mut exact,
+        )
+        .map_err(|error| format!("{:?}", error.diagnostics))?;
+        // P(path(1,5)) = 1 - (1 - 0.6*0.4)(1 - 0.1*0.8) = 0.3008.
+        assert!(
+            (explanation.probability - 0.3008).abs() < 1e-12,
+            "{}",
+            explanation.probability
+        );
+        let [direct, via] = explanation.clauses.as_slice() else {
+            return Err(format!("{} clauses", explanation.clauses.len()));
+        };
+        assert_eq!(direct.probability, 0.0);
+        assert!((via.probability - 0.3008).abs() < 1e-12);
+        // edge(1, Z): 1 - 0.4 * 0.9; path(Z, 5) with Z existential: edge(2,5) or edge(3,5).
+        assert!((via.literals[0].probability - 0.64).abs() < 1e-12);
+        assert!((via.literals[1].probability - (1.0 - 0.6 * 0.2)).abs() < 1e-12);
+        // The recursive call is renamed apart: its own clause does not read edge(Z, Z).
+        let sub = via.literals[1]
+            .sub
+            .as_ref()
+            .ok_or("no breakdown of path(Z, 5)")?;
+        let recursive = sub.clauses.get(1).ok_or("no recursive clause")?;
+        assert_eq!(recursive.literals[0].text, "edge(Z, Z1)");
+        assert_eq!(
+            explanation
+                .costliest_literal()
+                .map(|literal| literal.text.as_str()),
+            Some("edge(1, Z)")
+        );
+        Ok(())
     }
 }
