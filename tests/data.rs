@@ -75,6 +75,9 @@ fn main() {
             move || check().map_err(Failed::from),
         ));
     }
+    trials.push(Trial::test("reliability/deep_terms", || {
+        deep_terms().map_err(Failed::from)
+    }));
     trials.push(Trial::test("architecture/light_core_crates", || {
         light_core_crates().map_err(Failed::from)
     }));
@@ -283,4 +286,69 @@ fn light_core_crates() -> Result<(), String> {
     } else {
         Err(problems.join("\n"))
     }
+}
+
+/// No nesting a user can write makes the front end overflow its stack: each shape, 10^5 levels deep and
+/// generated here (not committed), is one E0018 at its clause; a 10^5-goal body and 10^5 parentheses are
+/// not nesting and check clean. Runs on the test harness's ordinary thread, with no big stack.
+fn deep_terms() -> Result<(), String> {
+    let n = 100_000;
+    let nested = |open: &str, leaf: &str, close: &str| {
+        format!("{}{leaf}{}", open.repeat(n), close.repeat(n))
+    };
+    let too_deep = [
+        (
+            "not",
+            format!("a :- {}.\nquery(a).\n", nested("not(", "b", ")")),
+        ),
+        (
+            "negation",
+            format!("a :- {}b.\nb.\nquery(a).\n", "\\+ ".repeat(n)),
+        ),
+        (
+            "compound",
+            format!("a(X) :- X = {}.\nquery(a(_)).\n", nested("f(", "b", ")")),
+        ),
+        (
+            "list",
+            format!("a(X) :- X = {}.\nquery(a(_)).\n", nested("[", "", "]")),
+        ),
+        (
+            "sum",
+            format!("a(X) :- X is {}.\nquery(a(_)).\n", vec!["1"; n].join("+")),
+        ),
+    ];
+    for (shape, text) in &too_deep {
+        let sources = SourceMap::single(format!("{shape}.coco"), text.as_str());
+        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        let errors: Vec<&str> = diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .map(|d| d.code.as_str())
+            .collect();
+        if errors != ["E0018"] {
+            return Err(format!(
+                "{shape} nested {n} deep: errors {errors:?}, expected [E0018]"
+            ));
+        }
+    }
+    let fine = [
+        (
+            "long body",
+            format!("a :- {}.\nb.\nquery(a).\n", vec!["b"; n].join(", ")),
+        ),
+        (
+            "parentheses",
+            format!("a :- {}.\nb.\nquery(a).\n", nested("(", "b", ")")),
+        ),
+    ];
+    for (shape, text) in &fine {
+        let sources = SourceMap::single(format!("{shape}.coco"), text.as_str());
+        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        if !diagnostics.is_empty() {
+            let codes: Vec<&str> = diagnostics.iter().map(|d| d.code.as_str()).collect();
+            return Err(format!("{shape} ({n}): unexpected diagnostics {codes:?}"));
+        }
+    }
+    Ok(())
 }

@@ -159,6 +159,39 @@ pub enum TermKind {
     Neg(Box<Term>),
 }
 
+/// Terms are dropped without recursion: a term nested 10^6 deep (a user's input, before the parser rejects
+/// it) would otherwise overflow the stack while being freed.
+impl Drop for Term {
+    fn drop(&mut self) {
+        let mut stack: Vec<Term> = Vec::new();
+        take_children(&mut self.kind, &mut stack);
+        while let Some(mut term) = stack.pop() {
+            take_children(&mut term.kind, &mut stack);
+            // `term` has no children left here, so freeing it recurses no further.
+        }
+    }
+}
+
+/// Moves the children of a term out onto `stack`, leaving the term childless.
+fn take_children(kind: &mut TermKind, stack: &mut Vec<Term>) {
+    let leaf = || Term::new(TermKind::Int(0), Span::default());
+    match kind {
+        TermKind::Compound(_, args) | TermKind::Set(args) => stack.append(args),
+        TermKind::List(items, tail) => {
+            stack.append(items);
+            if let Some(tail) = tail.take() {
+                stack.push(*tail);
+            }
+        }
+        TermKind::BinOp(_, lhs, rhs) => {
+            stack.push(std::mem::replace(&mut **lhs, leaf()));
+            stack.push(std::mem::replace(&mut **rhs, leaf()));
+        }
+        TermKind::Neg(inner) => stack.push(std::mem::replace(&mut **inner, leaf())),
+        _ => {}
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ArithOp {
     Add,
@@ -196,6 +229,67 @@ impl ArithOp {
 impl Term {
     pub fn new(kind: TermKind, span: Span) -> Term {
         Term { kind, span }
+    }
+
+    /// The names of the atoms and functors in the term, without recursion.
+    pub fn names(&self) -> std::collections::BTreeSet<String> {
+        let mut names = std::collections::BTreeSet::new();
+        let mut stack = vec![self];
+        while let Some(term) = stack.pop() {
+            match &term.kind {
+                TermKind::Atom(name) => {
+                    names.insert(name.clone());
+                }
+                TermKind::Compound(name, args) => {
+                    names.insert(name.clone());
+                    stack.extend(args.iter());
+                }
+                TermKind::Set(items) | TermKind::List(items, None) => stack.extend(items.iter()),
+                TermKind::List(items, Some(tail)) => {
+                    stack.extend(items.iter());
+                    stack.push(tail);
+                }
+                TermKind::BinOp(_, lhs, rhs) => {
+                    stack.push(lhs);
+                    stack.push(rhs);
+                }
+                TermKind::Neg(inner) => stack.push(inner),
+                _ => {}
+            }
+        }
+        names
+    }
+
+    /// How deep the term nests, counted without recursion. A right-nested chain of `,` or `;` (a long
+    /// clause body) counts as one level: the classifier flattens it.
+    pub fn depth(&self) -> usize {
+        let mut deepest = 0;
+        let mut stack: Vec<(&Term, usize)> = vec![(self, 1)];
+        while let Some((term, depth)) = stack.pop() {
+            deepest = deepest.max(depth);
+            match &term.kind {
+                TermKind::Compound(name, args)
+                    if (name == "," || name == ";") && args.len() == 2 =>
+                {
+                    stack.push((&args[0], depth + 1));
+                    stack.push((&args[1], depth));
+                }
+                TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => {
+                    stack.extend(args.iter().map(|arg| (arg, depth + 1)));
+                }
+                TermKind::List(items, Some(tail)) => {
+                    stack.extend(items.iter().map(|item| (item, depth + 1)));
+                    stack.push((tail, depth + 1));
+                }
+                TermKind::BinOp(_, lhs, rhs) => {
+                    stack.push((lhs, depth + 1));
+                    stack.push((rhs, depth + 1));
+                }
+                TermKind::Neg(inner) => stack.push((inner, depth + 1)),
+                _ => {}
+            }
+        }
+        deepest
     }
 
     /// Name and arity when the term is an atom or a compound (a callable term).

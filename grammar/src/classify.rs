@@ -390,13 +390,17 @@ fn describe(term: &Term) -> String {
     }
 }
 
+/// The operands of a chain of `op` in order, without recursion (a body may have 10^5 goals).
 fn flatten<'a>(term: &'a Term, op: &str, out: &mut Vec<&'a Term>) {
-    match compound(term, op, 2) {
-        Some([lhs, rhs]) => {
-            flatten(lhs, op, out);
-            flatten(rhs, op, out);
+    let mut stack = vec![term];
+    while let Some(term) = stack.pop() {
+        match compound(term, op, 2) {
+            Some([lhs, rhs]) => {
+                stack.push(rhs);
+                stack.push(lhs);
+            }
+            _ => out.push(term),
         }
-        _ => out.push(term),
     }
 }
 

@@ -43,6 +43,10 @@ pub(crate) fn arith(op: ArithOp, lhs: Term, rhs: Term, span: Span) -> Term {
     Term::new(TermKind::BinOp(op, Box::new(lhs), Box::new(rhs)), span)
 }
 
+/// How deep a clause's terms may nest (a chain of `,` or `;` counts once). Every later phase walks terms
+/// recursively; this bound keeps them far from the end of any thread's stack.
+pub const MAX_TERM_DEPTH: usize = 1_000;
+
 /// A `%!` doc comment: its span and text.
 pub(crate) struct DocComment {
     pub span: Span,
@@ -105,12 +109,38 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
         diagnostics.push(parse_diagnostic(recovery.error, file, source));
     }
 
-    let mut file_ast = classify::classify(
-        clauses.into_iter().flatten().collect(),
-        &doc_comments,
-        &mut diagnostics,
-    );
+    let mut too_deep_names = BTreeSet::new();
+    let clauses: Vec<Term> = clauses
+        .into_iter()
+        .flatten()
+        .filter(|clause| {
+            let depth = clause.depth();
+            if depth <= MAX_TERM_DEPTH {
+                return true;
+            }
+            // The dropped clause may define or use these, like a clause skipped after a syntax error.
+            too_deep_names.extend(clause.names());
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::TermTooDeep,
+                    Span::in_file(
+                        file,
+                        clause.span.start as usize,
+                        clause.span.start as usize + 1,
+                    ),
+                    format!("this clause nests {depth} levels deep"),
+                )
+                .with_label("the clause starts here")
+                .with_help(format!(
+                    "terms may nest at most {MAX_TERM_DEPTH} levels; split the clause or the term"
+                )),
+            );
+            false
+        })
+        .collect();
+    let mut file_ast = classify::classify(clauses, &doc_comments, &mut diagnostics);
     file_ast.unparsed_names = unparsed_names(&all_tokens, &error_locations);
+    file_ast.unparsed_names.extend(too_deep_names);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
     (file_ast, diagnostics)
 }
