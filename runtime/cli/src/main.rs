@@ -2,7 +2,8 @@
 //!
 //! Exit codes are the same for every subcommand: 0 when the job succeeded, 1 when the input has errors (or
 //! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2),
-//! and 3 from `coco validate --threshold T` when compliance dropped below T along the track.
+//! and 3 from `coco validate --threshold T` when compliance dropped below T along the track; 130 and 143
+//! after SIGINT and SIGTERM, with the output files being written removed.
 //! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
 
 mod check;
@@ -58,8 +59,26 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
 }
 
+/// On SIGINT or SIGTERM (outside the REPL), remove the output files being written and exit 130 or 143,
+/// the shells' codes for those signals, so an interrupted run leaves no hidden temporary file behind.
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            coco_eval::atomic::remove_temporary_files();
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::Repl(_) | Command::Lsp(_)) {
+        clean_up_on_signals();
+    }
     let result = match cli.command {
         Command::Check(args) => check::run(&args),
         Command::Query(args) => query::run(&args),

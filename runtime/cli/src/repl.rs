@@ -248,10 +248,10 @@ fn run_terminal(session: &mut Session) -> Outcome {
         }
         let _ = editor.load_history(path);
     }
-    // A Ctrl-C while a query runs sets this flag instead of ending the process.
+    // A Ctrl-C while a query runs sets this flag instead of ending the process (at the prompt the editor
+    // reads Ctrl-C as a key, so no signal arrives there).
     let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&interrupted);
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&interrupted));
     write(
         Stream::Stdout,
         &format!("CoCo REPL. {}\n", HELP.lines().next().unwrap_or("")),

@@ -4,11 +4,42 @@
 //! synced to disk, and the temporary file is then renamed over the target, which the operating system does
 //! in one step. On any failure the temporary file is removed and the target is left as it was. Landscapes,
 //! StaR Maps, circuit files and every later output (models, paths) go through here.
+//!
+//! A temporary file in progress is listed in a process-wide registry, so that a signal handler (the CLI's,
+//! on SIGINT or SIGTERM) can remove it with [`remove_temporary_files`] before the process exits.
 
 use std::fmt;
 use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The temporary files being written now.
+static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes every temporary file being written now (for a signal handler about to exit); returns how many.
+pub fn remove_temporary_files() -> usize {
+    let Ok(mut files) = IN_PROGRESS.lock() else {
+        return 0;
+    };
+    let n = files.len();
+    for file in files.drain(..) {
+        let _ = fs::remove_file(file);
+    }
+    n
+}
+
+fn register(path: &Path) {
+    if let Ok(mut files) = IN_PROGRESS.lock() {
+        files.push(path.to_path_buf());
+    }
+}
+
+fn unregister(path: &Path) {
+    if let Ok(mut files) = IN_PROGRESS.lock() {
+        files.retain(|file| file != path);
+    }
+}
 
 /// Why an output file could not be written.
 #[derive(Debug)]
@@ -69,13 +100,21 @@ pub fn write_with(
         source,
     };
     let temporary_path = folder.join(format!(".{file_name}.{}.tmp", std::process::id()));
-    let file = fs::File::create(&temporary_path).map_err(io_error)?;
+    register(&temporary_path);
+    let file = match fs::File::create(&temporary_path) {
+        Ok(file) => file,
+        Err(error) => {
+            unregister(&temporary_path);
+            return Err(io_error(error));
+        }
+    };
     let mut writer = BufWriter::new(file);
     let written = write(&mut writer)
         .and_then(|()| writer.flush())
         .and_then(|()| writer.get_ref().sync_all());
     drop(writer);
     let renamed = written.and_then(|()| fs::rename(&temporary_path, path));
+    unregister(&temporary_path);
     if let Err(source) = renamed {
         // The write already failed; a leftover temporary file is the lesser problem, so its removal
         // error is not reported over the original one.
