@@ -78,6 +78,9 @@ fn main() {
     trials.push(Trial::test("reliability/deep_terms", || {
         deep_terms().map_err(Failed::from)
     }));
+    trials.push(Trial::test("reliability/diagnostic_flood", || {
+        diagnostic_flood().map_err(Failed::from)
+    }));
     trials.push(Trial::test("architecture/light_core_crates", || {
         light_core_crates().map_err(Failed::from)
     }));
@@ -349,6 +352,43 @@ fn deep_terms() -> Result<(), String> {
             let codes: Vec<&str> = diagnostics.iter().map(|d| d.code.as_str()).collect();
             return Err(format!("{shape} ({n}): unexpected diagnostics {codes:?}"));
         }
+    }
+    Ok(())
+}
+
+/// A flood of problems stays small: a 10,000-character run of stray characters is one E0001, and 9,000
+/// problems in one source are the first 200 plus one E0019 that counts the rest (and is an error, since
+/// errors were left out).
+fn diagnostic_flood() -> Result<(), String> {
+    let stray = format!("a :- {}.\nquery(a).\n", "#".repeat(10_000));
+    let sources = SourceMap::single("stray.coco", stray.as_str());
+    let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+    let n_unexpected = diagnostics
+        .iter()
+        .filter(|d| d.code.as_str() == "E0001")
+        .count();
+    if n_unexpected != 1 {
+        return Err(format!(
+            "{n_unexpected} E0001 for one run of stray characters"
+        ));
+    }
+    let many: String = (0..3_000)
+        .map(|i| format!("p{i}(X) :- q(Y). "))
+        .collect::<String>()
+        + "\nq(a).\n";
+    let sources = SourceMap::single("many.coco", many.as_str());
+    let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+    let summary = diagnostics.last().ok_or("no diagnostics")?;
+    if diagnostics.len() != 201 || summary.code.as_str() != "E0019" || !summary.is_error() {
+        return Err(format!(
+            "{} diagnostics, the last {} ({:?})",
+            diagnostics.len(),
+            summary.code.as_str(),
+            summary.severity
+        ));
+    }
+    if !summary.message.contains("more errors") {
+        return Err(format!("summary: {}", summary.message));
     }
     Ok(())
 }

@@ -215,6 +215,7 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
     let report = check::check(&program, &check_config);
     diagnostics.extend(report.diagnostics);
     sort_diagnostics(&mut diagnostics);
+    cap_per_source(&mut diagnostics);
     Analysis {
         diagnostics,
         symbols: report.symbols,
@@ -277,6 +278,62 @@ fn retract_key(
             None
         }
     }
+}
+
+/// How many diagnostics of one source are shown; the rest become one summary (rendering thousands of
+/// problems of a generated or binary file costs more than it tells).
+pub const MAX_DIAGNOSTICS_PER_SOURCE: usize = 200;
+
+/// Keeps the first [`MAX_DIAGNOSTICS_PER_SOURCE`] diagnostics of each source (the list is sorted by
+/// source) and replaces the rest with one E0019 saying how many errors and warnings were left out; it is
+/// an error when an error was left out, so the exit code does not change.
+fn cap_per_source(diagnostics: &mut Vec<Diagnostic>) {
+    let mut capped: Vec<Diagnostic> = Vec::with_capacity(diagnostics.len().min(1024));
+    let mut current: Option<FileId> = None;
+    let mut shown = 0;
+    let mut left_out: Vec<Diagnostic> = Vec::new();
+    let flush = |left_out: &mut Vec<Diagnostic>, capped: &mut Vec<Diagnostic>| {
+        let Some(first) = left_out.first() else {
+            return;
+        };
+        let errors = left_out.iter().filter(|d| d.is_error()).count();
+        let warnings = left_out.len() - errors;
+        let mut summary = Diagnostic::new(
+            Code::TooManyDiagnostics,
+            Span::in_file(
+                first.span.file,
+                first.span.start as usize,
+                first.span.end as usize,
+            ),
+            format!(
+                "{errors} more errors and {warnings} more warnings in this source are not shown"
+            ),
+        )
+        .with_label("the first of them")
+        .with_help(format!(
+            "the first {MAX_DIAGNOSTICS_PER_SOURCE} problems of a source are shown; fix those first"
+        ));
+        if errors == 0 {
+            summary.severity = coco_grammar::Severity::Warning;
+        }
+        capped.push(summary);
+        left_out.clear();
+    };
+    for diagnostic in diagnostics.drain(..) {
+        if current != Some(diagnostic.span.file) {
+            flush(&mut left_out, &mut capped);
+            current = Some(diagnostic.span.file);
+            shown = 0;
+        }
+        if shown < MAX_DIAGNOSTICS_PER_SOURCE {
+            shown += 1;
+            capped.push(diagnostic);
+        } else {
+            left_out.push(diagnostic);
+        }
+    }
+    flush(&mut left_out, &mut capped);
+    *diagnostics = capped;
 }
 
 fn not_one_clause(file: FileId, text: &str) -> Diagnostic {

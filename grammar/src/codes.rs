@@ -52,6 +52,7 @@ codes! {
     MalformedBuiltin = "E0015", Error, "a `builtin` declaration of the wrong shape (stdlib files)";
     NotOneClause = "E0016", Error, "a clause given with `--set` (or the REPL's `:set`) that is not exactly one clause";
     NotAnAtom = "E0017", Error, "a `--query` or `--evidence` value that is not exactly one atom";
+    TooManyDiagnostics = "E0019", Error, "more problems in one source than are shown (the first 200 are; warning severity when only warnings were left out)";
     TermTooDeep = "E0018", Error, "a clause whose terms nest deeper than the toolchain reads (1,000 levels)";
 
     // Resolution: E01xx.

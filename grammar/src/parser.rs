@@ -67,11 +67,27 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
             }),
             Ok(Tok::Comment) => {}
             Ok(tok) => tokens.push((span.start, tok, span.end)),
-            Err(error) => diagnostics.push(lex_diagnostic(
-                &error,
-                Span::in_file(file, span.start, span.end),
-                source,
-            )),
+            Err(error) => {
+                // A run of characters the lexer rejects one by one (a pasted binary, a long line of
+                // stray symbols) is one diagnostic, not one per character.
+                let extends_previous = diagnostics.last().is_some_and(|last: &Diagnostic| {
+                    last.code == error.code()
+                        && last.code == Code::UnexpectedCharacter
+                        && last.span.end as usize == span.start
+                });
+                match diagnostics.last_mut() {
+                    Some(last) if extends_previous => {
+                        last.span.end = span.end as u32;
+                        last.label = "not part of the language".to_string();
+                        last.message = "unexpected characters".to_string();
+                    }
+                    _ => diagnostics.push(lex_diagnostic(
+                        &error,
+                        Span::in_file(file, span.start, span.end),
+                        source,
+                    )),
+                }
+            }
         }
     }
 

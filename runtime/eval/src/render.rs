@@ -160,6 +160,9 @@ fn render_one(
         }
         return out;
     }
+    if let Some(window) = long_line_window(diagnostic, sources, color) {
+        return format!("{header}\n{window}");
+    }
     let primary = char_range(diagnostic.span, source);
     let (severity_color, secondary_color) = match diagnostic.severity {
         Severity::Error => (Color::Red, Color::Blue),
@@ -236,6 +239,87 @@ fn render_one(
         Err(_) => String::new(),
     };
     format!("{header}\n{body}")
+}
+
+/// Lines longer than this are shown as a window around the problem rather than whole.
+const LONG_LINE: usize = 400;
+/// Characters shown on each side of the problem in a long line's window.
+const WINDOW: usize = 60;
+
+/// A compact snippet for a problem on a very long line (a generated or minified file): ariadne would
+/// print the whole line for every diagnostic, which for a 1 MB line is slow and unreadable. The window
+/// shows `WINDOW` characters on each side, an underline, the label, the secondary labels as positions, and
+/// help and notes; `None` when the line is short enough for the ordinary rendering.
+fn long_line_window(diagnostic: &Diagnostic, sources: &SourceMap, color: bool) -> Option<String> {
+    let source = sources.get(diagnostic.span.file)?;
+    let text = source.text.as_str();
+    // Spans are trusted as little as input: clamp them to the text and to character boundaries.
+    let floor = |idx: usize| {
+        let mut idx = idx.min(text.len());
+        while !text.is_char_boundary(idx) {
+            idx -= 1;
+        }
+        idx
+    };
+    let start = floor(diagnostic.span.start as usize);
+    let line_start = text[..start].rfind('\n').map_or(0, |idx| idx + 1);
+    let line_end = text[start..]
+        .find('\n')
+        .map_or(text.len(), |idx| start + idx);
+    if line_end - line_start <= LONG_LINE {
+        return None;
+    }
+    let from = floor(start.saturating_sub(WINDOW * 4).max(line_start));
+    let from = text[from..start]
+        .char_indices()
+        .rev()
+        .nth(WINDOW)
+        .map_or(from, |(idx, _)| from + idx);
+    let end = floor(diagnostic.span.end as usize).clamp(start, line_end);
+    let to = text[end..line_end]
+        .char_indices()
+        .nth(WINDOW)
+        .map_or(line_end, |(idx, _)| end + idx);
+    let (line, column) = source.line_col(diagnostic.span.start);
+    let prefix = if from > line_start { "…" } else { "" };
+    let suffix = if to < line_end { "…" } else { "" };
+    let before = text[from..start].chars().count() + prefix.chars().count();
+    let width = text[start..end].chars().count().max(1);
+    let label = if diagnostic.label.is_empty() {
+        "here".to_string()
+    } else {
+        one_line(&diagnostic.label)
+    };
+    let underline = format!("{}{} {label}", " ".repeat(before), "^".repeat(width));
+    let underline = if color {
+        format!("\x1b[1;31m{underline}\x1b[0m")
+    } else {
+        underline
+    };
+    let mut out = format!(
+        "   ╭─[ {}:{line}:{column} ] (a line of {} characters, shown around the problem)\n   │ {prefix}{}{suffix}\n   │ {underline}\n",
+        source.name,
+        text[line_start..line_end].chars().count(),
+        text[from..to].replace('\t', " ")
+    );
+    for label in &diagnostic.secondary {
+        let (line, column) = sources
+            .get(label.span.file)
+            .map_or((0, 0), |source| source.line_col(label.span.start));
+        out.push_str(&format!(
+            "   │ also {}:{line}:{column}: {}\n",
+            sources.name(label.span.file),
+            one_line(&label.message)
+        ));
+    }
+    if let Some(help) = &diagnostic.help {
+        out.push_str(&format!("   │ Help: {}\n", one_line(help)));
+    }
+    for note in &diagnostic.notes {
+        out.push_str(&format!("   │ Note: {}\n", one_line(note)));
+    }
+    out.push_str("───╯\n");
+    Some(out)
 }
 
 /// `error[E0101]: unknown predicate`, with the severity and code in bold colour when asked.
@@ -399,6 +483,35 @@ mod tests {
             );
             assert!(empty.starts_with("error[E0010]"), "{empty}");
         }
+    }
+
+    #[test]
+    fn a_problem_on_a_long_line_is_shown_in_a_window() {
+        let source = format!(
+            "{}rule(X) :- nope(X).{}\n",
+            "a. ".repeat(300),
+            " b.".repeat(300)
+        );
+        let start = source.find("nope").unwrap_or(0);
+        let diagnostic = Diagnostic::new(
+            Code::UnknownPredicate,
+            Span::new(start, start + 4),
+            "unknown predicate `nope/1`",
+        )
+        .with_label("no clause defines it");
+        let text = render_text(
+            &[diagnostic],
+            &SourceMap::single("long.coco", source.clone()),
+            false,
+        );
+        assert!(
+            text.contains(&format!("long.coco:1:{}", start + 1)),
+            "{text}"
+        );
+        assert!(text.contains("shown around the problem"), "{text}");
+        assert!(text.contains("^^^^ no clause defines it"), "{text}");
+        // The window, not the whole line.
+        assert!(text.len() < 800, "{} characters", text.len());
     }
 
     #[test]
