@@ -75,6 +75,12 @@ fn main() {
             move || check().map_err(Failed::from),
         ));
     }
+    trials.push(Trial::test("reliability/deep_terms", || {
+        deep_terms().map_err(Failed::from)
+    }));
+    trials.push(Trial::test("reliability/diagnostic_flood", || {
+        diagnostic_flood().map_err(Failed::from)
+    }));
     trials.push(Trial::test("architecture/light_core_crates", || {
         light_core_crates().map_err(Failed::from)
     }));
@@ -283,4 +289,106 @@ fn light_core_crates() -> Result<(), String> {
     } else {
         Err(problems.join("\n"))
     }
+}
+
+/// No nesting a user can write makes the front end overflow its stack: each shape, 10^5 levels deep and
+/// generated here (not committed), is one E0018 at its clause; a 10^5-goal body and 10^5 parentheses are
+/// not nesting and check clean. Runs on the test harness's ordinary thread, with no big stack.
+fn deep_terms() -> Result<(), String> {
+    let n = 100_000;
+    let nested = |open: &str, leaf: &str, close: &str| {
+        format!("{}{leaf}{}", open.repeat(n), close.repeat(n))
+    };
+    let too_deep = [
+        (
+            "not",
+            format!("a :- {}.\nquery(a).\n", nested("not(", "b", ")")),
+        ),
+        (
+            "negation",
+            format!("a :- {}b.\nb.\nquery(a).\n", "\\+ ".repeat(n)),
+        ),
+        (
+            "compound",
+            format!("a(X) :- X = {}.\nquery(a(_)).\n", nested("f(", "b", ")")),
+        ),
+        (
+            "list",
+            format!("a(X) :- X = {}.\nquery(a(_)).\n", nested("[", "", "]")),
+        ),
+        (
+            "sum",
+            format!("a(X) :- X is {}.\nquery(a(_)).\n", vec!["1"; n].join("+")),
+        ),
+    ];
+    for (shape, text) in &too_deep {
+        let sources = SourceMap::single(format!("{shape}.coco"), text.as_str());
+        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        let errors: Vec<&str> = diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .map(|d| d.code.as_str())
+            .collect();
+        if errors != ["E0018"] {
+            return Err(format!(
+                "{shape} nested {n} deep: errors {errors:?}, expected [E0018]"
+            ));
+        }
+    }
+    let fine = [
+        (
+            "long body",
+            format!("a :- {}.\nb.\nquery(a).\n", vec!["b"; n].join(", ")),
+        ),
+        (
+            "parentheses",
+            format!("a :- {}.\nb.\nquery(a).\n", nested("(", "b", ")")),
+        ),
+    ];
+    for (shape, text) in &fine {
+        let sources = SourceMap::single(format!("{shape}.coco"), text.as_str());
+        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        if !diagnostics.is_empty() {
+            let codes: Vec<&str> = diagnostics.iter().map(|d| d.code.as_str()).collect();
+            return Err(format!("{shape} ({n}): unexpected diagnostics {codes:?}"));
+        }
+    }
+    Ok(())
+}
+
+/// A flood of problems stays small: a 10,000-character run of stray characters is one E0001, and 9,000
+/// problems in one source are the first 200 plus one E0019 that counts the rest (and is an error, since
+/// errors were left out).
+fn diagnostic_flood() -> Result<(), String> {
+    let stray = format!("a :- {}.\nquery(a).\n", "#".repeat(10_000));
+    let sources = SourceMap::single("stray.coco", stray.as_str());
+    let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+    let n_unexpected = diagnostics
+        .iter()
+        .filter(|d| d.code.as_str() == "E0001")
+        .count();
+    if n_unexpected != 1 {
+        return Err(format!(
+            "{n_unexpected} E0001 for one run of stray characters"
+        ));
+    }
+    let many: String = (0..3_000)
+        .map(|i| format!("p{i}(X) :- q(Y). "))
+        .collect::<String>()
+        + "\nq(a).\n";
+    let sources = SourceMap::single("many.coco", many.as_str());
+    let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+    let summary = diagnostics.last().ok_or("no diagnostics")?;
+    if diagnostics.len() != 201 || summary.code.as_str() != "E0019" || !summary.is_error() {
+        return Err(format!(
+            "{} diagnostics, the last {} ({:?})",
+            diagnostics.len(),
+            summary.code.as_str(),
+            summary.severity
+        ));
+    }
+    if !summary.message.contains("more errors") {
+        return Err(format!("summary: {}", summary.message));
+    }
+    Ok(())
 }

@@ -43,6 +43,10 @@ pub(crate) fn arith(op: ArithOp, lhs: Term, rhs: Term, span: Span) -> Term {
     Term::new(TermKind::BinOp(op, Box::new(lhs), Box::new(rhs)), span)
 }
 
+/// How deep a clause's terms may nest (a chain of `,` or `;` counts once). Every later phase walks terms
+/// recursively; this bound keeps them far from the end of any thread's stack.
+pub const MAX_TERM_DEPTH: usize = 1_000;
+
 /// A `%!` doc comment: its span and text.
 pub(crate) struct DocComment {
     pub span: Span,
@@ -63,11 +67,27 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
             }),
             Ok(Tok::Comment) => {}
             Ok(tok) => tokens.push((span.start, tok, span.end)),
-            Err(error) => diagnostics.push(lex_diagnostic(
-                &error,
-                Span::in_file(file, span.start, span.end),
-                source,
-            )),
+            Err(error) => {
+                // A run of characters the lexer rejects one by one (a pasted binary, a long line of
+                // stray symbols) is one diagnostic, not one per character.
+                let extends_previous = diagnostics.last().is_some_and(|last: &Diagnostic| {
+                    last.code == error.code()
+                        && last.code == Code::UnexpectedCharacter
+                        && last.span.end as usize == span.start
+                });
+                match diagnostics.last_mut() {
+                    Some(last) if extends_previous => {
+                        last.span.end = span.end as u32;
+                        last.label = "not part of the language".to_string();
+                        last.message = "unexpected characters".to_string();
+                    }
+                    _ => diagnostics.push(lex_diagnostic(
+                        &error,
+                        Span::in_file(file, span.start, span.end),
+                        source,
+                    )),
+                }
+            }
         }
     }
 
@@ -105,12 +125,38 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
         diagnostics.push(parse_diagnostic(recovery.error, file, source));
     }
 
-    let mut file_ast = classify::classify(
-        clauses.into_iter().flatten().collect(),
-        &doc_comments,
-        &mut diagnostics,
-    );
+    let mut too_deep_names = BTreeSet::new();
+    let clauses: Vec<Term> = clauses
+        .into_iter()
+        .flatten()
+        .filter(|clause| {
+            let depth = clause.depth();
+            if depth <= MAX_TERM_DEPTH {
+                return true;
+            }
+            // The dropped clause may define or use these, like a clause skipped after a syntax error.
+            too_deep_names.extend(clause.names());
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::TermTooDeep,
+                    Span::in_file(
+                        file,
+                        clause.span.start as usize,
+                        clause.span.start as usize + 1,
+                    ),
+                    format!("this clause nests {depth} levels deep"),
+                )
+                .with_label("the clause starts here")
+                .with_help(format!(
+                    "terms may nest at most {MAX_TERM_DEPTH} levels; split the clause or the term"
+                )),
+            );
+            false
+        })
+        .collect();
+    let mut file_ast = classify::classify(clauses, &doc_comments, &mut diagnostics);
     file_ast.unparsed_names = unparsed_names(&all_tokens, &error_locations);
+    file_ast.unparsed_names.extend(too_deep_names);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
     (file_ast, diagnostics)
 }

@@ -1,8 +1,8 @@
 //! The session's map: `:map`, the grid settings, landscapes and points, `:plot` and `:explain`.
 //!
-//! The StaR Map of every relation of every tag the map has (plus any the program reads of a tag the map
-//! lacks) is sampled once and reused until the map, the grid, the bounding box, the number of samples or
-//! the seed changes; a query over the whole map then costs one compilation and one batch evaluation. A
+//! The StaR Map of the relations the queries read is sampled once and reused (a query that reads a new
+//! relation adds its layer) until the map, the grid, the bounding box, the number of samples or the seed
+//! changes; a query over the whole map then costs one compilation and one batch evaluation. A
 //! point is evaluated as the one cell of a grid centred on it (`coco_eval::point`), which equals the
 //! landscape at a cell centre.
 
@@ -298,7 +298,19 @@ impl Session {
         let (prepared, diagnostics) = landscape::prepare_with(&sources, &landscape_config());
         let errors: Vec<Diagnostic> = diagnostics.into_iter().filter(|d| d.is_error()).collect();
         let Some(prepared) = prepared.filter(|_| errors.is_empty()) else {
-            return render_text(&errors, &sources, false);
+            let mut out = render_text(&errors, &sources, false);
+            let unbound = variables_after_location(&goal_text);
+            if !unbound.is_empty() {
+                out.push_str(&format!(
+                    "note: over a map only the location may be a variable; give {} a value (e.g. `constitution(X, z)`)\n",
+                    unbound
+                        .iter()
+                        .map(|name| format!("`{name}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            return out;
         };
         if !self.maps.is_attached() {
             if prepared.keys.is_empty() {
@@ -466,12 +478,126 @@ fn landscape_config() -> FrontConfig {
     }
 }
 
+impl Session {
+    /// `:plan X1,Y1 X2,Y2`: A* over (x, y, v) through one landscape per speed (0.2, 0.5, 1.0 m/s, the
+    /// perception `velocity(z) ~ normal(V, 0.05).`), as `coco plan` does with its defaults.
+    pub(super) fn plan(&mut self, argument: &str) -> String {
+        let usage = "usage: :plan X1,Y1 X2,Y2   (start and goal in metres)\n".to_string();
+        let points: Vec<Option<[f64; 2]>> = argument.split_whitespace().map(parse_xy).collect();
+        let [Some(start), Some(goal)] = points.as_slice() else {
+            return usage;
+        };
+        let Some(attached) = &self.maps.attached else {
+            return "error: no map is attached: use :map MAP\n".to_string();
+        };
+        let grid = match self.maps.grid(attached) {
+            Ok(grid) => grid,
+            Err(reason) => return format!("error: {reason}\n"),
+        };
+        let constitution = coco_plan::landscapes::Constitution {
+            file_name: self.name(),
+            text: self.program_text_for_tools(),
+        };
+        let source = coco_plan::landscapes::LandscapeSource {
+            map: &attached.map,
+            map_config: &attached.config,
+            grid: &grid,
+            sample_config: self.maps.sample_config(),
+            min_sigma: starmap::DEFAULT_MIN_SIGMA,
+        };
+        let speeds = vec![0.2, 0.5, 1.0];
+        let planned = coco_plan::landscapes::speed_landscapes(
+            &constitution,
+            coco_plan::landscapes::DEFAULT_PERCEPTION,
+            &speeds,
+            None,
+            &source,
+        )
+        .and_then(|landscapes| {
+            let graph = coco_plan::graph::PlanGraph::new(
+                grid.clone(),
+                speeds.clone(),
+                coco_plan::graph::Landscapes::per_speed(landscapes.values),
+                coco_plan::graph::PlanConfig::default(),
+            )?;
+            let plan = coco_plan::astar::astar(&graph, *start, *goal)?;
+            Ok(coco_plan::path::Path::from_plan(&graph, &plan))
+        });
+        match planned {
+            Ok(path) => {
+                let lowest = path
+                    .waypoints
+                    .iter()
+                    .map(|waypoint| waypoint.compliance)
+                    .fold(f64::INFINITY, f64::min);
+                let mut out = format!(
+                    "path of {} waypoints: {:.2} m in {:.1} s, cost {:.3}, lowest compliance {lowest:.3}\n",
+                    path.waypoints.len(),
+                    path.length(),
+                    path.duration(),
+                    path.cost
+                );
+                // The speed segments: where the commanded speed changes.
+                let mut previous = f64::NAN;
+                for waypoint in &path.waypoints {
+                    if waypoint.speed != previous {
+                        out.push_str(&format!(
+                            "  from ({:.2}, {:.2}) at {} m/s\n",
+                            waypoint.x, waypoint.y, waypoint.speed
+                        ));
+                        previous = waypoint.speed;
+                    }
+                }
+                out
+            }
+            Err(error) => format!("error: {}\n", error.to_string().trim_end()),
+        }
+    }
+}
+
+fn parse_xy(text: &str) -> Option<[f64; 2]> {
+    let parts: Vec<Option<f64>> = text
+        .split(',')
+        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match parts.as_slice() {
+        [Some(x), Some(y)] => Some([*x, *y]),
+        _ => None,
+    }
+}
+
 fn internal(what: &str) -> Diagnostic {
     Diagnostic::new(
         Code::Internal,
         Span::default(),
         format!("internal error: {what}, please report"),
     )
+}
+
+/// The variables of a goal other than its first argument (the location), in order of appearance.
+fn variables_after_location(goal: &str) -> Vec<String> {
+    let (Some(atom), _) = coco_grammar::parse_atom(coco_grammar::FileId::default(), goal) else {
+        return Vec::new();
+    };
+    let mut names = Vec::new();
+    for arg in atom.args().iter().skip(1) {
+        collect_variables(arg, &mut names);
+    }
+    names
+}
+
+fn collect_variables(term: &Term, names: &mut Vec<String>) {
+    match &term.kind {
+        TermKind::Var(name) if name != "_" && !names.contains(name) => names.push(name.clone()),
+        TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => {
+            args.iter().for_each(|arg| collect_variables(arg, names))
+        }
+        TermKind::List(items, Some(tail)) => {
+            items.iter().for_each(|item| collect_variables(item, names));
+            collect_variables(tail, names);
+        }
+        _ => {}
+    }
 }
 
 /// `goal` with its first argument (the text `name`) written as `replacement`.
