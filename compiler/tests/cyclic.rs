@@ -3,7 +3,8 @@
 //! against a brute-force oracle that enumerates every subset of the edges and searches the graph. Each
 //! program also asks a two-way question (`connected(X, Y) :- path(X, Y), path(Y, X)`: two components that
 //! share every edge variable) and a negated one (`cut :- \+ path(s, t)`, a lower stratum over a cycle),
-//! and some carry evidence on another reachability atom.
+//! and some carry evidence on another reachability atom. Half of them define the closure by non-linear
+//! recursion (two calls of `path/2` in one body).
 
 // Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
@@ -24,6 +25,8 @@ struct Graph {
     target: usize,
     /// Evidence `path(a, b)` = value.
     evidence: Option<(usize, usize, bool)>,
+    /// Transitive closure by non-linear recursion (`path(X,Y) :- path(X,Z), path(Z,Y).`).
+    nonlinear: bool,
 }
 
 fn text(graph: &Graph) -> String {
@@ -35,7 +38,12 @@ fn text(graph: &Graph) -> String {
     if graph.undirected {
         out.push_str("link(X,Y) :- e(Y,X).\n");
     }
-    out.push_str("path(X,Y) :- link(X,Y).\npath(X,Y) :- link(X,Z), path(Z,Y).\n");
+    out.push_str("path(X,Y) :- link(X,Y).\n");
+    if graph.nonlinear {
+        out.push_str("path(X,Y) :- path(X,Z), path(Z,Y).\n");
+    } else {
+        out.push_str("path(X,Y) :- link(X,Z), path(Z,Y).\n");
+    }
     out.push_str("connected(X,Y) :- path(X,Y), path(Y,X).\n");
     let (s, t) = (graph.source, graph.target);
     out.push_str(&format!("cut :- \\+ path(n{s},n{t}).\n"));
@@ -163,6 +171,7 @@ fn grid(n: usize, p: f64) -> Graph {
         source: 0,
         target: n * n - 1,
         evidence: None,
+        nonlinear: false,
     }
 }
 
@@ -175,6 +184,10 @@ fn grid_reliability_matches_enumeration() {
     let mut with_evidence = grid(3, 0.7);
     with_evidence.evidence = Some((4, 6, true));
     check(&with_evidence).unwrap();
+    // The same grid by non-linear recursion: one component over all pairs of nodes.
+    let mut nonlinear = grid(3, 0.5);
+    nonlinear.nonlinear = true;
+    check(&nonlinear).unwrap();
     // A 2 x 5 ladder: long and thin, many cycles through the rungs.
     let ladder = Graph {
         n_nodes: 10,
@@ -186,6 +199,7 @@ fn grid_reliability_matches_enumeration() {
         source: 0,
         target: 9,
         evidence: None,
+        nonlinear: false,
     };
     check(&ladder).unwrap();
 }
@@ -196,29 +210,32 @@ fn graph() -> impl Strategy<Value = Graph> {
     (2usize..6).prop_flat_map(|n_nodes| {
         (
             proptest::collection::vec((0..n_nodes, 0..n_nodes, 1u32..10), 1..13),
-            any::<bool>(),
+            (any::<bool>(), any::<bool>()),
             0..n_nodes,
             0..n_nodes,
             proptest::option::of((0..n_nodes, 0..n_nodes, any::<bool>())),
         )
-            .prop_map(move |(edges, undirected, source, target, evidence)| {
-                let mut edges: Vec<(usize, usize, f64)> = edges
-                    .into_iter()
-                    .map(|(a, b, p)| (a, b, f64::from(p) / 10.0))
-                    .collect();
-                // One fact per edge: a repeated `p::e(a,b).` would be two independent facts in ProbLog,
-                // which the oracle does not model.
-                edges.sort_by_key(|(a, b, _)| (*a, *b));
-                edges.dedup_by_key(|(a, b, _)| (*a, *b));
-                Graph {
-                    n_nodes,
-                    edges,
-                    undirected,
-                    source,
-                    target,
-                    evidence,
-                }
-            })
+            .prop_map(
+                move |(edges, (undirected, nonlinear), source, target, evidence)| {
+                    let mut edges: Vec<(usize, usize, f64)> = edges
+                        .into_iter()
+                        .map(|(a, b, p)| (a, b, f64::from(p) / 10.0))
+                        .collect();
+                    // One fact per edge: a repeated `p::e(a,b).` would be two independent facts in ProbLog,
+                    // which the oracle does not model.
+                    edges.sort_by_key(|(a, b, _)| (*a, *b));
+                    edges.dedup_by_key(|(a, b, _)| (*a, *b));
+                    Graph {
+                        n_nodes,
+                        edges,
+                        undirected,
+                        source,
+                        target,
+                        evidence,
+                        nonlinear,
+                    }
+                },
+            )
     })
 }
 
