@@ -59,7 +59,8 @@ pub fn serve_stdio() -> io::Result<SessionEnd> {
 }
 
 /// Serves the protocol on any pair of streams (the tests use in-memory ones).
-pub fn serve(mut input: impl BufRead, mut output: impl Write) -> io::Result<SessionEnd> {
+pub fn serve(input: impl BufRead, mut output: impl Write) -> io::Result<SessionEnd> {
+    let mut input = transport::Framed::new(input);
     let mut server = Server {
         documents: BTreeMap::new(),
         state: State::Uninitialized,

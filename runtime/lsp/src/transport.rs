@@ -8,7 +8,14 @@
 //! message: a header block without a length, a length that is not a number or exceeds
 //! [`MAX_MESSAGE_BYTES`] (whose body is skipped, not stored), a body that is not UTF-8 or not JSON, or
 //! JSON that is not a request, notification or response. Only the end of the input (or an IO error)
-//! ends the stream. A message is classified by its fields, as JSON-RPC defines it: a `method` with an `id`
+//! ends the stream.
+//!
+//! The reader resynchronises after a bad frame: a `Content-Length` header glued to the end of the
+//! previous line (after a frame whose length was unreadable, its body runs into the next header) is found
+//! anywhere in the line, and a body that is not JSON but holds the start of a later frame (its length was
+//! too large, so it swallowed the next messages) is cut there and the rest is read again as input
+//! ([`Framed`] keeps it). What cannot be recovered without a timeout: a length larger than everything the
+//! client will ever send blocks until the client closes the stream. A message is classified by its fields, as JSON-RPC defines it: a `method` with an `id`
 //! is a request, a `method` without one a notification, an `id` with a `result` or `error` a response.
 
 use lsp_server::{Message, Notification, Request, RequestId};
@@ -47,8 +54,68 @@ fn malformed(id: Value, code: i32, reason: impl Into<String>) -> Incoming {
     }
 }
 
+/// An input stream with bytes pushed back in front of it (the rest of a body that held later frames).
+pub struct Framed<R> {
+    inner: R,
+    pending: Vec<u8>,
+    position: usize,
+}
+
+impl<R: BufRead> Framed<R> {
+    pub fn new(inner: R) -> Framed<R> {
+        Framed {
+            inner,
+            pending: Vec::new(),
+            position: 0,
+        }
+    }
+
+    fn push_back(&mut self, bytes: &[u8]) {
+        let mut rest = bytes.to_vec();
+        rest.extend_from_slice(&self.pending[self.position..]);
+        self.pending = rest;
+        self.position = 0;
+    }
+}
+
+impl<R: BufRead> Read for Framed<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let available = self.fill_buf()?;
+        let n = available.len().min(buf.len());
+        buf[..n].copy_from_slice(&available[..n]);
+        self.consume(n);
+        Ok(n)
+    }
+}
+
+impl<R: BufRead> BufRead for Framed<R> {
+    fn fill_buf(&mut self) -> io::Result<&[u8]> {
+        if self.position < self.pending.len() {
+            return Ok(&self.pending[self.position..]);
+        }
+        self.inner.fill_buf()
+    }
+
+    fn consume(&mut self, amount: usize) {
+        if self.position < self.pending.len() {
+            self.position = (self.position + amount).min(self.pending.len());
+            if self.position == self.pending.len() {
+                self.pending.clear();
+                self.position = 0;
+            }
+        } else {
+            self.inner.consume(amount);
+        }
+    }
+}
+
+/// The byte offset of the last `Content-Length:` in a header line (case-insensitive).
+fn content_length_at(line: &str) -> Option<usize> {
+    line.to_ascii_lowercase().rfind("content-length:")
+}
+
 /// Reads the next frame; `Ok(None)` at the end of the input.
-pub fn read(input: &mut impl BufRead) -> io::Result<Option<Incoming>> {
+pub fn read<R: BufRead>(input: &mut Framed<R>) -> io::Result<Option<Incoming>> {
     let mut content_length: Option<Result<usize, String>> = None;
     let mut n_header_lines = 0;
     loop {
@@ -70,15 +137,13 @@ pub fn read(input: &mut impl BufRead) -> io::Result<Option<Incoming>> {
             break;
         }
         n_header_lines += 1;
-        if let Some((name, value)) = line.split_once(':') {
-            if name.trim().eq_ignore_ascii_case("content-length") {
-                content_length = Some(
-                    value
-                        .trim()
-                        .parse::<usize>()
-                        .map_err(|_| format!("bad Content-Length header `{}`", value.trim())),
-                );
-            }
+        if let Some(at) = content_length_at(line) {
+            let value = line[at + "content-length:".len()..].trim();
+            content_length = Some(
+                value
+                    .parse::<usize>()
+                    .map_err(|_| format!("bad Content-Length header `{value}`")),
+            );
         }
     }
     let length = match content_length {
@@ -109,6 +174,22 @@ pub fn read(input: &mut impl BufRead) -> io::Result<Option<Incoming>> {
             io::ErrorKind::UnexpectedEof => Ok(None),
             _ => Err(error),
         };
+    }
+    // A body that holds the start of a later frame swallowed it (its length was too large): cut it there
+    // when it is not JSON as a whole, and read the rest again.
+    if serde_json::from_slice::<serde::de::IgnoredAny>(&body).is_err() {
+        let lowered = body.to_ascii_lowercase();
+        if let Some(at) = lowered
+            .windows(b"content-length:".len())
+            .position(|window| window == b"content-length:")
+        {
+            input.push_back(&body[at..]);
+            return Ok(Some(malformed(
+                Value::Null,
+                PARSE_ERROR,
+                "message shorter than its Content-Length (the next message started inside it)",
+            )));
+        }
     }
     let Ok(text) = String::from_utf8(body) else {
         return Ok(Some(malformed(
@@ -190,7 +271,7 @@ mod tests {
     }
 
     fn read_all(input: &str) -> Result<Vec<Incoming>, String> {
-        let mut reader = io::BufReader::new(input.as_bytes());
+        let mut reader = Framed::new(io::BufReader::new(input.as_bytes()));
         let mut frames = Vec::new();
         while let Some(incoming) = read(&mut reader).map_err(|error| error.to_string())? {
             frames.push(incoming);
@@ -239,6 +320,48 @@ mod tests {
                 "malformed null -32700",
                 "request \"a\" shutdown",
             ]
+        );
+        Ok(())
+    }
+
+    fn kinds(frames: &[Incoming]) -> Vec<String> {
+        frames
+            .iter()
+            .map(|incoming| match incoming {
+                Incoming::Request(request) => format!("request {}", request.method),
+                Incoming::Notification(notification) => {
+                    format!("notification {}", notification.method)
+                }
+                Incoming::Response => "response".to_string(),
+                Incoming::Malformed { .. } => "malformed".to_string(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_stream_resynchronises_after_a_bad_length() -> Result<(), String> {
+        // An unreadable length: its body runs into the next header, which is still found.
+        let bad_number = [
+            "Content-Length: abc\r\n\r\n{\"jsonrpc\":\"2.0\",\"method\":\"lost\"}".to_string(),
+            frame(r#"{"jsonrpc":"2.0","id":1,"method":"hover"}"#),
+            frame(r#"{"jsonrpc":"2.0","method":"exit"}"#),
+        ]
+        .concat();
+        assert_eq!(
+            kinds(&read_all(&bad_number)?),
+            ["malformed", "request hover", "notification exit"]
+        );
+        // A length larger than its body: the frames it swallowed are read again.
+        let body = r#"{"jsonrpc":"2.0","method":"short"}"#;
+        let next = frame(r#"{"jsonrpc":"2.0","id":2,"method":"shutdown"}"#);
+        let padding = frame(r#"{"jsonrpc":"2.0","method":"exit"}"#);
+        let too_long = format!(
+            "Content-Length: {}\r\n\r\n{body}{next}{padding}",
+            body.len() + next.len()
+        );
+        assert_eq!(
+            kinds(&read_all(&too_long)?),
+            ["malformed", "request shutdown", "notification exit"]
         );
         Ok(())
     }
