@@ -1,26 +1,67 @@
 //! The `.star` file: a StaR Map saved so that repeated evaluations skip the sampling.
 //!
-//! Layout: the line `coco-starmap 1`, one line of JSON header (`grid`, `n_samples`, `seed`, and the
-//! `layers` as `{"relation": "over", "tag": "red"}` in order), then for every layer its `n_cells` means
-//! followed by its `n_cells` variances as little-endian f64, cells in grid order (`iy * n_x + ix`). Reading
-//! checks the magic line, the header and that exactly the announced number of bytes follows, so a
-//! truncated or foreign file is refused with a reason instead of being half read.
+//! Layout: the line `coco-starmap 2`, one line of JSON header (`grid`, `n_samples`, `seed`, the `layers`
+//! as `{"relation": "over", "tag": "red"}` in order, and a `checksum`), then for every layer its `n_cells`
+//! means followed by its `n_cells` variances as little-endian f64, cells in grid order (`iy * n_x + ix`).
+//!
+//! Reading refuses, with a reason, anything that is not exactly what was written: a foreign or truncated
+//! file, a header whose layers were reordered or data that was changed (the checksum, FNV-1a over the
+//! layer list and the data bytes, no longer matches), and values no StaR Map can hold (NaN or infinite
+//! numbers, an over-probability outside [0, 1], a negative variance or distance). Files of version 1
+//! (no checksum) are still read, with the value checks.
 
 use super::{Layer, Relation, RelationKey, StarMap};
 use crate::grid::Grid;
 use serde::{Deserialize, Serialize};
 
-const MAGIC: &[u8] = b"coco-starmap 1\n";
+const MAGIC: &[u8] = b"coco-starmap 2\n";
+const MAGIC_V1: &[u8] = b"coco-starmap 1\n";
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Header {
     grid: Grid,
     n_samples: usize,
     seed: u64,
     layers: Vec<LayerHeader>,
+    /// FNV-1a 64 of the layer list and the data, as 16 hex digits (absent in version 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    checksum: Option<String>,
+}
+
+/// FNV-1a 64 over the header without its checksum (as JSON: the grid, samples, seed and the layers in
+/// order) and the data bytes: any changed number or byte, or a reordered layer, changes it.
+fn checksum(header: &Header, data: &[u8]) -> String {
+    let unsigned = Header {
+        grid: header.grid.clone(),
+        n_samples: header.n_samples,
+        seed: header.seed,
+        layers: header
+            .layers
+            .iter()
+            .map(|layer| LayerHeader {
+                relation: layer.relation.clone(),
+                tag: layer.tag.clone(),
+            })
+            .collect(),
+        checksum: None,
+    };
+    // Serialising plain structs of numbers and strings cannot fail.
+    let header_bytes = serde_json::to_vec(&unsigned).unwrap_or_default();
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut feed = |bytes: &[u8]| {
+        for &byte in bytes {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    feed(&header_bytes);
+    feed(data);
+    format!("{hash:016x}")
 }
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct LayerHeader {
     relation: String,
     tag: String,
@@ -28,7 +69,13 @@ struct LayerHeader {
 
 /// The bytes of a `.star` file.
 pub fn to_bytes(star_map: &StarMap) -> Vec<u8> {
-    let header = Header {
+    let mut data = Vec::new();
+    for layer in &star_map.layers {
+        for value in layer.mean.iter().chain(&layer.variance) {
+            data.extend_from_slice(&value.to_le_bytes());
+        }
+    }
+    let mut header = Header {
         grid: star_map.grid.clone(),
         n_samples: star_map.n_samples,
         seed: star_map.seed,
@@ -40,24 +87,26 @@ pub fn to_bytes(star_map: &StarMap) -> Vec<u8> {
                 tag: layer.key.tag.clone(),
             })
             .collect(),
+        checksum: None,
     };
+    header.checksum = Some(checksum(&header, &data));
     let mut bytes = MAGIC.to_vec();
     // Serialising plain structs of numbers and strings cannot fail.
     bytes.extend(serde_json::to_vec(&header).unwrap_or_default());
     bytes.push(b'\n');
-    for layer in &star_map.layers {
-        for value in layer.mean.iter().chain(&layer.variance) {
-            bytes.extend_from_slice(&value.to_le_bytes());
-        }
-    }
+    bytes.extend(data);
     bytes
 }
 
 /// Reads the bytes of a `.star` file; the reason when they are not one.
 pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
-    let rest = bytes
-        .strip_prefix(MAGIC)
-        .ok_or("not a StaR Map file (it does not start with `coco-starmap 1`)")?;
+    let (rest, version) = match (bytes.strip_prefix(MAGIC), bytes.strip_prefix(MAGIC_V1)) {
+        (Some(rest), _) => (rest, 2),
+        (None, Some(rest)) => (rest, 1),
+        (None, None) => {
+            return Err("not a StaR Map file (it does not start with `coco-starmap 2`)".to_string())
+        }
+    };
     let header_len = rest
         .iter()
         .position(|&byte| byte == b'\n')
@@ -81,6 +130,16 @@ pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
             header.layers.len()
         ));
     }
+    match (&header.checksum, version) {
+        (Some(written), _) if *written != checksum(&header, data) => {
+            return Err(
+                "the StaR Map's data does not match its checksum: the file was changed or damaged; sample it again with `coco starmap`"
+                    .to_string(),
+            )
+        }
+        (None, 2) => return Err("the StaR Map header has no checksum".to_string()),
+        _ => {}
+    }
     let mut values = data
         .chunks_exact(8)
         .map(|chunk| f64::from_le_bytes(chunk.try_into().unwrap_or([0; 8])));
@@ -90,6 +149,8 @@ pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
             .ok_or_else(|| format!("the StaR Map has an unknown relation `{}`", layer.relation))?;
         let mean: Vec<f64> = values.by_ref().take(n_cells).collect();
         let variance: Vec<f64> = values.by_ref().take(n_cells).collect();
+        let name = format!("{}(X, {})", layer.relation, layer.tag);
+        check_values(&name, relation, &mean, &variance)?;
         layers.push(Layer {
             key: RelationKey {
                 relation,
@@ -106,6 +167,28 @@ pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
         seed: header.seed,
         layers,
     })
+}
+
+/// The values a StaR Map layer can hold; the first that is not, named by layer and cell.
+fn check_values(
+    name: &str,
+    relation: Relation,
+    mean: &[f64],
+    variance: &[f64],
+) -> Result<(), String> {
+    for (cell, (&m, &v)) in mean.iter().zip(variance).enumerate() {
+        let bad_mean = match relation {
+            Relation::Over => !(0.0..=1.0).contains(&m),
+            Relation::Distance => !(m.is_finite() && m >= 0.0),
+            Relation::Depth => !m.is_finite(),
+        };
+        if bad_mean || !(v.is_finite() && v >= 0.0) {
+            return Err(format!(
+                "the StaR Map layer `{name}` has an impossible value in cell {cell} (mean {m}, variance {v})"
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -143,6 +226,47 @@ mod tests {
         let cut = bytes.get(..bytes.len() - 3).unwrap_or(&[]);
         assert!(from_bytes(cut).is_err_and(|reason| reason.contains("bytes of data")));
         assert!(from_bytes(b"hello").is_err());
+        // Every single bit flip in the data or the header is refused (or reads back unchanged).
+        let mut accepted_changes = 0;
+        for byte_idx in MAGIC.len()..bytes.len() {
+            for bit in 0..8 {
+                let mut flipped = bytes.clone();
+                flipped[byte_idx] ^= 1 << bit;
+                if let Ok(read) = from_bytes(&flipped) {
+                    if read != star_map {
+                        accepted_changes += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(
+            accepted_changes, 0,
+            "bit flips read as a different StaR Map"
+        );
+        Ok(())
+    }
+
+    #[test]
+    fn impossible_values_are_refused_with_their_layer_and_cell() -> Result<(), String> {
+        let grid = Grid::new([0.0, 0.0, 2.0, 1.0], 2, 1).map_err(|e| e.to_string())?;
+        let star_map = StarMap {
+            grid,
+            n_samples: 1,
+            seed: 0,
+            layers: vec![Layer {
+                key: RelationKey {
+                    relation: Relation::Over,
+                    tag: "red".into(),
+                },
+                mean: vec![0.5, f64::NAN],
+                variance: vec![0.0, 0.0],
+            }],
+        };
+        let reason = from_bytes(&to_bytes(&star_map)).err().unwrap_or_default();
+        assert!(
+            reason.contains("`over(X, red)`") && reason.contains("cell 1"),
+            "{reason}"
+        );
         Ok(())
     }
 }
