@@ -218,13 +218,37 @@ fn lex_diagnostic(error: &crate::token::LexError, span: Span, source: &str) -> D
         ),
         _ => (
             format!(
-                "unexpected character `{}`",
-                text.chars().next().unwrap_or('?')
+                "unexpected character {}",
+                describe_character(text.chars().next().unwrap_or('?'))
             ),
             "not part of the language".to_string(),
         ),
     };
     Diagnostic::new(error.code(), span, message).with_label(label)
+}
+
+/// A character as a message shows it: visible ones in backticks, invisible or confusable ones (NUL,
+/// zero-width and bidirectional controls, no-break space) by code point and name, never raw.
+fn describe_character(character: char) -> String {
+    let name = match character {
+        '\u{0}' => Some("NUL"),
+        '\u{A0}' => Some("NO-BREAK SPACE"),
+        '\u{AD}' => Some("SOFT HYPHEN"),
+        '\u{200B}' => Some("ZERO WIDTH SPACE"),
+        '\u{200C}' => Some("ZERO WIDTH NON-JOINER"),
+        '\u{200D}' => Some("ZERO WIDTH JOINER"),
+        '\u{2028}' => Some("LINE SEPARATOR"),
+        '\u{2029}' => Some("PARAGRAPH SEPARATOR"),
+        '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' => Some("BIDIRECTIONAL CONTROL"),
+        '\u{FEFF}' => Some("BYTE ORDER MARK"),
+        c if c.is_control() => Some("CONTROL CHARACTER"),
+        c if c.is_whitespace() && c != ' ' => Some("WHITESPACE CHARACTER"),
+        _ => None,
+    };
+    match name {
+        Some(name) => format!("U+{:04X} ({name})", u32::from(character)),
+        None => format!("`{character}`"),
+    }
 }
 
 fn parse_diagnostic(

@@ -30,11 +30,11 @@ impl LexError {
 
 #[derive(Logos, Clone, Debug, PartialEq)]
 #[logos(error = LexError)]
-#[logos(skip r"[ \t\r\n\f]+")]
+#[logos(skip r"[ \t\r\n\f\u{FEFF}]+")]
 pub enum Tok {
-    #[regex(r"%![^\n]*", |lex| lex.slice()[2..].trim().to_string(), priority = 10)]
+    #[regex(r"%![^\n\r]*", |lex| lex.slice()[2..].trim().to_string(), priority = 10)]
     DocComment(String),
-    #[regex(r"%[^\n]*", logos::skip, priority = 5)]
+    #[regex(r"%[^\n\r]*", logos::skip, priority = 5)]
     #[token("/*", block_comment)]
     Comment,
 
