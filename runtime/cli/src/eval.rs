@@ -6,11 +6,13 @@
 //! from the map (or read from a `.star` file made by `coco starmap`), and the circuit is evaluated in batch
 //! over all cells. The output format follows the extension of OUT (`.npy`, `.tif`, `.csv`, `.png`) and
 //! the file is written atomically. A tag the program reads but the map lacks is a warning naming the
-//! relation and the value it then has. A summary with the timings goes to stderr.
+//! relation and the value it then has. A summary with the timings goes to stderr. `--tile I/N` evaluates
+//! one row band of the grid only (`tile.rs`), for `coco merge` to stitch.
 
 use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
 use crate::output::{write_line, Outcome, Stream};
-use crate::starmap::{build_starmap, grid_for, load_map, MapArgs};
+use crate::starmap::{build_starmap_rows, grid_for, load_map, MapArgs};
+use crate::tile;
 use coco_compiler::Flags;
 use coco_eval::landscape::{self, Prepared};
 use coco_eval::landscape_output::{self, LandscapeMeta, Overlay};
@@ -41,6 +43,10 @@ pub struct EvalArgs {
     min_sigma: f64,
     #[command(flatten)]
     map_args: MapArgs,
+    /// Evaluate only band I of N row bands of the grid (1-based, from the south) into OUT.npy, with
+    /// its description in OUT.tile.json; `coco merge` stitches the tiles.
+    #[arg(long, value_name = "I/N")]
+    tile: Option<String>,
     /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
@@ -80,6 +86,10 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             args.output.display()
         )));
     }
+    let tile = args.tile.as_deref().map(tile::parse_tile).transpose()?;
+    if tile.is_some() {
+        tile::check_output(&args.output)?;
+    }
     if !(args.min_sigma.is_finite() && args.min_sigma > 0.0) {
         return Err(Failure::usage("--min-sigma must be a positive number"));
     }
@@ -96,14 +106,35 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         .map
         .extension()
         .is_some_and(|extension| extension.eq_ignore_ascii_case("star"));
-    let (star_map, overlay) = if is_star {
-        (read_star(&args.map, &args.map_args)?, Overlay::default())
+    // The full grid, and the band of it this run evaluates (all of it without --tile).
+    let (star_map, overlay, full_grid, rows) = if is_star {
+        let star_map = read_star(&args.map, &args.map_args)?;
+        let full_grid = star_map.grid.clone();
+        let rows = match tile {
+            Some(tile) => tile::rows_of(tile, &full_grid)?,
+            None => 0..full_grid.n_y,
+        };
+        let band = star_map.row_band(rows.clone()).ok_or_else(|| {
+            Failure::input("internal error: a tile outside its StaR Map, please report")
+        })?;
+        (band, Overlay::default(), full_grid, rows)
     } else {
         let (map, config) = load_map(&args.map, &args.map_args)?;
         warn_missing_tags(&prepared, &map);
         let grid = grid_for(&map, &args.map_args)?;
-        let star_map = build_starmap(&map, &config, &grid, &prepared.keys, &args.map_args)?;
-        (star_map, Overlay::from_map(&map))
+        let rows = match tile {
+            Some(tile) => tile::rows_of(tile, &grid)?,
+            None => 0..grid.n_y,
+        };
+        let star_map = build_starmap_rows(
+            &map,
+            &config,
+            &grid,
+            rows.clone(),
+            &prepared.keys,
+            &args.map_args,
+        )?;
+        (star_map, Overlay::from_map(&map), grid, rows)
     };
     let sampled_at = Instant::now();
     let values =
@@ -119,6 +150,18 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     };
     landscape_output::write_landscape(&args.output, &star_map.grid, &values, &overlay, &meta)
         .map_err(|error| Failure::usage(error.to_string()))?;
+    if let Some(tile) = tile {
+        let info = tile::TileInfo {
+            format: tile::TILE_FORMAT.to_string(),
+            tile: tile.index,
+            tiles: tile.count,
+            rows: [rows.start, rows.end],
+            grid: full_grid,
+            query: prepared.query.clone(),
+            title: meta.title.clone(),
+        };
+        tile::write_info(&args.output, &info)?;
+    }
     let (low, high) = values
         .iter()
         .filter(|value| !value.is_nan())

@@ -12,11 +12,13 @@ mod eval;
 mod experiment;
 mod explain;
 mod lsp;
+mod merge;
 mod output;
 mod plan;
 mod query;
 mod repl;
 mod starmap;
+mod tile;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +50,8 @@ enum Command {
     Explain(explain::ExplainArgs),
     /// Evaluate the compliance landscape P(constitution | x) over a grid of a map into .npy/.tif/.csv/.png.
     Eval(eval::EvalArgs),
+    /// Stitch the tiles of `coco eval --tile I/N` into one landscape (.npy/.tif/.csv/.png).
+    Merge(merge::MergeArgs),
     /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
     Starmap(starmap::StarmapArgs),
     /// Plan a path over (x, y, v) through the constitution's landscapes (A*), as CSV/GeoJSON/PNG.
@@ -69,6 +73,7 @@ fn main() -> ExitCode {
         Command::Lsp(args) => Ok(lsp::run(&args)),
         Command::Eval(args) => eval::run(&args),
         Command::Explain(args) => explain::run(&args),
+        Command::Merge(args) => merge::run(&args),
         Command::Starmap(args) => starmap::run(&args),
         Command::Plan(args) => plan::run(&args),
         Command::Validate(args) => validate::run(&args),

@@ -190,14 +190,29 @@ pub fn build_starmap(
     keys: &[RelationKey],
     args: &MapArgs,
 ) -> Result<StarMap, Failure> {
+    build_starmap_rows(map, config, grid, 0..grid.n_y, keys, args)
+}
+
+/// [`build_starmap`] for the rows `rows` of the grid only (a tile of `coco eval --tile`).
+pub fn build_starmap_rows(
+    map: &Map,
+    config: &MapConfig,
+    grid: &Grid,
+    rows: std::ops::Range<usize>,
+    keys: &[RelationKey],
+    args: &MapArgs,
+) -> Result<StarMap, Failure> {
     if args.samples == 0 {
         return Err(Failure::usage("--samples must be at least 1"));
     }
-    let work = grid.n_cells().saturating_mul(args.samples);
+    let work = rows
+        .len()
+        .saturating_mul(grid.n_x)
+        .saturating_mul(args.samples);
     if work > MAX_WORK && !args.force {
         return Err(Failure::usage(format!(
             "{} cells x {} samples is more than the limit of {MAX_WORK} cell-samples; pass --force to sample anyway",
-            grid.n_cells(),
+            rows.len().saturating_mul(grid.n_x),
             args.samples
         )));
     }
@@ -208,12 +223,14 @@ pub fn build_starmap(
     let show =
         work.saturating_mul(keys.len().max(1)) >= PROGRESS_WORK && std::io::stderr().is_terminal();
     let bar = if show {
-        indicatif::ProgressBar::new(grid.n_y as u64)
+        indicatif::ProgressBar::new(rows.len() as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
     bar.set_message("sampling StaR Map rows");
-    let result = starmap::build(map, config, grid, keys, &sample_config, &|| bar.inc(1));
+    let result = starmap::build_rows(map, config, grid, rows, keys, &sample_config, &|| {
+        bar.inc(1)
+    });
     bar.finish_and_clear();
     result.map_err(|error| Failure::input(error.message))
 }

@@ -114,6 +114,42 @@ impl Grid {
         [self.x_min, self.y_min, self.x_max, self.y_max]
     }
 
+    /// The band of rows `rows` of this grid as a grid of its own (a tile: same columns and cell height,
+    /// `y_min` moved to the band's southern edge), or `None` for an empty or out-of-range band. Its
+    /// extent is for the writers' georeferencing; cell values of a band come from the full grid's
+    /// centres ([`crate::starmap::build_rows`]), so a tile equals the full grid's rows bit for bit.
+    pub fn row_band(&self, rows: std::ops::Range<usize>) -> Option<Grid> {
+        if rows.start >= rows.end || rows.end > self.n_y {
+            return None;
+        }
+        let cell_height = self.cell_height();
+        let y_max = if rows.end == self.n_y {
+            self.y_max
+        } else {
+            self.y_min + rows.end as f64 * cell_height
+        };
+        Some(Grid {
+            x_min: self.x_min,
+            y_min: self.y_min + rows.start as f64 * cell_height,
+            x_max: self.x_max,
+            y_max,
+            n_x: self.n_x,
+            n_y: rows.end - rows.start,
+        })
+    }
+
+    /// The rows of tile `tile` of `tiles` (1-based, `coco eval --tile I/N`): `N` row bands from the south,
+    /// band `I` holding rows `(I - 1) * n_y / N .. I * n_y / N` (integer division, so heights differ by at
+    /// most one). `None` unless `1 <= I <= N <= n_y`, so no band is empty.
+    pub fn tile_rows(&self, tile: usize, tiles: usize) -> Option<std::ops::Range<usize>> {
+        if tile == 0 || tile > tiles || tiles > self.n_y {
+            return None;
+        }
+        let start = (tile - 1).checked_mul(self.n_y)? / tiles;
+        let end = tile.checked_mul(self.n_y)? / tiles;
+        Some(start..end)
+    }
+
     /// The number of cells, `n_x * n_y` (saturating, for a grid built by hand with huge sizes).
     pub fn n_cells(&self) -> usize {
         self.n_x.saturating_mul(self.n_y)

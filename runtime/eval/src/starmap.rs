@@ -80,6 +80,31 @@ impl StarMap {
     }
 }
 
+impl StarMap {
+    /// The rows `rows` of this StaR Map as a StaR Map over [`Grid::row_band`] (a tile of a saved map).
+    pub fn row_band(&self, rows: std::ops::Range<usize>) -> Option<StarMap> {
+        let grid = self.grid.row_band(rows.clone())?;
+        let cells = rows.start * self.grid.n_x..rows.end * self.grid.n_x;
+        let layers = self
+            .layers
+            .iter()
+            .map(|layer| {
+                Some(Layer {
+                    key: layer.key.clone(),
+                    mean: layer.mean.get(cells.clone())?.to_vec(),
+                    variance: layer.variance.get(cells.clone())?.to_vec(),
+                })
+            })
+            .collect::<Option<Vec<Layer>>>()?;
+        Some(StarMap {
+            grid,
+            n_samples: self.n_samples,
+            seed: self.seed,
+            layers,
+        })
+    }
+}
+
 impl Layer {
     /// `max(sqrt(variance), min_sigma)` per cell.
     pub fn sigma(&self, min_sigma: f64) -> Vec<f64> {
@@ -124,6 +149,27 @@ pub fn build(
     sample_config: &SampleConfig,
     on_row: &(dyn Fn() + Sync),
 ) -> Result<StarMap, MapError> {
+    build_rows(map, config, grid, 0..grid.n_y, keys, sample_config, on_row)
+}
+
+/// The StaR Map of the rows `rows` of `grid` only (a tile of `coco eval --tile`), over
+/// [`Grid::row_band`]. The copies depend on the seed and the copy index alone and every row is computed
+/// from the full grid's cell centres, so the tiles of a grid, stacked, equal [`build`] bit for bit.
+pub fn build_rows(
+    map: &Map,
+    config: &MapConfig,
+    grid: &Grid,
+    rows: std::ops::Range<usize>,
+    keys: &[RelationKey],
+    sample_config: &SampleConfig,
+    on_row: &(dyn Fn() + Sync),
+) -> Result<StarMap, MapError> {
+    let Some(band) = grid.row_band(rows.clone()) else {
+        return Err(MapError::new(format!(
+            "rows {}..{} are not a band of a grid of {} rows",
+            rows.start, rows.end, grid.n_y
+        )));
+    };
     if sample_config.n_samples == 0 {
         return Err(MapError::new("a StaR Map needs at least one sample"));
     }
@@ -153,7 +199,7 @@ pub fn build(
         .iter()
         .map(|key| tags.iter().position(|tag| *tag == key.tag).unwrap_or(0))
         .collect();
-    let rows: Vec<Vec<RowStats>> = (0..grid.n_y)
+    let rows: Vec<Vec<RowStats>> = rows
         .into_par_iter()
         .map(|iy| {
             let stats = row_stats(grid, iy, &keys, &tag_of_key, tags.len(), &copies);
@@ -161,7 +207,7 @@ pub fn build(
             stats
         })
         .collect();
-    let n_cells = grid.n_cells();
+    let n_cells = band.n_cells();
     let mut layers: Vec<Layer> = keys
         .iter()
         .map(|key| Layer {
@@ -184,7 +230,7 @@ pub fn build(
         }
     }
     Ok(StarMap {
-        grid: grid.clone(),
+        grid: band,
         n_samples: n,
         seed: sample_config.seed,
         layers,
