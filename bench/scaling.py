@@ -5,7 +5,7 @@ Each measurement runs in a child interpreter with RAYON_NUM_THREADS set (rayon r
 pool starts), evaluates one row band of the grid through the `coco` package (`tile=(1, n)`: exactly the
 work of one Dask task), and prints the StaR Map and circuit shares. Run it against a release build:
 
-    pip install ./python && python bench/scaling.py
+    pip install ./python && python bench/scaling.py          # COCO_CITY_SIDE=3000 for a 3 km city
 """
 
 import json
@@ -33,7 +33,7 @@ program_path, map_path, n_x, n_y, tiles, samples = sys.argv[1:7]
 n_x, n_y, tiles, samples = int(n_x), int(n_y), int(tiles), int(samples)
 program = coco.Program(program_path)
 start = time.perf_counter()
-band = program.landscape(map_path, grid=(n_x, n_y), samples=samples, tile=(1, tiles))
+band = program.landscape(map_path, grid=(n_x, n_y), samples=samples, tile=(1, tiles), force=True)
 seconds = time.perf_counter() - start
 print(band.size, seconds)
 """
@@ -85,24 +85,29 @@ def measure(program, map_path, n_x, n_y, tiles, samples, threads):
 
 def main():
     folder = pathlib.Path(tempfile.mkdtemp(prefix="coco-scaling-"))
-    side = 1000
+    side = int(os.environ.get("COCO_CITY_SIDE", "1000"))  # metres; the grid is side x side cells
+    tiles = int(os.environ.get("COCO_CITY_TILES", "4"))  # the measured band is one of this many
     (folder / "city.geojson").write_text(json.dumps(city_map(side)))
     (folder / "city.coco").write_text(CITY_PROGRAM)
     cases = [
         ("testbed 1000x1000, 25 samples", REPO / "examples/testbed/testbed.coco",
-         REPO / "examples/testbed/testbed.geojson", 1000, 1000, 10, 25),
+         REPO / "examples/testbed/testbed.geojson", 1000, 1000, 4, 25),
         (f"city {side} m x {side} m at 1 m, 25 samples", folder / "city.coco",
-         folder / "city.geojson", side, side, 10, 25),
+         folder / "city.geojson", side, side, tiles, 25),
     ]
     n_cores = os.cpu_count() or 1
     for name, program, map_path, n_x, n_y, tiles, samples in cases:
         for threads in sorted({1, n_cores}):
+            # A one-row band costs what every task pays once (loading the map, drawing the copies,
+            # compiling); the difference to a large band is the per-cell rate.
+            one_cells, one_seconds = measure(program, map_path, n_x, n_y, n_y, samples, threads)
             cells, seconds = measure(program, map_path, n_x, n_y, tiles, samples, threads)
-            rate = cells / seconds
-            print(f"{name}: band of {cells} cells on {threads} thread(s): {seconds:.3f} s, "
-                  f"{rate:,.0f} cells/s, {rate / threads:,.0f} cells/s per core")
+            rate = (cells - one_cells) / max(seconds - one_seconds, 1e-9)
+            print(f"{name}: band of {cells} cells on {threads} thread(s): {seconds:.3f} s "
+                  f"(one row: {one_seconds:.3f} s); {rate:,.0f} cells/s, "
+                  f"{rate / threads:,.0f} cells/s per core")
     features = len(city_map(side)["features"])
-    print(f"(city map: {features} features per km^2)")
+    print(f"(city map: {features} features, {features / (side / 1000) ** 2:.0f} per km^2)")
 
 
 if __name__ == "__main__":
