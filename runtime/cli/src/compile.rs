@@ -69,6 +69,17 @@ pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
             "this program needs Monte Carlo draws (warning W0404), which the circuit file cannot hold yet",
         ));
     }
+    // Without per-cell inputs the evidence has one probability; a circuit for impossible evidence would
+    // only give NaN later, so it is E0403 now, as `coco query` says.
+    if compiled.inputs.is_empty() && compiled.evidence_root.is_some() {
+        if let Err(diagnostic) = query::answer(&compiled) {
+            if diagnostic.code == coco_grammar::Code::ImpossibleEvidence {
+                let sources = coco_grammar::SourceMap::single(args.file.display().to_string(), "");
+                show_diagnostics(&[*diagnostic], &sources);
+                return Ok(Outcome::InputErrors);
+            }
+        }
+    }
     write_file_atomically(&args.output, compiled.to_text().as_bytes()).map_err(|reason| {
         Failure::usage(format!(
             "cannot write '{}': {reason}",
