@@ -22,7 +22,7 @@ mod starmap;
 mod tile;
 mod validate;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// CoCo: check, compile and evaluate constitutions (probabilistic logic programs for agents under doubt).
@@ -55,6 +55,14 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
     Starmap(starmap::StarmapArgs),
+    /// Print a shell completion script: `coco completions bash > /etc/bash_completion.d/coco`.
+    Completions {
+        /// The shell to complete for.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff): `coco man > coco.1`.
+    Man,
     /// Plan a path over (x, y, v) through the constitution's landscapes (A*), as CSV/GeoJSON/PNG.
     Plan(plan::PlanArgs),
     /// The instantaneous compliance P(C_t) along a flown or planned track (exit 3 below --threshold).
@@ -80,10 +88,32 @@ fn clean_up_on_signals() {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if !matches!(cli.command, Command::Repl(_) | Command::Lsp(_)) {
+    if !matches!(
+        cli.command,
+        Command::Repl(_) | Command::Lsp(_) | Command::Completions { .. } | Command::Man
+    ) {
         clean_up_on_signals();
     }
     let result = match cli.command {
+        Command::Completions { shell } => {
+            let mut command = Cli::command();
+            let mut out = Vec::new();
+            clap_complete::generate(shell, &mut command, "coco", &mut out);
+            output::write(output::Stream::Stdout, &String::from_utf8_lossy(&out));
+            Ok(output::Outcome::Success)
+        }
+        Command::Man => {
+            let mut out = Vec::new();
+            match clap_mangen::Man::new(Cli::command()).render(&mut out) {
+                Ok(()) => {
+                    output::write(output::Stream::Stdout, &String::from_utf8_lossy(&out));
+                    Ok(output::Outcome::Success)
+                }
+                Err(error) => Err(common::Failure::usage(format!(
+                    "cannot render the man page: {error}"
+                ))),
+            }
+        }
         Command::Check(args) => check::run(&args),
         Command::Query(args) => query::run(&args),
         Command::Repl(args) => repl::run(&args),
