@@ -449,13 +449,13 @@ fn over_budget(
         .first()
         .map_or(Span::default(), |query| query.span);
     Diagnostic::new(
-        Code::GroundingLimit,
+        Code::CircuitTooLarge,
         span,
         format!("compiling {what} needs more than {node_budget} nodes"),
     )
     .with_label("exact inference for this query is too large")
     .with_note(format!("the largest grounding: {}", named.join(", ")))
     .with_help(
-        "raise the node budget, or query a smaller part of the program (fewer nodes, fewer cycles)",
+        "raise the budget with `--node-budget N`, or query a smaller part of the program (fewer nodes, fewer cycles)",
     )
 }

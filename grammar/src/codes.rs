@@ -85,6 +85,7 @@ codes! {
     QueryMatchesNothing = "W0405", Warning, "a query whose atom has no derivation; its probability is 0";
     GroundingLimit = "E0406", Error, "grounding exceeded its limit (an infinite or very large ground program)";
     NonGroundQuery = "E0407", Error, "a goal that must be ground (arithmetic, a random variable) is not when it runs";
+    CircuitTooLarge = "E0411", Error, "exact compilation needs more circuit nodes than the node budget (`--node-budget`)";
     ContradictoryEvidence = "E0408", Error, "the same atom given as evidence both true and false";
     MapInputMisplaced = "E0409", Error, "a map relation that a landscape cannot provide: read at another location than the cell, or with a tag that is not an atom";
     LandscapeQuery = "E0410", Error, "a landscape query that is not one ground instance with the location as its first argument";

@@ -48,7 +48,11 @@ pub fn query<'py>(
     let program = program_argument(program)?;
     let flags = source::flags(None, queries, evidence)?;
     let sources = coco_compiler::flag_sources(&program.name, &program.text, &flags);
-    let request = QueryRequest { samples, seed };
+    let request = QueryRequest {
+        samples,
+        seed,
+        node_budget: None,
+    };
     let result = py.detach(|| {
         let (compiled, mut diagnostics) = coco_eval::query::compile(&sources, &request);
         let Some(compiled) = compiled else {

@@ -29,6 +29,9 @@ pub struct QueryArgs {
     /// Seed of the Monte Carlo fallback.
     #[arg(long, value_name = "S", default_value_t = 0)]
     seed: u64,
+    /// Most circuit nodes exact compilation may build before giving up with E0411.
+    #[arg(long, value_name = "N")]
+    node_budget: Option<usize>,
 }
 
 pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
@@ -42,6 +45,7 @@ pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
     let request = QueryRequest {
         samples: Some(args.samples),
         seed: Some(args.seed),
+        node_budget: args.node_budget,
     };
     let (compiled, diagnostics) = query::compile(&sources, &request);
     show_diagnostics(&diagnostics, &sources);

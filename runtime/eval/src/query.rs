@@ -20,6 +20,8 @@ use coco_grammar::{Code, Diagnostic, SourceMap, Span};
 pub struct QueryRequest {
     pub samples: Option<usize>,
     pub seed: Option<u64>,
+    /// The circuit's node budget (default: the compiler's, 25 million).
+    pub node_budget: Option<usize>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -56,6 +58,7 @@ pub fn compile(
     let config = CompileConfig {
         samples: request.samples,
         seed: request.seed,
+        node_budget: request.node_budget,
         ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = compile_with_large_stack(&checked, &config);
