@@ -31,7 +31,8 @@ use rayon::prelude::*;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 
-/// A landscape on a regular grid: row-major, index `iy * n_x + ix`, row 0 the southern row.
+/// A landscape on a regular grid: row-major, index `iy * n_x + ix`, row 0 the southern row (the
+/// convention of `coco_runtime::grid::Grid`, whose cell width and height are the cell sizes here).
 #[derive(Clone, Copy, Debug)]
 pub struct Raster<'a> {
     pub values: &'a [f64],
@@ -39,18 +40,6 @@ pub struct Raster<'a> {
     pub n_y: usize,
     pub cell_width: f64,
     pub cell_height: f64,
-}
-
-impl<'a> Raster<'a> {
-    pub fn of_grid(grid: &coco_runtime::grid::Grid, values: &'a [f64]) -> Raster<'a> {
-        Raster {
-            values,
-            n_x: grid.n_x,
-            n_y: grid.n_y,
-            cell_width: grid.cell_width(),
-            cell_height: grid.cell_height(),
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -352,8 +352,7 @@ pub fn calibrate_for_eval(
     model_path: &Path,
     theta: &Theta,
     out_of_domain: OutOfDomain,
-    grid: &coco_runtime::grid::Grid,
-    landscape: &[f64],
+    landscape: Raster<'_>,
     config: &CalibrationConfig,
 ) -> Result<(Calibrated, Vec<String>), DoubtError> {
     let program_schema = DoubtSchema::from_program_text(program_text)?;
@@ -368,11 +367,6 @@ pub fn calibrate_for_eval(
             other => other,
         })?;
     let (context, warnings) = program_schema.context(theta, out_of_domain)?;
-    let calibrated = calibrate(
-        Raster::of_grid(grid, landscape),
-        model.as_ref(),
-        &context,
-        config,
-    )?;
+    let calibrated = calibrate(landscape, model.as_ref(), &context, config)?;
     Ok((calibrated, warnings))
 }

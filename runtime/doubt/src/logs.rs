@@ -138,12 +138,14 @@ impl LogMapping {
                             .insert(folder.clone(), parse_entries(path, &section, entries)?);
                     }
                 }
-                _ => return Err(DoubtError::log_file(
-                    path,
-                    format!(
+                _ => {
+                    return Err(DoubtError::log_file(
+                        path,
+                        format!(
                         "unknown key `{key}` (expected the tables [features] and [folders.NAME])"
                     ),
-                )),
+                    ))
+                }
             }
         }
         Ok(mapping)
@@ -196,12 +198,14 @@ fn parse_entries(
                     ))
                 }
             },
-            _ => return Err(DoubtError::log_file(
-                path,
-                format!(
+            _ => {
+                return Err(DoubtError::log_file(
+                    path,
+                    format!(
                     "[{section}] {name}: expected a string, a number or {{ column = \"NAME\" }}"
                 ),
-            )),
+                ))
+            }
         };
         parsed.insert(name.clone(), value);
     }

@@ -223,3 +223,48 @@ pub fn write_flight_folders(
     }
     Ok(written)
 }
+
+/// A training set drawn directly (no CSV): `rows_per_condition` errors for each theta, whose `velocity`
+/// (or `speed`) and `heading` numbers drive the error shape (0 when absent). All rows count as one file,
+/// so training splits them by rows.
+pub fn simulated_dataset(
+    schema: &crate::schema::DoubtSchema,
+    conditions: &[crate::schema::Theta],
+    rows_per_condition: usize,
+    shape: ErrorShape,
+    seed: u64,
+) -> Result<crate::logs::LogDataset, DoubtError> {
+    use crate::schema::{FeatureValue, OutOfDomain};
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let number = |theta: &crate::schema::Theta, names: &[&str]| {
+        names
+            .iter()
+            .find_map(|name| match theta.get(name) {
+                Some(FeatureValue::Number(value)) => Some(*value),
+                _ => None,
+            })
+            .unwrap_or(0.0)
+    };
+    let mut dataset = crate::logs::LogDataset {
+        schema: schema.clone(),
+        errors: Vec::new(),
+        contexts: Vec::new(),
+        speeds: Vec::new(),
+        file_of_row: Vec::new(),
+        files: vec![std::path::PathBuf::from("<simulated>")],
+        skipped_rows: 0,
+        clamped_values: 0,
+    };
+    for theta in conditions {
+        let (context, _) = schema.context(theta, OutOfDomain::Error)?;
+        let speed = number(theta, &["velocity", "speed"]);
+        let heading = number(theta, &["heading"]);
+        for _ in 0..rows_per_condition {
+            dataset.errors.push(shape.draw(speed, heading, &mut rng));
+            dataset.contexts.extend_from_slice(&context);
+            dataset.speeds.push(speed);
+            dataset.file_of_row.push(0);
+        }
+    }
+    Ok(dataset)
+}

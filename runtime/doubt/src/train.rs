@@ -117,8 +117,19 @@ impl Parameters {
         Ok(var)
     }
 
-    fn export(&self) -> Result<TensorMap, DoubtError> {
+    /// The parameters by name, plus the reverse-permutation buffers of a flow's even transforms (nflows
+    /// stores them in its state dict, and the loader expects them).
+    fn export(&self, flow_layers: usize) -> Result<TensorMap, DoubtError> {
         let mut tensors = TensorMap::new();
+        for layer_idx in 0..flow_layers {
+            tensors.insert(
+                format!("{}_permutation", transform_prefix(2 * layer_idx)),
+                NamedTensor {
+                    shape: vec![2],
+                    values: vec![1.0, 0.0],
+                },
+            );
+        }
         for (name, var) in &self.entries {
             let shape = var.as_tensor().dims().to_vec();
             let values: Vec<f64> = var
@@ -595,7 +606,10 @@ pub fn train(
             standardisation,
             training: Some(summary),
         },
-        tensors: parameters.export()?,
+        tensors: parameters.export(match config.kind {
+            ModelKind::Flow => config.shape.n_layers,
+            ModelKind::Gaussian => 0,
+        })?,
     })
 }
 

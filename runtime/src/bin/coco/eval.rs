@@ -43,6 +43,8 @@ pub struct EvalArgs {
     min_sigma: f64,
     #[command(flatten)]
     map_args: MapArgs,
+    #[command(flatten)]
+    doubt_args: crate::doubt::DoubtEvalArgs,
     /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
@@ -167,6 +169,13 @@ fn run_inner(args: &EvalArgs) -> Result<Outcome, Failure> {
     let sampled_at = Instant::now();
     let values =
         landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
+    let values = match calibrate(args, &star_map, &values)? {
+        Some((calibrated, message)) => {
+            write_line(Stream::Stderr, &message);
+            calibrated
+        }
+        None => values,
+    };
     let evaluated_at = Instant::now();
     let meta = LandscapeMeta {
         title: args
@@ -202,6 +211,30 @@ fn run_inner(args: &EvalArgs) -> Result<Outcome, Failure> {
         ),
     );
     Ok(Outcome::Success)
+}
+
+/// `--doubt`: the landscape smeared by the doubt model (see `doubt.rs`).
+fn calibrate(
+    args: &EvalArgs,
+    star_map: &StarMap,
+    values: &[f64],
+) -> Result<Option<(Vec<f64>, String)>, Failure> {
+    if args.doubt_args.is_off() {
+        return Ok(None);
+    }
+    let name = args.file.display().to_string();
+    let text = read_source(&args.file)
+        .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
+    let grid = &star_map.grid;
+    let raster = coco_doubt::calibrate::Raster {
+        values,
+        n_x: grid.n_x,
+        n_y: grid.n_y,
+        cell_width: grid.cell_width(),
+        cell_height: grid.cell_height(),
+    };
+    crate::doubt::apply_doubt(&args.doubt_args, &text, raster)
+        .map_err(|(outcome, message)| Failure { message, outcome })
 }
 
 /// Reads a `.star` file; `--grid` and `--bbox` cannot change a saved StaR Map (and `--samples`,

@@ -6,6 +6,7 @@
 
 mod check;
 mod compile;
+mod doubt;
 mod eval;
 mod lsp;
 mod output;
@@ -42,6 +43,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
     Starmap(starmap::StarmapArgs),
+    /// Learn and inspect doubt models: error densities of the agent from its flight logs.
+    Doubt(doubt::DoubtArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
         Command::Lsp(args) => lsp::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Starmap(args) => starmap::run(&args),
+        Command::Doubt(args) => doubt::run(&args),
     };
     outcome.exit_code()
 }
