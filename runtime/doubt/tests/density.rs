@@ -1,6 +1,12 @@
 //! The densities are densities: they integrate to one, their samples follow them, the candle training
 //! graph and the f64 inference code compute the same numbers, and a model file round-trips.
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::cloned_ref_to_slice_refs,
+    clippy::approx_constant,
+    clippy::needless_range_loop
+)]
 
 use coco_doubt::flow::FlowShape;
 use coco_doubt::model::{load_model, DoubtModel, ModelKind};

@@ -251,13 +251,16 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
     })
 }
 
+/// A calibrated landscape and the message for stderr.
+pub type Calibration = (Vec<f64>, String);
+
 /// Applies `--doubt` to an evaluated landscape; `Ok(None)` when no model was given. The message for
 /// stderr is returned beside the values.
 pub fn apply_doubt(
     args: &DoubtEvalArgs,
     program_text: &str,
     raster: Raster<'_>,
-) -> Result<Option<(Vec<f64>, String)>, (Outcome, String)> {
+) -> Result<Option<Calibration>, (Outcome, String)> {
     let Some(model_path) = &args.doubt else {
         return Ok(None);
     };

@@ -218,7 +218,7 @@ fn calibrate(
     args: &EvalArgs,
     star_map: &StarMap,
     values: &[f64],
-) -> Result<Option<(Vec<f64>, String)>, Failure> {
+) -> Result<Option<crate::doubt::Calibration>, Failure> {
     if args.doubt_args.is_off() {
         return Ok(None);
     }
