@@ -370,3 +370,33 @@ pub fn calibrate_for_eval(
     let calibrated = calibrate(landscape, model.as_ref(), &context, config)?;
     Ok((calibrated, warnings))
 }
+
+/// `coco doubt simulate`: synthetic testbed-like logs under `folder/<prefix>-<speed>/<k>.csv`.
+pub fn run_simulate(
+    folder: &Path,
+    prefix: &str,
+    speeds: &[f64],
+    flights_per_speed: usize,
+    seconds: f64,
+    seed: u64,
+) -> Result<String, DoubtError> {
+    if speeds.is_empty() || flights_per_speed == 0 || seconds.is_nan() || seconds <= 0.0 {
+        return Err(DoubtError::Usage(
+            "simulate needs --speeds, at least one flight and a positive duration".to_string(),
+        ));
+    }
+    let written = crate::simulate::write_flight_folders(
+        folder,
+        prefix,
+        speeds,
+        flights_per_speed,
+        seconds,
+        crate::simulate::ErrorShape::TESTBED_LIKE,
+        seed,
+    )?;
+    Ok(format!(
+        "wrote {} simulated flights under {}\n",
+        written.len(),
+        folder.display()
+    ))
+}

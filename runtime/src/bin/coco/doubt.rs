@@ -27,6 +27,25 @@ enum DoubtCommand {
     Sample(SampleArgs),
     /// Mean log-likelihood of flight logs under a model, overall and per commanded speed.
     Score(ScoreArgs),
+    /// Write synthetic flight logs (a drone tracking a figure-eight) in the testbed's CSV layout.
+    Simulate(SimulateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct SimulateArgs {
+    #[arg(long, value_delimiter = ',', default_value = "0.2,0.5,1.0")]
+    speeds: Vec<f64>,
+    #[arg(long, default_value_t = 1)]
+    flights: usize,
+    #[arg(long, default_value_t = 40.0)]
+    seconds: f64,
+    /// Folder name prefix: flights go to OUT/PREFIX-SPEED/K.csv.
+    #[arg(long, default_value = "sim")]
+    prefix: String,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
 }
 
 /// How logs map to doubt features.
@@ -214,6 +233,14 @@ pub fn run(args: &DoubtArgs) -> Outcome {
             )
             .map(|report| report.render())
         }),
+        DoubtCommand::Simulate(simulate) => commands::run_simulate(
+            &simulate.output,
+            &simulate.prefix,
+            &simulate.speeds,
+            simulate.flights,
+            simulate.seconds,
+            simulate.seed,
+        ),
     };
     match result {
         Ok(text) => {
