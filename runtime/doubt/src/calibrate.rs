@@ -6,10 +6,13 @@
 //! correlation of the landscape with that density, and two methods compute it:
 //!
 //! - `fft` (default, deterministic): the density is evaluated on the grid's own offsets (integer multiples of
-//!   the cell size) over a box found from samples of the model, widened by half its size on each side.
-//!   When the box has more than 64 offsets along an axis, the density is evaluated on a 64-node lattice
-//!   and interpolated bilinearly onto the offsets (the density varies on the scale of the error, far above
-//!   a cell). Outer rows and columns are then cut while the mass they hold stays below `tolerance` in
+//!   the cell size) over a box found from 512 samples of the model (their 0.2 % to 99.8 % quantiles per axis),
+//!   widened by half its size on each side, and never wider than the grid (a larger displacement reads
+//!   the same outside value). The density is evaluated on three nested lattices of at most 40 x 40
+//!   nodes (spanning the 0.2-99.8 %, 2-98 % and 20-80 % quantile boxes, each widened the same way) and
+//!   interpolated bilinearly onto each offset from the finest lattice that covers it: the core of a
+//!   real error density is sharp (hovering rows within 2 cm) while its tails reach metres (crashes), and
+//!   this keeps the number of density evaluations fixed at any grid resolution. Outer rows and columns are then cut while the mass they hold stays below `tolerance` in
 //!   total, and the kernel is renormalised to sum 1; the mass the box held before renormalising is
 //!   reported (`kernel_mass`, ~1 when the box was wide enough). The landscape is padded by the outside rule
 //!   and correlated with the kernel by a 2-D FFT (rustfft), so the cost is O(N log N) in the padded size
@@ -109,114 +112,180 @@ pub struct Kernel {
     pub mass: f64,
 }
 
-const MAX_LATTICE: usize = 64;
-const EXTENT_SAMPLES: usize = 4096;
+/// Nodes per axis of each evaluation lattice.
+const MAX_LATTICE: usize = 40;
+/// Samples that place the lattices (in two seeded halves drawn in parallel).
+const EXTENT_SAMPLES: usize = 512;
+/// Quantile ranges of the nested lattices, coarse to fine: the outer one spans (almost) all the mass, the
+/// inner ones resolve the core, which for real flights is far sharper than the tails (hover rows within
+/// 2 cm, crash rows metres away).
+const LATTICE_QUANTILES: [(f64, f64); 3] = [(0.002, 0.998), (0.02, 0.98), (0.2, 0.8)];
 
-/// The displacement density on the grid's offsets, cut and renormalised.
+/// One evaluation lattice: `nodes` x `nodes` density values over offsets `lo..=hi` (cells) per axis.
+struct Lattice {
+    lo: [i64; 2],
+    hi: [i64; 2],
+    nodes: [usize; 2],
+    densities: Vec<f64>,
+}
+
+impl Lattice {
+    fn contains(&self, offset: [i64; 2]) -> bool {
+        (0..2).all(|axis| offset[axis] >= self.lo[axis] && offset[axis] <= self.hi[axis])
+    }
+
+    /// The node coordinate of an offset along one axis: (lower node, upper node, fraction).
+    fn coordinate(&self, offset: i64, axis: usize) -> (usize, usize, f64) {
+        let count = (self.hi[axis] - self.lo[axis]) as usize + 1;
+        let nodes = self.nodes[axis];
+        let idx = (offset - self.lo[axis]) as usize;
+        if nodes == count {
+            return (idx, idx, 0.0);
+        }
+        let position = idx as f64 * (nodes - 1) as f64 / (count - 1) as f64;
+        let lower = (position.floor() as usize).min(nodes - 2);
+        (lower, lower + 1, position - lower as f64)
+    }
+
+    fn interpolate(&self, offset: [i64; 2]) -> f64 {
+        let (x0, x1, fx) = self.coordinate(offset[0], 0);
+        let (y0, y1, fy) = self.coordinate(offset[1], 1);
+        let n = self.nodes[0];
+        let d = &self.densities;
+        (1.0 - fy) * ((1.0 - fx) * d[y0 * n + x0] + fx * d[y0 * n + x1])
+            + fy * ((1.0 - fx) * d[y1 * n + x0] + fx * d[y1 * n + x1])
+    }
+}
+
+/// The displacement density on the grid's offsets, cut and renormalised. Offsets are limited to the
+/// grid's own size (`max_offset`): a larger displacement reads the same outside value as the largest one.
 pub fn build_kernel(
     model: &dyn DoubtModel,
     context: &[f64],
-    cell_width: f64,
-    cell_height: f64,
+    cell_size: [f64; 2],
+    max_offset: [i64; 2],
     tolerance: f64,
     seed: u64,
 ) -> Result<Kernel, DoubtError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6b65_726e);
-    let samples = model.sample(EXTENT_SAMPLES, context, &mut rng);
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for sample in &samples {
-        let displacement = [-sample[0], -sample[1]];
-        for axis in 0..2 {
-            if !displacement[axis].is_finite() {
-                return Err(DoubtError::Training(
-                    "the doubt model produced a non-finite sample".to_string(),
-                ));
-            }
-            lo[axis] = lo[axis].min(displacement[axis]);
-            hi[axis] = hi[axis].max(displacement[axis]);
-        }
-    }
-    let cell = [cell_width, cell_height];
-    let mut offset_lo = [0i64; 2];
-    let mut offset_hi = [0i64; 2];
-    for axis in 0..2 {
-        let margin = 0.5 * (hi[axis] - lo[axis]);
-        // Always include the zero offset, and at least one cell either side.
-        offset_lo[axis] = (((lo[axis] - margin) / cell[axis]).floor() as i64).min(-1);
-        offset_hi[axis] = (((hi[axis] + margin) / cell[axis]).ceil() as i64).max(1);
-        // Never wider than a 4096-cell kernel side (a density far wider than any grid).
-        offset_lo[axis] = offset_lo[axis].max(-2048);
-        offset_hi[axis] = offset_hi[axis].min(2048);
-    }
-    let width = (offset_hi[0] - offset_lo[0] + 1) as usize;
-    let height = (offset_hi[1] - offset_lo[1] + 1) as usize;
-    // Lattice nodes: every offset, or MAX_LATTICE nodes spanning the box.
-    let nodes = |count: usize| count.min(MAX_LATTICE);
-    let (nodes_x, nodes_y) = (nodes(width), nodes(height));
-    let node_position =
-        |node: usize, n_nodes: usize, count: usize, lo_offset: i64, axis: usize| -> f64 {
-            let step = if n_nodes > 1 {
-                (count - 1) as f64 / (n_nodes - 1) as f64
-            } else {
-                0.0
-            };
-            (lo_offset as f64 + node as f64 * step) * cell[axis]
-        };
-    let mut points = Vec::with_capacity(nodes_x * nodes_y);
-    for node_y in 0..nodes_y {
-        for node_x in 0..nodes_x {
-            let displacement = [
-                node_position(node_x, nodes_x, width, offset_lo[0], 0),
-                node_position(node_y, nodes_y, height, offset_lo[1], 1),
-            ];
-            points.push([-displacement[0], -displacement[1]]);
-        }
-    }
-    let densities: Vec<f64> = points
-        .par_chunks(512)
-        .flat_map_iter(|chunk| {
-            model
-                .log_prob(chunk, context)
-                .into_iter()
-                .map(|log_density| {
-                    if log_density.is_finite() {
-                        log_density.exp()
-                    } else {
-                        0.0
-                    }
-                })
+    let samples: Vec<[f64; 2]> = (0..2u64)
+        .into_par_iter()
+        .flat_map_iter(|half| {
+            let mut rng = ChaCha8Rng::seed_from_u64((seed ^ 0x6b65_726e).wrapping_add(half));
+            model.sample(EXTENT_SAMPLES / 2, context, &mut rng)
         })
         .collect();
-    let mut weights = vec![0.0; width * height];
-    let coordinate = |offset_idx: usize, count: usize, n_nodes: usize| -> (usize, usize, f64) {
-        if n_nodes == count {
-            return (offset_idx, offset_idx, 0.0);
+    // Displacements d = -e in cells, sorted per axis for the quantiles.
+    let mut sorted: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+    for (axis, values) in sorted.iter_mut().enumerate() {
+        *values = samples
+            .iter()
+            .map(|sample| -sample[axis] / cell_size[axis])
+            .collect();
+        if values.iter().any(|value| !value.is_finite()) {
+            return Err(DoubtError::Training(
+                "the doubt model produced a non-finite sample".to_string(),
+            ));
         }
-        let position = offset_idx as f64 * (n_nodes - 1) as f64 / (count - 1) as f64;
-        let lower = (position.floor() as usize).min(n_nodes - 2);
-        (lower, lower + 1, position - lower as f64)
-    };
-    for offset_y in 0..height {
-        let (y0, y1, fy) = coordinate(offset_y, height, nodes_y);
-        for offset_x in 0..width {
-            let (x0, x1, fx) = coordinate(offset_x, width, nodes_x);
-            let value = (1.0 - fy)
-                * ((1.0 - fx) * densities[y0 * nodes_x + x0] + fx * densities[y0 * nodes_x + x1])
-                + fy * ((1.0 - fx) * densities[y1 * nodes_x + x0]
-                    + fx * densities[y1 * nodes_x + x1]);
-            weights[offset_y * width + offset_x] = value * cell_width * cell_height;
-        }
+        values.sort_by(f64::total_cmp);
     }
+    let quantile = |axis: usize, q: f64| {
+        let values = &sorted[axis];
+        values[((values.len() - 1) as f64 * q).round() as usize]
+    };
+    // Each lattice spans its quantile range widened by half that range on each side (and at least one cell
+    // around the zero offset), within the grid's size.
+    let mut boxes: Vec<([i64; 2], [i64; 2])> = Vec::new();
+    for (q_lo, q_hi) in LATTICE_QUANTILES {
+        let mut lo = [0i64; 2];
+        let mut hi = [0i64; 2];
+        for axis in 0..2 {
+            let (a, b) = (quantile(axis, q_lo), quantile(axis, q_hi));
+            let margin = 0.5 * (b - a);
+            lo[axis] = ((a - margin).floor() as i64).clamp(-max_offset[axis], -1);
+            hi[axis] = ((b + margin).ceil() as i64).clamp(1, max_offset[axis]);
+        }
+        boxes.push((lo, hi));
+    }
+    let (outer_lo, outer_hi) = boxes[0];
+    let mut lattices: Vec<Lattice> = Vec::new();
+    for (lo, hi) in boxes {
+        // A coarser lattice that already has a node at every offset makes the finer ones pointless.
+        if lattices.last().is_some_and(|coarser| {
+            (0..2).all(|axis| coarser.nodes[axis] as i64 == coarser.hi[axis] - coarser.lo[axis] + 1)
+        }) {
+            break;
+        }
+        let nodes = [
+            ((hi[0] - lo[0]) as usize + 1).min(MAX_LATTICE),
+            ((hi[1] - lo[1]) as usize + 1).min(MAX_LATTICE),
+        ];
+        let mut errors = Vec::with_capacity(nodes[0] * nodes[1]);
+        for node_y in 0..nodes[1] {
+            for node_x in 0..nodes[0] {
+                let position = |node: usize, axis: usize| {
+                    let count = (hi[axis] - lo[axis]) as f64;
+                    let step = if nodes[axis] > 1 {
+                        count / (nodes[axis] - 1) as f64
+                    } else {
+                        0.0
+                    };
+                    (lo[axis] as f64 + node as f64 * step) * cell_size[axis]
+                };
+                errors.push([-position(node_x, 0), -position(node_y, 1)]);
+            }
+        }
+        let densities: Vec<f64> = errors
+            .par_chunks(512)
+            .flat_map_iter(|chunk| {
+                model
+                    .log_prob(chunk, context)
+                    .into_iter()
+                    .map(|log_density| {
+                        if log_density.is_finite() {
+                            log_density.exp()
+                        } else {
+                            0.0
+                        }
+                    })
+            })
+            .collect();
+        lattices.push(Lattice {
+            lo,
+            hi,
+            nodes,
+            densities,
+        });
+    }
+    let width = (outer_hi[0] - outer_lo[0]) as usize + 1;
+    let height = (outer_hi[1] - outer_lo[1]) as usize + 1;
+    let cell_area = cell_size[0] * cell_size[1];
+    let mut weights = vec![0.0; width * height];
+    weights
+        .par_chunks_mut(width)
+        .enumerate()
+        .for_each(|(row, weights_row)| {
+            let dy = outer_lo[1] + row as i64;
+            for (col, weight) in weights_row.iter_mut().enumerate() {
+                let offset = [outer_lo[0] + col as i64, dy];
+                // The finest lattice that covers the offset.
+                let lattice = lattices
+                    .iter()
+                    .rev()
+                    .find(|lattice| lattice.contains(offset))
+                    .unwrap_or(&lattices[0]);
+                *weight = lattice.interpolate(offset) * cell_area;
+            }
+        });
     let mass: f64 = weights.iter().sum();
     if !(mass.is_finite() && mass > 0.0) {
         return Err(DoubtError::Training(
-            "the doubt density has no mass on the grid's offsets (cells far larger than the error?)".to_string(),
+            "the doubt density has no mass on the grid's offsets (cells far larger than the error?)"
+                .to_string(),
         ));
     }
     let mut kernel = Kernel {
-        dx_min: offset_lo[0],
-        dy_min: offset_lo[1],
+        dx_min: outer_lo[0],
+        dy_min: outer_lo[1],
         width,
         height,
         weights,
@@ -231,66 +300,77 @@ pub fn build_kernel(
     Ok(kernel)
 }
 
-/// Removes outer rows and columns, the lightest edge first, while the removed mass stays within `budget`.
+/// Removes outer rows and columns, the lightest edge first, while the removed mass stays within `budget`
+/// and the zero offset stays inside. Row and column sums are kept up to date, so this is linear in the
+/// kernel size per removed edge.
 fn cut_kernel(kernel: &mut Kernel, budget: f64) {
+    let (w, h) = (kernel.width, kernel.height);
+    let weight = |col: usize, row: usize| kernel.weights[row * w + col];
+    let mut row_sums: Vec<f64> = (0..h)
+        .map(|row| (0..w).map(|col| weight(col, row)).sum())
+        .collect();
+    let mut col_sums: Vec<f64> = (0..w)
+        .map(|col| (0..h).map(|row| weight(col, row)).sum())
+        .collect();
+    // The window [x0, x1) x [y0, y1) of the original kernel that is kept.
+    let (mut x0, mut x1, mut y0, mut y1) = (0usize, w, 0usize, h);
+    let zero = [(-kernel.dx_min) as usize, (-kernel.dy_min) as usize];
     let mut removed = 0.0;
     loop {
-        let (w, h) = (kernel.width, kernel.height);
-        if w <= 3 && h <= 3 {
-            return;
+        let mut candidates: Vec<(f64, u8)> = Vec::new();
+        if x0 + 1 < zero[0] {
+            candidates.push((col_sums[x0], 0));
         }
-        let column_mass = |col: usize| (0..h).map(|row| kernel.weights[row * w + col]).sum::<f64>();
-        let row_mass = |row: usize| kernel.weights[row * w..(row + 1) * w].iter().sum::<f64>();
-        // Candidate edges that keep the zero offset inside: (mass, edge id).
-        let mut candidates = Vec::new();
-        if w > 3 && kernel.dx_min < -1 {
-            candidates.push((column_mass(0), 0));
+        if x1 > zero[0] + 2 {
+            candidates.push((col_sums[x1 - 1], 1));
         }
-        if w > 3 && kernel.dx_min + (w as i64 - 1) > 1 {
-            candidates.push((column_mass(w - 1), 1));
+        if y0 + 1 < zero[1] {
+            candidates.push((row_sums[y0], 2));
         }
-        if h > 3 && kernel.dy_min < -1 {
-            candidates.push((row_mass(0), 2));
-        }
-        if h > 3 && kernel.dy_min + (h as i64 - 1) > 1 {
-            candidates.push((row_mass(h - 1), 3));
+        if y1 > zero[1] + 2 {
+            candidates.push((row_sums[y1 - 1], 3));
         }
         let Some(&(mass, edge)) = candidates.iter().min_by(|a, b| a.0.total_cmp(&b.0)) else {
-            return;
+            break;
         };
         if removed + mass > budget {
-            return;
+            break;
         }
         removed += mass;
         match edge {
             0 | 1 => {
-                let skip = if edge == 0 { 0 } else { w - 1 };
-                kernel.weights = kernel
-                    .weights
-                    .chunks(w)
-                    .flat_map(|row| {
-                        row.iter()
-                            .enumerate()
-                            .filter(move |(col, _)| *col != skip)
-                            .map(|(_, weight)| *weight)
-                    })
-                    .collect();
-                kernel.width -= 1;
+                let col = if edge == 0 { x0 } else { x1 - 1 };
+                for (row, sum) in row_sums.iter_mut().enumerate().take(y1).skip(y0) {
+                    *sum -= weight(col, row);
+                }
                 if edge == 0 {
-                    kernel.dx_min += 1;
+                    x0 += 1;
+                } else {
+                    x1 -= 1;
                 }
             }
             _ => {
-                if edge == 2 {
-                    kernel.weights.drain(0..w);
-                    kernel.dy_min += 1;
-                } else {
-                    kernel.weights.truncate((h - 1) * w);
+                let row = if edge == 2 { y0 } else { y1 - 1 };
+                for (col, sum) in col_sums.iter_mut().enumerate().take(x1).skip(x0) {
+                    *sum -= weight(col, row);
                 }
-                kernel.height -= 1;
+                if edge == 2 {
+                    y0 += 1;
+                } else {
+                    y1 -= 1;
+                }
             }
         }
     }
+    let mut kept = Vec::with_capacity((x1 - x0) * (y1 - y0));
+    for row in y0..y1 {
+        kept.extend_from_slice(&kernel.weights[row * w + x0..row * w + x1]);
+    }
+    kernel.weights = kept;
+    kernel.dx_min += x0 as i64;
+    kernel.dy_min += y0 as i64;
+    kernel.width = x1 - x0;
+    kernel.height = y1 - y0;
 }
 
 /// The calibrated landscape.
@@ -321,8 +401,8 @@ pub fn calibrate(
             let kernel = build_kernel(
                 model,
                 context,
-                landscape.cell_width,
-                landscape.cell_height,
+                [landscape.cell_width, landscape.cell_height],
+                [landscape.n_x as i64, landscape.n_y as i64],
                 config.tolerance,
                 config.seed,
             )?;

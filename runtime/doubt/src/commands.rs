@@ -286,8 +286,21 @@ pub fn run_sample(
 pub struct ScoreReport {
     pub overall: f64,
     pub n_rows: usize,
-    /// (commanded speed, mean log-likelihood, rows), by speed.
-    pub per_speed: Vec<(f64, f64, usize)>,
+    pub per_speed: Vec<SpeedScore>,
+}
+
+/// The score of the rows with one commanded speed.
+#[derive(Clone, Copy, Debug)]
+pub struct SpeedScore {
+    /// NaN when the logs' mapping gives no commanded speed.
+    pub speed: f64,
+    pub mean_log_likelihood: f64,
+    pub rows: usize,
+    /// The median |e| of the logs' rows.
+    pub data_median_error: f64,
+    /// The median |e| of one model draw per row, at that row's context (the model's marginal over the
+    /// logs' headings and other features, comparable with the data's median).
+    pub model_median_error: f64,
 }
 
 impl ScoreReport {
@@ -296,37 +309,69 @@ impl ScoreReport {
             "mean log-likelihood {:.4} per row over {} rows\n",
             self.overall, self.n_rows
         );
-        for (speed, mean, rows) in &self.per_speed {
-            if speed.is_nan() {
-                let _ = writeln!(text, "  speed unknown: {mean:.4} ({rows} rows)");
+        for score in &self.per_speed {
+            let speed = if score.speed.is_nan() {
+                "unknown".to_string()
             } else {
-                let _ = writeln!(text, "  speed {speed:.2}: {mean:.4} ({rows} rows)");
-            }
+                format!("{:.2}", score.speed)
+            };
+            let _ = writeln!(
+                text,
+                "  speed {speed}: {:.4} ({} rows); median error: logs {:.3} m, model {:.3} m",
+                score.mean_log_likelihood,
+                score.rows,
+                score.data_median_error,
+                score.model_median_error
+            );
         }
         text
     }
 }
 
-/// The mean log-likelihood of a model on logs, overall and per commanded speed.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The mean log-likelihood of a model on logs, overall and per commanded speed, with the median errors
+/// of the logs and of the model (one seeded draw per row).
 pub fn score_model(model: &dyn DoubtModel, dataset: &crate::logs::LogDataset) -> ScoreReport {
     let log_probs = model.log_prob_each(&dataset.errors, &dataset.contexts);
-    let mut groups: BTreeMap<i64, (f64, f64, usize)> = BTreeMap::new();
-    for (log_prob, speed) in log_probs.iter().zip(&dataset.speeds) {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut groups: BTreeMap<i64, (f64, f64, Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for (row, log_prob) in log_probs.iter().enumerate() {
+        let speed = dataset.speeds[row];
         let key = if speed.is_nan() {
             i64::MIN
         } else {
             (speed * 1000.0).round() as i64
         };
-        let entry = groups.entry(key).or_insert((*speed, 0.0, 0));
+        let draw = model
+            .sample(1, dataset.context_of(row), &mut rng)
+            .first()
+            .map(|error| error[0].hypot(error[1]))
+            .unwrap_or(f64::NAN);
+        let entry = groups
+            .entry(key)
+            .or_insert((speed, 0.0, Vec::new(), Vec::new()));
         entry.1 += log_prob;
-        entry.2 += 1;
+        entry
+            .2
+            .push(dataset.errors[row][0].hypot(dataset.errors[row][1]));
+        entry.3.push(draw);
     }
     ScoreReport {
         overall: log_probs.iter().sum::<f64>() / log_probs.len().max(1) as f64,
         n_rows: log_probs.len(),
         per_speed: groups
             .into_values()
-            .map(|(speed, sum, rows)| (speed, sum / rows.max(1) as f64, rows))
+            .map(|(speed, sum, data, drawn)| SpeedScore {
+                speed,
+                mean_log_likelihood: sum / data.len().max(1) as f64,
+                rows: data.len(),
+                data_median_error: median(data),
+                model_median_error: median(drawn),
+            })
             .collect(),
     }
 }
