@@ -11,6 +11,10 @@ use crate::span::Span;
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SourceFile {
     pub items: Vec<Item>,
+    /// The atoms named in clauses the parser skipped after a syntax error. The checker still runs on
+    /// `items`; it does not call these names unknown or unused, since a skipped clause may define or use
+    /// them.
+    pub unparsed_names: std::collections::BTreeSet<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -200,6 +204,28 @@ impl Term {
             TermKind::Atom(name) => Some((name.as_str(), 0)),
             TermKind::Compound(name, args) => Some((name.as_str(), args.len())),
             _ => None,
+        }
+    }
+
+    /// Replaces every occurrence of the variable `name` by the atom `atom`, keeping each occurrence's span.
+    pub fn substitute_var(&mut self, name: &str, atom: &str) {
+        match &mut self.kind {
+            TermKind::Var(var) if var == name => self.kind = TermKind::Atom(atom.to_string()),
+            TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => args
+                .iter_mut()
+                .for_each(|arg| arg.substitute_var(name, atom)),
+            TermKind::List(items, Some(tail)) => {
+                items
+                    .iter_mut()
+                    .for_each(|item| item.substitute_var(name, atom));
+                tail.substitute_var(name, atom);
+            }
+            TermKind::BinOp(_, lhs, rhs) => {
+                lhs.substitute_var(name, atom);
+                rhs.substitute_var(name, atom);
+            }
+            TermKind::Neg(inner) => inner.substitute_var(name, atom),
+            _ => {}
         }
     }
 

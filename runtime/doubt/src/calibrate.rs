@@ -388,6 +388,11 @@ pub fn calibrate(
             landscape.n_y
         )));
     }
+    if landscape.values.iter().any(|value| !value.is_finite()) {
+        return Err(DoubtError::Usage(
+            "the landscape has cells without a value (impossible evidence): it cannot be calibrated".to_string(),
+        ));
+    }
     if context.len() != model.schema().context_width() {
         return Err(DoubtError::Schema(format!(
             "the context has {} entries, the model's schema ({}) needs {}",

@@ -143,7 +143,8 @@ impl DoubtSchema {
     /// The doubt schema of a constitution's text. Syntax errors in the program are reported by `coco check`;
     /// here only a declaration that cannot become a feature is an error.
     pub fn from_program_text(text: &str) -> Result<DoubtSchema, DoubtError> {
-        let (source_file, _diagnostics) = coco_grammar::parse(text);
+        let (source_file, _diagnostics) =
+            coco_grammar::parse(coco_grammar::FileId::default(), text);
         let declarations: Vec<&ast::DoubtFeature> = source_file
             .items
             .iter()

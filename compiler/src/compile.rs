@@ -1,0 +1,345 @@
+//! Exact inference, front to back: lower the checked AST, ground it for the queries and evidence, build the
+//! propositional formulas, compile them into one smooth d-DNNF circuit.
+//!
+//! The result, [`CompiledProgram`], holds the circuit with one root per query instance (the query conjoined
+//! with the evidence) and one for the evidence alone, so `P(q | e) = root_q / root_e`. Leaves whose weights
+//! come from spatial builtins read per-cell inputs ([`InputSpec`]); the same compiled program serves one
+//! point (`coco query`) and a whole grid (`coco eval`).
+
+mod artifact;
+mod continuous;
+mod formula;
+mod montecarlo;
+
+pub use montecarlo::SampleTable;
+
+use crate::circuit::Circuit;
+use crate::ground::lower::{LoweredClause, Lowerer};
+use crate::ground::term::Interner;
+use crate::ground::{self, BuiltinKind, GroundInput, GroundProgram, InputSpec, Limits};
+use crate::logic::FormulaArena;
+use coco_grammar::ast::{self, Item};
+use coco_grammar::{Code, Diagnostic, Span};
+use std::collections::BTreeMap;
+
+/// One query instance of the compiled program.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompiledQuery {
+    /// The ground atom as ProbLog prints it: `constitution(x,z)`.
+    pub text: String,
+    /// The circuit root of `query AND evidence`.
+    pub root: usize,
+    /// Span of the `query` directive (or of the command-line query: empty).
+    pub span: Span,
+    /// True when the probability depends on a sampled comparison (a Monte Carlo estimate); false when it
+    /// is exact even though other queries of the program are estimated.
+    pub estimated: bool,
+}
+
+#[derive(Clone, Debug)]
+pub struct CompiledProgram {
+    pub circuit: Circuit,
+    pub queries: Vec<CompiledQuery>,
+    /// The circuit root of the evidence alone; `None` without evidence.
+    pub evidence_root: Option<usize>,
+    /// The per-cell inputs, in input-column order.
+    pub inputs: Vec<InputSpec>,
+    /// Text dump of the relevant ground program (`coco emit --stage ground`).
+    pub ground_text: String,
+    /// The draws of the Monte Carlo fallback, when some comparison has no exact form: their 0/1 columns
+    /// follow the map inputs, and the answer is the mean over draws (an estimate).
+    pub samples: Option<SampleTable>,
+}
+
+/// Extra queries and evidence (from the command line), and limits.
+#[derive(Clone, Debug, Default)]
+pub struct CompileConfig {
+    /// When non-empty, these replace the file's `query/1` directives.
+    pub queries: Vec<ast::Term>,
+    /// Added to (and overriding, per atom) the file's evidence.
+    pub evidence: Vec<(ast::Term, bool)>,
+    pub limits: Option<Limits>,
+    /// Draws of the Monte Carlo fallback (default 10,000) and its seed (default 0).
+    pub samples: Option<usize>,
+    pub seed: Option<u64>,
+}
+
+impl CompiledProgram {
+    /// The probability of the evidence (1 without evidence).
+    pub fn evidence_probability(&self, root_values: &[f64]) -> f64 {
+        self.evidence_root
+            .and_then(|root| root_values.get(root).copied())
+            .unwrap_or(1.0)
+    }
+
+    /// Probabilities of every query from the circuit's root values (evidence divided out).
+    pub fn probabilities(&self, root_values: &[f64]) -> Vec<f64> {
+        let evidence = self
+            .evidence_root
+            .and_then(|root| root_values.get(root).copied())
+            .unwrap_or(1.0);
+        self.queries
+            .iter()
+            .map(|query| {
+                let joint = root_values.get(query.root).copied().unwrap_or(0.0);
+                if evidence > 0.0 {
+                    (joint / evidence).clamp(0.0, 1.0)
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect()
+    }
+}
+
+/// Grounds and compiles a program (its stdlib declarations passed in `builtins`). Diagnostics are returned
+/// either way; the program is `None` when an error prevents a correct result.
+pub fn compile(
+    file: &ast::SourceFile,
+    builtins: &BTreeMap<(String, usize), BuiltinKind>,
+    config: &CompileConfig,
+) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    let mut interner = Interner::default();
+    let mut lowerer = Lowerer {
+        interner: &mut interner,
+    };
+    let mut clauses: Vec<LoweredClause> = Vec::new();
+    let mut queries = Vec::new();
+    let mut evidence: Vec<(ground::term::T, bool, Span)> = Vec::new();
+    for item in &file.items {
+        match item {
+            Item::Clause(clause) => clauses.push(lowerer.clause(clause)),
+            Item::Query(query) if config.queries.is_empty() => {
+                let (term, n_vars) = lowerer.standalone(&query.atom);
+                queries.push((term, n_vars, query.span));
+            }
+            Item::Evidence(item) => {
+                let (term, _) = lowerer.standalone(&item.atom);
+                evidence.push((term, item.value, item.span));
+            }
+            _ => {}
+        }
+    }
+    for query in &config.queries {
+        let (term, n_vars) = lowerer.standalone(query);
+        queries.push((term, n_vars, query.span));
+    }
+    for (atom, value) in &config.evidence {
+        let (term, _) = lowerer.standalone(atom);
+        evidence.retain(|(existing, _, _)| *existing != term);
+        evidence.push((term, *value, atom.span));
+    }
+    let mut diagnostics = Vec::new();
+    for (term, _, span) in &evidence {
+        if !term.is_ground() {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::NonGroundQuery,
+                    *span,
+                    "evidence must be a ground atom",
+                )
+                .with_label("has a variable"),
+            );
+        }
+    }
+    if !diagnostics.is_empty() {
+        return (None, diagnostics);
+    }
+    let input = GroundInput {
+        clauses: &clauses,
+        builtins,
+        queries,
+        evidence,
+        limits: config.limits.unwrap_or_default(),
+    };
+    let (program, ground_diagnostics) = ground::ground(&input, interner);
+    diagnostics.extend(ground_diagnostics);
+    let Some(program) = program else {
+        return (None, diagnostics);
+    };
+    if coco_grammar::diagnostic::has_errors(&diagnostics) {
+        return (None, diagnostics);
+    }
+    let sampling = continuous::SamplingConfig {
+        n_samples: config.samples.unwrap_or(DEFAULT_SAMPLES).max(1),
+        seed: config.seed.unwrap_or(0),
+        first_input: program.inputs.len() as u32,
+    };
+    let compiled = compile_ground(&program, sampling, &mut diagnostics);
+    (compiled, diagnostics)
+}
+
+/// The variables that read a sample column (inputs from `first_input` on), when there are samples.
+fn arena_sampled_vars(
+    arena: &FormulaArena,
+    first_input: u32,
+    sampling: bool,
+) -> std::collections::BTreeSet<crate::logic::VarId> {
+    if !sampling {
+        return std::collections::BTreeSet::new();
+    }
+    arena
+        .vars()
+        .iter()
+        .enumerate()
+        .filter(|(_, var)| {
+            var.weights.iter().any(|weight| {
+                weight
+                    .max_input()
+                    .is_some_and(|input| input.0 >= first_input)
+            })
+        })
+        .map(|(idx, _)| crate::logic::VarId(idx as u32))
+        .collect()
+}
+
+/// Whether the formula mentions any of the variables.
+fn mentions_any(
+    arena: &FormulaArena,
+    root: crate::logic::FormulaId,
+    vars: &std::collections::BTreeSet<crate::logic::VarId>,
+) -> bool {
+    use crate::logic::Formula;
+    if vars.is_empty() {
+        return false;
+    }
+    let mut stack = vec![root];
+    let mut seen = std::collections::HashSet::new();
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        match arena.formula(id) {
+            Formula::Value(var, _) if vars.contains(var) => return true,
+            Formula::Not(child) => stack.push(*child),
+            Formula::And(children) | Formula::Or(children) => {
+                stack.extend(children.iter().copied())
+            }
+            _ => {}
+        }
+    }
+    false
+}
+
+/// Draws of the Monte Carlo fallback when the caller does not say.
+pub const DEFAULT_SAMPLES: usize = 10_000;
+
+fn compile_ground(
+    program: &GroundProgram,
+    sampling: continuous::SamplingConfig,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<CompiledProgram> {
+    let mut arena = FormulaArena::new();
+    let continuous = continuous::build(program, &mut arena, sampling);
+    let span_of = |id: u32| {
+        program
+            .comparisons
+            .get(id as usize)
+            .map_or(Span::default(), |(_, span)| *span)
+    };
+    for (id, reason) in &continuous.inexact {
+        let mut diagnostic =
+            Diagnostic::new(Code::MonteCarloEstimate, span_of(*id), "comparison has no exact form: its probability is estimated")
+                .with_label(reason.clone())
+                .with_note(format!(
+                    "estimated from {} seeded draws (seed {}); exact inference handles one random variable against constants, and linear combinations of independent normals",
+                    sampling.n_samples, sampling.seed
+                ));
+        if let Some(error) = &continuous.sampling_error {
+            diagnostic = diagnostic
+                .with_severity(coco_grammar::Severity::Error)
+                .with_help(format!("it cannot be sampled either: {error}"));
+        }
+        diagnostics.push(diagnostic);
+    }
+    if continuous.sampling_error.is_some() {
+        return None;
+    }
+    if continuous.samples.is_some() && !program.inputs.is_empty() {
+        let span = continuous
+            .inexact
+            .first()
+            .map_or(Span::default(), |(id, _)| span_of(*id));
+        diagnostics.push(
+            Diagnostic::new(
+                Code::MonteCarloEstimate,
+                span,
+                "sampling a comparison over a map is not supported yet",
+            )
+            .with_severity(coco_grammar::Severity::Error)
+            .with_help("rewrite the comparison as one random variable against a constant"),
+        );
+        return None;
+    }
+    let mut continuous = continuous;
+    let samples = continuous.samples.take();
+    // The variables whose weights are draws of the Monte Carlo fallback.
+    let first_sample_input = sampling.first_input;
+    let sampled_vars: std::collections::BTreeSet<crate::logic::VarId> =
+        arena_sampled_vars(&arena, first_sample_input, samples.is_some());
+    let mut builder = formula::FormulaBuilder::new(program, arena, continuous);
+    let mut evidence_parts = Vec::new();
+    for (atom, value, _) in &program.evidence {
+        let formula = builder.atom(*atom);
+        evidence_parts.push(if *value {
+            formula
+        } else {
+            builder.arena.not(formula)
+        });
+    }
+    let evidence_formula = builder.arena.and(evidence_parts);
+    let mut roots = Vec::new();
+    let mut queries = Vec::new();
+    for query in &program.queries {
+        let derivable = query
+            .answers
+            .iter()
+            .any(|atom| program.rules.contains_key(atom) || program.input_facts.contains_key(atom));
+        if !derivable {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::QueryMatchesNothing,
+                    query.span,
+                    "query has no derivation",
+                )
+                .with_label("its probability is 0")
+                .with_help("check the spelling of the atom and that some clause can derive it"),
+            );
+        }
+        let mut answers: Vec<(String, ground::AtomId)> = query
+            .answers
+            .iter()
+            .map(|&atom| (program.atom_text(atom), atom))
+            .collect();
+        // Instances of one query in a stable order: by their text, as ProbLog prints them.
+        answers.sort();
+        answers.dedup();
+        for (_, atom) in answers {
+            let formula = builder.atom(atom);
+            let joint = builder.arena.and([formula, evidence_formula]);
+            let estimated = mentions_any(&builder.arena, joint, &sampled_vars);
+            queries.push(CompiledQuery {
+                text: program.atom_text(atom),
+                root: roots.len(),
+                span: query.span,
+                estimated,
+            });
+            roots.push(joint);
+        }
+    }
+    let evidence_root = if program.evidence.is_empty() {
+        None
+    } else {
+        roots.push(evidence_formula);
+        Some(roots.len() - 1)
+    };
+    let circuit = crate::knowledge::to_ddnnf(&builder.arena, &roots);
+    Some(CompiledProgram {
+        circuit,
+        queries,
+        evidence_root,
+        inputs: program.inputs.clone(),
+        ground_text: program.dump(),
+        samples,
+    })
+}

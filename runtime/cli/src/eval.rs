@@ -1,0 +1,208 @@
+//! `coco eval FILE --map MAP [--grid WxH] [--samples N] [--seed S] [--query ATOM] [--set CLAUSE]... -o OUT`:
+//! the compliance landscape `P(query | x)` over a grid.
+//!
+//! The program is compiled once (`landscape::prepare`: `--set` clauses replace the file's clauses with
+//! the same head, `constitution/2` is required), the StaR Map of exactly the relations it reads is built
+//! from the map (or read from a `.star` file made by `coco starmap`), and the circuit is evaluated in batch
+//! over all cells. The output format follows the extension of OUT (`.npy`, `.tif`, `.csv`, `.png`) and
+//! the file is written atomically. A tag the program reads but the map lacks is a warning naming the
+//! relation and the value it then has. A summary with the timings goes to stderr.
+
+use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::output::{write_line, Outcome, Stream};
+use crate::starmap::{build_starmap, grid_for, load_map, MapArgs};
+use coco_compiler::Flags;
+use coco_eval::landscape::{self, Prepared};
+use coco_eval::landscape_output::{self, LandscapeMeta, Overlay};
+use coco_eval::map::Map;
+use coco_eval::starmap::{self, Relation, StarMap};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// The constitution (`.coco`).
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// The map: `.geojson`/`.json`, a `.csv` of detected boxes, or a `.star` StaR Map from `coco starmap`.
+    #[arg(long, value_name = "MAP")]
+    map: PathBuf,
+    /// The query, its first argument the location (default: the file's query, else `constitution(X, z)`).
+    #[arg(long, value_name = "ATOM")]
+    query: Option<String>,
+    /// A clause replacing the file's clauses with the same head, e.g. 'velocity(z) ~ normal(0.5, 0.1).'.
+    #[arg(long = "set", value_name = "CLAUSE")]
+    set_clauses: Vec<String>,
+    /// Evidence `ATOM=true` or `ATOM=false`. Repeatable.
+    #[arg(long = "evidence", value_name = "ATOM=BOOL")]
+    evidence: Vec<String>,
+    /// Floor on the sigma of distance and depth (metres), so a relation every copy agrees on stays normal.
+    #[arg(long, value_name = "SIGMA", default_value_t = starmap::DEFAULT_MIN_SIGMA)]
+    min_sigma: f64,
+    #[command(flatten)]
+    map_args: MapArgs,
+    #[command(flatten)]
+    doubt_args: crate::doubt::DoubtEvalArgs,
+    /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+}
+
+/// Reads and compiles a program for a landscape, showing its diagnostics; `None` when it has errors.
+pub fn prepare_program(path: &Path, flags: &Flags) -> Result<Option<Prepared>, Failure> {
+    let sources = read_program(path, flags)?;
+    let (prepared, diagnostics) = landscape::prepare(&sources);
+    show_diagnostics(&diagnostics, &sources);
+    Ok(prepared)
+}
+
+/// Warns about every relation whose tag the map does not have, saying what value it gets.
+pub fn warn_missing_tags(prepared: &Prepared, map: &Map) {
+    for key in landscape::missing_tags(prepared, &map.tags()) {
+        let value = match key.relation {
+            Relation::Over => "0 everywhere".to_string(),
+            Relation::Distance => format!("infinitely far ({:e} m) everywhere", starmap::FAR),
+            Relation::Depth => "0 everywhere".to_string(),
+        };
+        write_line(
+            Stream::Stderr,
+            &format!(
+                "warning: the map has no feature tagged `{}`, so `{key}` is {value}",
+                key.tag
+            ),
+        );
+    }
+}
+
+pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
+    let start = Instant::now();
+    if landscape_output::LandscapeFormat::from_path(&args.output).is_none() {
+        return Err(Failure::usage(format!(
+            "cannot tell the format of '{}': use .npy, .tif, .csv or .png",
+            args.output.display()
+        )));
+    }
+    if !(args.min_sigma.is_finite() && args.min_sigma > 0.0) {
+        return Err(Failure::usage("--min-sigma must be a positive number"));
+    }
+    let flags = Flags {
+        set: args.set_clauses.clone(),
+        queries: args.query.iter().cloned().collect(),
+        evidence: parse_all_evidence(&args.evidence)?,
+    };
+    let Some(prepared) = prepare_program(&args.file, &flags)? else {
+        return Ok(Outcome::InputErrors);
+    };
+    let compiled_at = Instant::now();
+    let is_star = args
+        .map
+        .extension()
+        .is_some_and(|extension| extension.eq_ignore_ascii_case("star"));
+    let (star_map, overlay) = if is_star {
+        (read_star(&args.map, &args.map_args)?, Overlay::default())
+    } else {
+        let (map, config) = load_map(&args.map, &args.map_args)?;
+        warn_missing_tags(&prepared, &map);
+        let grid = grid_for(&map, &args.map_args)?;
+        let star_map = build_starmap(&map, &config, &grid, &prepared.keys, &args.map_args)?;
+        (star_map, Overlay::from_map(&map))
+    };
+    let sampled_at = Instant::now();
+    let values =
+        landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
+    let values = match calibrate(args, &star_map, &values)? {
+        Some((calibrated, message)) => {
+            write_line(Stream::Stderr, &message);
+            calibrated
+        }
+        None => values,
+    };
+    let evaluated_at = Instant::now();
+    let n_impossible = values.iter().filter(|value| value.is_nan()).count();
+    if n_impossible == values.len() {
+        return Err(Failure::input(
+            "the evidence has probability 0 in every cell (E0403): no landscape exists, and no file was written",
+        ));
+    }
+    if n_impossible > 0 {
+        write_line(
+            Stream::Stderr,
+            &format!(
+                "warning: the evidence has probability 0 in {n_impossible} of {} cells; they have no value (NaN)",
+                values.len()
+            ),
+        );
+    }
+    let meta = LandscapeMeta {
+        title: args
+            .file
+            .file_name()
+            .map(|name| name.to_string_lossy().to_string())
+            .unwrap_or_default(),
+        query: format!("P({})", prepared.query),
+    };
+    landscape_output::write_landscape(&args.output, &star_map.grid, &values, &overlay, &meta)
+        .map_err(|error| Failure::usage(error.to_string()))?;
+    let (low, high) = values
+        .iter()
+        .filter(|value| !value.is_nan())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let seconds = |from: Instant, to: Instant| (to - from).as_secs_f64();
+    write_line(
+        Stream::Stderr,
+        &format!(
+            "wrote {}: P({}) over {}x{} cells, min {low:.3}, max {high:.3}; compile {:.3} s, StaR Map {:.3} s ({} samples, {} relations), circuit {:.3} s, total {:.3} s",
+            args.output.display(),
+            prepared.query,
+            star_map.grid.n_x,
+            star_map.grid.n_y,
+            seconds(start, compiled_at),
+            seconds(compiled_at, sampled_at),
+            star_map.n_samples,
+            prepared.keys.len(),
+            seconds(sampled_at, evaluated_at),
+            seconds(start, Instant::now()),
+        ),
+    );
+    Ok(Outcome::Success)
+}
+
+/// `--doubt`: the landscape smeared by the doubt model (see `doubt.rs`).
+fn calibrate(
+    args: &EvalArgs,
+    star_map: &StarMap,
+    values: &[f64],
+) -> Result<Option<crate::doubt::Calibration>, Failure> {
+    if args.doubt_args.is_off() {
+        return Ok(None);
+    }
+    let name = args.file.display().to_string();
+    let text = crate::common::read_source(&args.file)
+        .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
+    let grid = &star_map.grid;
+    let raster = coco_doubt::calibrate::Raster {
+        values,
+        n_x: grid.n_x,
+        n_y: grid.n_y,
+        cell_width: grid.cell_width(),
+        cell_height: grid.cell_height(),
+    };
+    crate::doubt::apply_doubt(&args.doubt_args, &text, raster)
+}
+
+/// Reads a `.star` file; `--grid` and `--bbox` cannot change a saved StaR Map (and `--samples`,
+/// `--seed` and the uncertainty flags have no effect on it).
+fn read_star(path: &Path, args: &MapArgs) -> Result<StarMap, Failure> {
+    let bytes = std::fs::read(path)
+        .map_err(|error| Failure::usage(format!("cannot read '{}': {error}", path.display())))?;
+    let star_map = starmap::file::from_bytes(&bytes)
+        .map_err(|reason| Failure::input(format!("'{}': {reason}", path.display())))?;
+    if args.bbox.is_some() || args.grid.is_some() {
+        return Err(Failure::usage(
+            "--grid and --bbox cannot change a saved StaR Map; build a new one with `coco starmap`",
+        ));
+    }
+    Ok(star_map)
+}

@@ -1,0 +1,85 @@
+//! The `coco` command: a thin dispatcher from the command line (clap derive) to one module per subcommand.
+//!
+//! Exit codes are the same for every subcommand: 0 when the job succeeded, 1 when the input has errors (or
+//! warnings under `--deny-warnings`), 2 for usage and IO problems (clap's own usage errors already exit 2),
+//! and 3 from `coco validate --threshold T` when compliance dropped below T along the track.
+//! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
+
+mod check;
+mod common;
+mod compile;
+mod doubt;
+mod eval;
+mod experiment;
+mod explain;
+mod lsp;
+mod output;
+mod plan;
+mod query;
+mod repl;
+mod starmap;
+mod validate;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// CoCo: check, compile and evaluate constitutions (probabilistic logic programs for agents under doubt).
+#[derive(Debug, Parser)]
+#[command(name = "coco", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Parse and check constitution files, reporting every problem with its source location.
+    Check(check::CheckArgs),
+    /// Exact probabilities of the queries at one point (ProbLog `.pl` files run unchanged).
+    Query(query::QueryArgs),
+    /// An interactive session: load a program, add clauses, ask queries.
+    Repl(repl::ReplArgs),
+    /// Compile a program into an arithmetic circuit file (`coco-program 1`).
+    Compile(compile::CompileArgs),
+    /// Print a compiler stage as stable text: the relevant ground program or the circuit.
+    Emit(compile::EmitArgs),
+    /// Run the language server on stdin/stdout (for editors: diagnostics, hover, definition, completion).
+    Lsp(lsp::LspArgs),
+    /// Explain an answer: the query broken down through its rules, the most probable proof, the costliest literal.
+    Explain(explain::ExplainArgs),
+    /// Evaluate the compliance landscape P(constitution | x) over a grid of a map into .npy/.tif/.csv/.png.
+    Eval(eval::EvalArgs),
+    /// Sample a StaR Map of a map and save it (`.star`) so repeated evaluations skip the sampling.
+    Starmap(starmap::StarmapArgs),
+    /// Plan a path over (x, y, v) through the constitution's landscapes (A*), as CSV/GeoJSON/PNG.
+    Plan(plan::PlanArgs),
+    /// The instantaneous compliance P(C_t) along a flown or planned track (exit 3 below --threshold).
+    Validate(validate::ValidateArgs),
+    /// The paper's flight experiment from a TOML config: plans, simulated flights, the crash table.
+    Experiment(experiment::ExperimentArgs),
+    /// Learn and inspect doubt models: error densities of the agent from its flight logs.
+    Doubt(doubt::DoubtArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check(args) => check::run(&args),
+        Command::Query(args) => query::run(&args),
+        Command::Repl(args) => repl::run(&args),
+        Command::Compile(args) => compile::run_compile(&args),
+        Command::Emit(args) => compile::run_emit(&args),
+        Command::Lsp(args) => Ok(lsp::run(&args)),
+        Command::Eval(args) => eval::run(&args),
+        Command::Explain(args) => explain::run(&args),
+        Command::Starmap(args) => starmap::run(&args),
+        Command::Plan(args) => plan::run(&args),
+        Command::Validate(args) => validate::run(&args),
+        Command::Experiment(args) => experiment::run(&args),
+        Command::Doubt(args) => doubt::run(&args),
+    };
+    match result {
+        Ok(outcome) => outcome.exit_code(),
+        Err(failure) => failure.report().exit_code(),
+    }
+}

@@ -1,0 +1,151 @@
+//! Answering queries at one point: `coco query` and the REPL.
+//!
+//! The sources (the file, `--query` and `--evidence` values, REPL lines) go through the compiler's driver
+//! (as for `coco check`), then the checked program is compiled for its queries, and the circuit is
+//! evaluated once through the batch kernel. A program whose builtins
+//! read a map (`over/2`, `distance/2`) has per-cell inputs and no value at a single point without one: that
+//! is a diagnostic pointing at the query, and `coco eval --map` is the way to evaluate it.
+
+use crate::batch;
+use coco_compiler::sort_diagnostics;
+use coco_compiler::Tape;
+use coco_compiler::{Checked, FrontConfig};
+use coco_compiler::{CompileConfig, CompiledProgram};
+use coco_grammar::diagnostic::has_errors;
+use coco_grammar::{Code, Diagnostic, SourceMap, Span};
+
+/// How to answer: the Monte Carlo fallback's draws and seed (defaults: 10,000 and 0). The queries and
+/// evidence are sources of their own ([`coco_compiler::Flags`]).
+#[derive(Clone, Debug, Default)]
+pub struct QueryRequest {
+    pub samples: Option<usize>,
+    pub seed: Option<u64>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Answer {
+    pub atom: String,
+    pub probability: f64,
+    /// `Some(n)` when the probability is a Monte Carlo estimate from n draws.
+    pub estimate_samples: Option<usize>,
+}
+
+impl std::fmt::Display for Answer {
+    /// `atom: probability` at 12 decimals, with `(Monte Carlo estimate, N draws)` for an estimate: the line
+    /// `coco query` and the REPL print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {:.12}", self.atom, self.probability)?;
+        if let Some(n) = self.estimate_samples {
+            write!(f, " (Monte Carlo estimate, {n} draws)")?;
+        }
+        Ok(())
+    }
+}
+
+/// Analyses the sources through the driver and compiles the checked program for its queries. The program
+/// is `None` when a diagnostic is an error.
+pub fn compile(
+    sources: &SourceMap,
+    request: &QueryRequest,
+) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    let analysis = coco_compiler::analyse(sources, &FrontConfig::default());
+    let (checked, mut diagnostics) = analysis.into_checked();
+    let Some(checked) = checked else {
+        return (None, diagnostics);
+    };
+    let config = CompileConfig {
+        samples: request.samples,
+        seed: request.seed,
+        ..CompileConfig::default()
+    };
+    let (compiled, compile_diagnostics) = compile_with_large_stack(&checked, &config);
+    diagnostics.extend(compile_diagnostics);
+    sort_diagnostics(&mut diagnostics);
+    let compiled = compiled.filter(|_| !has_errors(&diagnostics));
+    (compiled, diagnostics)
+}
+
+/// Stack for grounding and knowledge compilation: both recurse along derivations and branchings, which
+/// a long chain of facts makes deep.
+const COMPILE_STACK_BYTES: usize = 512 << 20;
+
+/// Runs the driver's compilation on a thread with a large stack (the compiler itself has no threads).
+pub fn compile_with_large_stack(
+    checked: &Checked,
+    config: &CompileConfig,
+) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new()
+            .name("coco-compile".to_string())
+            .stack_size(COMPILE_STACK_BYTES)
+            .spawn_scoped(scope, || coco_compiler::compile(checked, config));
+        match worker.map(|handle| handle.join()) {
+            Ok(Ok(result)) => result,
+            _ => (
+                None,
+                vec![Diagnostic::new(
+                    Code::Internal,
+                    Span::default(),
+                    "internal error: the compiler thread failed, please report",
+                )],
+            ),
+        }
+    })
+}
+
+/// Evaluates a compiled program at one point; a program that needs map inputs or has impossible
+/// evidence gets a diagnostic instead.
+pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>> {
+    if let Some(input) = compiled.inputs.first() {
+        let span = compiled.queries.first().map_or(Span::default(), |q| q.span);
+        let diagnostic = Diagnostic::new(
+            Code::NonGroundQuery,
+            span,
+            format!("`{}({})` is read from a map", input.relation.name(), input.args.join(",")),
+        )
+        .with_label("this query needs a map to be evaluated")
+        .with_help("evaluate it over a map with `coco eval FILE --map MAP`, or define the relation in the program");
+        return Err(Box::new(diagnostic));
+    }
+    let tape = Tape::new(&compiled.circuit);
+    let internal = |error: batch::BatchError| {
+        let message = format!("internal error: {error}, please report");
+        Box::new(Diagnostic::new(Code::Internal, Span::default(), message))
+    };
+    let values = match &compiled.samples {
+        None => batch::eval_one(&tape, &[]).map_err(internal)?,
+        // The draws of the sampled comparisons are evaluated like cells; the estimate is their mean.
+        Some(samples) => {
+            let table = batch::InputTable::new(samples.n_samples, samples.columns.clone())
+                .map_err(internal)?;
+            let per_draw = batch::evaluate_batch(&tape, &table).map_err(internal)?;
+            per_draw
+                .iter()
+                .map(|root| root.iter().sum::<f64>() / samples.n_samples.max(1) as f64)
+                .collect()
+        }
+    };
+    let estimate_samples = compiled.samples.as_ref().map(|samples| samples.n_samples);
+    if compiled.evidence_root.is_some() && compiled.evidence_probability(&values) <= 0.0 {
+        let diagnostic = Diagnostic::new(
+            Code::ImpossibleEvidence,
+            Span::default(),
+            "the evidence has probability 0",
+        )
+        .with_help(
+            "no possible world agrees with all evidence; check the evidence atoms and their values",
+        );
+        return Err(Box::new(diagnostic));
+    }
+    let probabilities = compiled.probabilities(&values);
+    Ok(compiled
+        .queries
+        .iter()
+        .zip(probabilities)
+        .map(|(query, probability)| Answer {
+            atom: query.text.clone(),
+            probability,
+            estimate_samples: estimate_samples.filter(|_| query.estimated),
+        })
+        .collect())
+}
