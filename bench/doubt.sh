@@ -15,7 +15,7 @@ if [ ! -d "$flights" ]; then
     exit 0
 fi
 cd "$root"
-cargo build --release -p coco-runtime --bin coco >/dev/null 2>&1 || cargo build --release -p coco-runtime --bin coco
+cargo build --release -p coco-cli --bin coco >/dev/null 2>&1 || cargo build --release -p coco-cli --bin coco
 coco="${CARGO_TARGET_DIR:-$root/target}/release/coco"
 work="${DOUBT_BENCH_DIR:-$(mktemp -d)}"
 program="$root/examples/testbed/testbed.coco"

@@ -140,12 +140,19 @@ impl Theta {
 }
 
 impl DoubtSchema {
-    /// The doubt schema of a constitution's text. Syntax errors in the program are reported by `coco check`;
-    /// here only a declaration that cannot become a feature is an error.
+    /// The doubt schema of a constitution's text, through the compiler's one front end. A program with
+    /// errors has no schema: the error says to run `coco check`, which shows them.
     pub fn from_program_text(text: &str) -> Result<DoubtSchema, DoubtError> {
-        let (source_file, _diagnostics) =
-            coco_grammar::parse(coco_grammar::FileId::default(), text);
-        let declarations: Vec<&ast::DoubtFeature> = source_file
+        let sources =
+            coco_compiler::flag_sources("program", text, &coco_compiler::Flags::default());
+        let analysis = coco_compiler::analyse(&sources, &coco_compiler::FrontConfig::default());
+        if analysis.has_errors() {
+            return Err(DoubtError::Schema(
+                "the program has errors (run `coco check` on it to see them)".to_string(),
+            ));
+        }
+        let declarations: Vec<&ast::DoubtFeature> = analysis
+            .program()
             .items
             .iter()
             .filter_map(|item| match item {
