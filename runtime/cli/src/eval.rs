@@ -47,6 +47,8 @@ pub struct EvalArgs {
     /// its description in OUT.tile.json; `coco merge` stitches the tiles.
     #[arg(long, value_name = "I/N")]
     tile: Option<String>,
+    #[command(flatten)]
+    doubt_args: crate::doubt::DoubtEvalArgs,
     /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
@@ -89,6 +91,12 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     let tile = args.tile.as_deref().map(tile::parse_tile).transpose()?;
     if tile.is_some() {
         tile::check_output(&args.output)?;
+        if !args.doubt_args.is_off() {
+            // A calibrated cell reads its neighbours up to the kernel's radius: a band would need a halo.
+            return Err(Failure::usage(
+                "--tile and --doubt cannot be combined yet: a calibrated band needs the rows around it",
+            ));
+        }
     }
     if !(args.min_sigma.is_finite() && args.min_sigma > 0.0) {
         return Err(Failure::usage("--min-sigma must be a positive number"));
@@ -139,6 +147,13 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     let sampled_at = Instant::now();
     let values =
         landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
+    let values = match calibrate(args, &star_map, &values)? {
+        Some((calibrated, message)) => {
+            write_line(Stream::Stderr, &message);
+            calibrated
+        }
+        None => values,
+    };
     let evaluated_at = Instant::now();
     let n_impossible = values.iter().filter(|value| value.is_nan()).count();
     if n_impossible == values.len() {
@@ -201,6 +216,29 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         ),
     );
     Ok(Outcome::Success)
+}
+
+/// `--doubt`: the landscape smeared by the doubt model (see `doubt.rs`).
+fn calibrate(
+    args: &EvalArgs,
+    star_map: &StarMap,
+    values: &[f64],
+) -> Result<Option<crate::doubt::Calibration>, Failure> {
+    if args.doubt_args.is_off() {
+        return Ok(None);
+    }
+    let name = args.file.display().to_string();
+    let text = crate::common::read_source(&args.file)
+        .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
+    let grid = &star_map.grid;
+    let raster = coco_doubt::calibrate::Raster {
+        values,
+        n_x: grid.n_x,
+        n_y: grid.n_y,
+        cell_width: grid.cell_width(),
+        cell_height: grid.cell_height(),
+    };
+    crate::doubt::apply_doubt(&args.doubt_args, &text, raster)
 }
 
 /// Reads a `.star` file; `--grid` and `--bbox` cannot change a saved StaR Map (and `--samples`,

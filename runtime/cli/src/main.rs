@@ -9,6 +9,7 @@
 mod check;
 mod common;
 mod compile;
+mod doubt;
 mod eval;
 mod experiment;
 mod explain;
@@ -69,6 +70,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// The paper's flight experiment from a TOML config: plans, simulated flights, the crash table.
     Experiment(experiment::ExperimentArgs),
+    /// Learn and inspect doubt models: error densities of the agent from its flight logs.
+    Doubt(doubt::DoubtArgs),
 }
 
 /// On SIGINT or SIGTERM (outside the REPL), remove the output files being written and exit 130 or 143,
@@ -127,6 +130,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => plan::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Experiment(args) => experiment::run(&args),
+        Command::Doubt(args) => doubt::run(&args),
     };
     match result {
         Ok(outcome) => outcome.exit_code(),
