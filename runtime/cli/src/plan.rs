@@ -58,6 +58,13 @@ pub struct PlanArgs {
     /// Cells whose compliance is below this at every heading are forbidden.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     min_compliance: f64,
+    /// A doubt model (`coco doubt fit`): each speed's landscape is calibrated by it per move heading.
+    #[arg(long, value_name = "MODEL")]
+    doubt: Option<PathBuf>,
+    /// The other doubt features for the model, e.g. controller=tuning_0 (velocity and heading are set
+    /// per speed layer and move).
+    #[arg(long, value_name = "THETA", requires = "doubt")]
+    theta: Option<String>,
     /// The path as CSV: x,y,v,heading,p,cost,time.
     #[arg(short, long, value_name = "path.csv")]
     output: PathBuf,
@@ -166,13 +173,39 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
     )
     .map_err(plan_failure)?;
     let evaluated = Instant::now();
-    let graph = PlanGraph::new(
-        grid.clone(),
-        speeds.clone(),
-        Landscapes::per_speed(landscapes.values.clone()),
-        config,
-    )
-    .map_err(plan_failure)?;
+    let layers = match &args.doubt {
+        None => Landscapes::per_speed(landscapes.values.clone()),
+        Some(model_path) => {
+            let model = coco_doubt::model::load_model(model_path)
+                .map_err(|error| Failure::input(error.to_string()))?;
+            let program_schema =
+                coco_doubt::schema::DoubtSchema::from_program_text(&constitution.text)
+                    .map_err(|error| Failure::input(error.to_string()))?;
+            model
+                .schema()
+                .check_same(&program_schema)
+                .map_err(|error| Failure::input(error.to_string()))?;
+            let theta = coco_doubt::schema::Theta::parse(args.theta.as_deref().unwrap_or(""))
+                .map_err(|error| Failure::usage(error.to_string()))?;
+            let calibrator = coco_plan::learned::LearnedDoubt {
+                model: model.as_ref(),
+                theta,
+                config: coco_doubt::calibrate::CalibrationConfig::default(),
+                name: model_path.display().to_string(),
+            };
+            let per_speed = speeds
+                .iter()
+                .zip(&landscapes.values)
+                .map(|(&speed, values)| {
+                    coco_plan::calibrate::Calibrator::calibrate(&calibrator, &grid, values, speed)
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(plan_failure)?;
+            Landscapes::per_speed_and_heading(per_speed).map_err(plan_failure)?
+        }
+    };
+    let graph =
+        PlanGraph::new(grid.clone(), speeds.clone(), layers, config).map_err(plan_failure)?;
     let plan = astar(&graph, start, goal).map_err(plan_failure)?;
     let planned = Instant::now();
     let path = Path::from_plan(&graph, &plan);

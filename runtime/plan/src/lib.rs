@@ -15,6 +15,7 @@ pub mod explicit_graph;
 pub mod flight_log;
 pub mod graph;
 pub mod landscapes;
+pub mod learned;
 pub mod output;
 pub mod path;
 pub mod picture;
