@@ -38,12 +38,14 @@ pub fn run(path: &Path) -> Result<(), String> {
                 if quit {
                     return Err(format!("input after :quit: {input}"));
                 }
-                // `:load` and `:map` paths are relative to the session file; `:plot` writes into a
+                // `:load`, `:map` and `:doubt` paths are relative to the session file; `:plot` writes into a
                 // fresh temporary folder, whose path is taken out of the output again.
                 let input = if let Some(file) = input.strip_prefix(":load ") {
                     format!(":load {}", folder.join(file.trim()).display())
                 } else if let Some(file) = input.strip_prefix(":map ") {
                     format!(":map {}", folder.join(file.trim()).display())
+                } else if let Some(file) = input.strip_prefix(":doubt ").filter(|f| *f != "off") {
+                    format!(":doubt {}", folder.join(file.trim()).display())
                 } else if let Some(file) = input.strip_prefix(":plot ") {
                     format!(":plot {}", plots.join(file.trim()).display())
                 } else {

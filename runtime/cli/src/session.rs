@@ -76,6 +76,9 @@ pub struct Session {
     /// Named points for queries (`:point home 1.2,0.4`).
     points: BTreeMap<String, [f64; 2]>,
     maps: maps::MapState,
+    /// `:doubt MODEL` and `:theta ...`: landscapes are then calibrated by the doubt model.
+    doubt: Option<PathBuf>,
+    theta: Option<String>,
 }
 
 pub const HELP: &str = "\
@@ -87,6 +90,8 @@ program:   :load FILE  :reload  :program  :list [PRED]  :type PRED  :set CLAUSE 
 maps:      :map MAP  :grid WxH  :bbox X0,Y0,X1,Y1  :samples N  :seed S  :point NAME X,Y  :plot OUT
            :explain QUERY   (the answer broken down through the rules, at a point or the last one asked)
            :plan X1,Y1 X2,Y2   (A* over position and speed 0.2, 0.5, 1.0 m/s through the landscapes)
+doubt:     :doubt MODEL  :theta controller=tuning_0,velocity=1.0,heading=0  :doubt off
+           (landscapes are then P_theta(C | x): smeared by where the agent will really be)
 session:   :help  :quit";
 
 /// The commands, for completion.
@@ -314,6 +319,42 @@ impl Session {
             "plot" => self.maps.plot(argument, &self.name()),
             "explain" | "x" => self.explain(argument),
             "plan" => self.plan(argument),
+            "doubt" if argument.is_empty() => match &self.doubt {
+                Some(model) => format!("doubt model '{}'\n", model.display()),
+                None => {
+                    "no doubt model: landscapes are not calibrated (:doubt MODEL)\n".to_string()
+                }
+            },
+            "doubt" if argument == "off" => {
+                self.doubt = None;
+                "doubt model off\n".to_string()
+            }
+            "doubt" => {
+                let path = PathBuf::from(argument);
+                match coco_doubt::model::load_model(&path) {
+                    Ok(model) => {
+                        let out = format!(
+                            "doubt model '{}' ({}); set its features with :theta\n",
+                            path.display(),
+                            model.schema().describe()
+                        );
+                        self.doubt = Some(path);
+                        out
+                    }
+                    Err(error) => format!("error: {error}\n"),
+                }
+            }
+            "theta" if argument.is_empty() => match &self.theta {
+                Some(theta) => format!("theta {theta}\n"),
+                None => "usage: :theta controller=tuning_0,velocity=1.0,heading=0\n".to_string(),
+            },
+            "theta" => match coco_doubt::schema::Theta::parse(argument) {
+                Ok(_) => {
+                    self.theta = Some(argument.to_string());
+                    format!("theta {argument}\n")
+                }
+                Err(error) => format!("error: {error}\n"),
+            },
             _ => format!("unknown command `:{name}`; :help lists the commands\n"),
         };
         (out, Flow::Continue)
@@ -433,6 +474,46 @@ impl Session {
             text.push('\n');
         }
         text
+    }
+
+    /// The landscape calibrated by the session's doubt model at its theta, and a line saying so; the
+    /// landscape as it is without a model.
+    fn calibrated(
+        &self,
+        grid: &coco_eval::grid::Grid,
+        values: Vec<f64>,
+    ) -> Result<(Vec<f64>, Option<String>), String> {
+        let Some(model) = &self.doubt else {
+            return Ok((values, None));
+        };
+        let Some(theta_text) = &self.theta else {
+            return Err("a doubt model is set but no theta: give one with :theta (e.g. controller=tuning_0,velocity=1.0,heading=0)".to_string());
+        };
+        let theta =
+            coco_doubt::schema::Theta::parse(theta_text).map_err(|error| error.to_string())?;
+        let raster = coco_doubt::calibrate::Raster {
+            values: &values,
+            n_x: grid.n_x,
+            n_y: grid.n_y,
+            cell_width: grid.cell_width(),
+            cell_height: grid.cell_height(),
+        };
+        let (calibrated, _) = coco_doubt::commands::calibrate_for_eval(
+            &self.program_text_for_tools(),
+            model,
+            &theta,
+            coco_doubt::schema::OutOfDomain::Error,
+            raster,
+            &coco_doubt::calibrate::CalibrationConfig::default(),
+        )
+        .map_err(|error| error.to_string())?;
+        Ok((
+            calibrated.values,
+            Some(format!(
+                "  calibrated by '{}' at {theta_text}\n",
+                model.display()
+            )),
+        ))
     }
 
     /// The program as one text for tools that take a file's text (the planner): the file and the lines

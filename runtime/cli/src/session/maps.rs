@@ -355,7 +355,14 @@ impl Session {
             Err(reason) => return format!("error: {reason}\n"),
         };
         let (grid, values) = values;
+        let (values, calibration) = match self.calibrated(&grid, values) {
+            Ok(calibrated) => calibrated,
+            Err(reason) => return format!("error: {reason}\n"),
+        };
         let mut out = summary(goal, &grid, &values);
+        if let Some(line) = calibration {
+            out.push_str(&line);
+        }
         if self.config.timings {
             out.push_str(&format!("  ({:.3} s)\n", started.elapsed().as_secs_f64()));
         }
