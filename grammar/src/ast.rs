@@ -231,6 +231,26 @@ impl Term {
         Term { kind, span }
     }
 
+    /// Adds the term's variables (`_` included) to `names` in order of first appearance, each once.
+    pub fn collect_variables(&self, names: &mut Vec<String>) {
+        match &self.kind {
+            TermKind::Var(name) if !names.contains(name) => names.push(name.clone()),
+            TermKind::Compound(_, items) | TermKind::Set(items) | TermKind::List(items, None) => {
+                items.iter().for_each(|item| item.collect_variables(names))
+            }
+            TermKind::List(items, Some(tail)) => {
+                items.iter().for_each(|item| item.collect_variables(names));
+                tail.collect_variables(names);
+            }
+            TermKind::BinOp(_, lhs, rhs) => {
+                lhs.collect_variables(names);
+                rhs.collect_variables(names);
+            }
+            TermKind::Neg(inner) => inner.collect_variables(names),
+            _ => {}
+        }
+    }
+
     /// The names of the atoms and functors in the term, without recursion.
     pub fn names(&self) -> std::collections::BTreeSet<String> {
         let mut names = std::collections::BTreeSet::new();

@@ -85,16 +85,8 @@ pub fn run(args: &ExplainArgs) -> Result<Outcome, Failure> {
 }
 
 fn parse_point(text: &str) -> Result<[f64; 2], Failure> {
-    let parts: Vec<Option<f64>> = text
-        .split(',')
-        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-        .collect();
-    match parts.as_slice() {
-        [Some(x), Some(y)] => Ok([*x, *y]),
-        _ => Err(Failure::usage(format!(
-            "--at `{text}` must be X,Y (two numbers)"
-        ))),
-    }
+    coco_eval::grid::parse_point(text)
+        .ok_or_else(|| Failure::usage(format!("--at `{text}` must be X,Y (two numbers)")))
 }
 
 /// The file's queries as text.

@@ -105,16 +105,11 @@ pub fn file_title(path: &std::path::Path) -> String {
 
 /// Parses `X,Y` (negative numbers allowed) for the flag `flag`.
 fn parse_point(text: &str, flag: &str) -> Result<[f64; 2], Failure> {
-    let numbers: Vec<Option<f64>> = text
-        .split(',')
-        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-        .collect();
-    match numbers.as_slice() {
-        [Some(x), Some(y)] => Ok([*x, *y]),
-        _ => Err(Failure::usage(format!(
+    coco_eval::grid::parse_point(text).ok_or_else(|| {
+        Failure::usage(format!(
             "{flag} `{text}` is not a point X,Y in metres, e.g. 0.3,1.4"
-        ))),
-    }
+        ))
+    })
 }
 
 /// Parses a comma-separated list of positive speeds for the flag `flag`.

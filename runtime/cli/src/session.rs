@@ -628,18 +628,15 @@ impl Session {
         let Some((name, coordinates)) = argument.split_once(char::is_whitespace) else {
             return "usage: :point NAME X,Y\n".to_string();
         };
-        let parsed: Vec<Option<f64>> = coordinates
-            .split(',')
-            .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-            .collect();
+        let parsed = coco_eval::grid::parse_point(coordinates);
         let is_name = name
             .chars()
             .next()
             .is_some_and(|first| first.is_ascii_lowercase())
             && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-        match (is_name, parsed.as_slice()) {
-            (true, [Some(x), Some(y)]) => {
-                self.points.insert(name.to_string(), [*x, *y]);
+        match (is_name, parsed) {
+            (true, Some([x, y])) => {
+                self.points.insert(name.to_string(), [x, y]);
                 format!("point {name} = ({x}, {y})\n")
             }
             _ => "usage: :point NAME X,Y   (NAME an atom, X and Y numbers)\n".to_string(),

@@ -210,7 +210,8 @@ impl Plan<'_> {
             // Rename the clause's variables apart from the goal's (a recursive call `path(Z, 5)` against
             // `path(X, Y) :- edge(X, Z), path(Z, Y)` must not capture the clause's own Z).
             let mut taken = Vec::new();
-            args.iter().for_each(|arg| collect_vars(arg, &mut taken));
+            args.iter()
+                .for_each(|arg| arg.collect_variables(&mut taken));
             let renaming = renaming_apart(clause, &taken);
             let head = substitute(head, &renaming);
             let Some(substitution) = unify_head(head.args(), args) else {
@@ -519,28 +520,9 @@ fn unify_head(head_args: &[Term], goal_args: &[Term]) -> Option<BTreeMap<String,
     Some(substitution)
 }
 
-fn collect_vars(term: &Term, names: &mut Vec<String>) {
-    match &term.kind {
-        TermKind::Var(name) if !names.contains(name) => names.push(name.clone()),
-        TermKind::Compound(_, items) | TermKind::Set(items) | TermKind::List(items, None) => {
-            items.iter().for_each(|item| collect_vars(item, names))
-        }
-        TermKind::List(items, Some(tail)) => {
-            items.iter().for_each(|item| collect_vars(item, names));
-            collect_vars(tail, names);
-        }
-        TermKind::BinOp(_, lhs, rhs) => {
-            collect_vars(lhs, names);
-            collect_vars(rhs, names);
-        }
-        TermKind::Neg(inner) => collect_vars(inner, names),
-        _ => {}
-    }
-}
-
 fn collect_body_vars(body: &Body, names: &mut Vec<String>) {
     match &body.kind {
-        BodyKind::Goal(term) => collect_vars(term, names),
+        BodyKind::Goal(term) => term.collect_variables(names),
         BodyKind::Not(inner) => collect_body_vars(inner, names),
         BodyKind::And(parts) | BodyKind::Or(parts) => {
             parts.iter().for_each(|part| collect_body_vars(part, names))
@@ -549,8 +531,8 @@ fn collect_body_vars(body: &Body, names: &mut Vec<String>) {
         | BodyKind::Is(lhs, rhs)
         | BodyKind::Unify(lhs, rhs)
         | BodyKind::NotUnify(lhs, rhs) => {
-            collect_vars(lhs, names);
-            collect_vars(rhs, names);
+            lhs.collect_variables(names);
+            rhs.collect_variables(names);
         }
     }
 }
@@ -560,11 +542,11 @@ fn renaming_apart(clause: &ast::Clause, taken: &[String]) -> BTreeMap<String, Te
     let mut clause_vars = Vec::new();
     match &clause.head {
         Head::Atom { atom, .. } | Head::Distribution { atom, .. } => {
-            collect_vars(atom, &mut clause_vars)
+            atom.collect_variables(&mut clause_vars)
         }
         Head::Disjunction(choices) => choices
             .iter()
-            .for_each(|choice| collect_vars(&choice.atom, &mut clause_vars)),
+            .for_each(|choice| choice.atom.collect_variables(&mut clause_vars)),
     }
     if let Some(body) = &clause.body {
         collect_body_vars(body, &mut clause_vars);

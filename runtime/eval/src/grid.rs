@@ -243,6 +243,19 @@ pub fn parse_grid_size(text: &str) -> Result<(usize, usize), String> {
 
 /// Parses a bounding box `x_min,y_min,x_max,y_max` (metres in the local frame) and checks that it is
 /// finite and non-empty.
+/// A point `X,Y` (two finite numbers, negative ones allowed), as flags and REPL commands write it;
+/// `None` for anything else (the caller words the error for its flag or command).
+pub fn parse_point(text: &str) -> Option<[f64; 2]> {
+    let numbers: Vec<Option<f64>> = text
+        .split(',')
+        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match numbers.as_slice() {
+        [Some(x), Some(y)] => Some([*x, *y]),
+        _ => None,
+    }
+}
+
 pub fn parse_bbox(text: &str) -> Result<[f64; 4], String> {
     let trimmed = text.trim();
     let parts: Vec<&str> = trimmed.split(',').map(str::trim).collect();

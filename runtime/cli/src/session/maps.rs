@@ -490,7 +490,10 @@ impl Session {
     /// perception `velocity(z) ~ normal(V, 0.05).`), as `coco plan` does with its defaults.
     pub(super) fn plan(&mut self, argument: &str) -> String {
         let usage = "usage: :plan X1,Y1 X2,Y2   (start and goal in metres)\n".to_string();
-        let points: Vec<Option<[f64; 2]>> = argument.split_whitespace().map(parse_xy).collect();
+        let points: Vec<Option<[f64; 2]>> = argument
+            .split_whitespace()
+            .map(coco_eval::grid::parse_point)
+            .collect();
         let [Some(start), Some(goal)] = points.as_slice() else {
             return usage;
         };
@@ -562,17 +565,6 @@ impl Session {
     }
 }
 
-fn parse_xy(text: &str) -> Option<[f64; 2]> {
-    let parts: Vec<Option<f64>> = text
-        .split(',')
-        .map(|part| part.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
-        .collect();
-    match parts.as_slice() {
-        [Some(x), Some(y)] => Some([*x, *y]),
-        _ => None,
-    }
-}
-
 fn internal(what: &str) -> Diagnostic {
     Diagnostic::new(
         Code::Internal,
@@ -588,23 +580,10 @@ fn variables_after_location(goal: &str) -> Vec<String> {
     };
     let mut names = Vec::new();
     for arg in atom.args().iter().skip(1) {
-        collect_variables(arg, &mut names);
+        arg.collect_variables(&mut names);
     }
+    names.retain(|name| name != "_");
     names
-}
-
-fn collect_variables(term: &Term, names: &mut Vec<String>) {
-    match &term.kind {
-        TermKind::Var(name) if name != "_" && !names.contains(name) => names.push(name.clone()),
-        TermKind::Compound(_, args) | TermKind::Set(args) | TermKind::List(args, None) => {
-            args.iter().for_each(|arg| collect_variables(arg, names))
-        }
-        TermKind::List(items, Some(tail)) => {
-            items.iter().for_each(|item| collect_variables(item, names));
-            collect_variables(tail, names);
-        }
-        _ => {}
-    }
 }
 
 /// `goal` with its first argument (the text `name`) written as `replacement`.
