@@ -21,7 +21,7 @@
 use crate::check::{self, CheckConfig, Symbols};
 use crate::compile::{self, CompileConfig, CompiledProgram};
 use crate::stdlib;
-use coco_grammar::ast::{self, Head, Item};
+use coco_grammar::ast::{self, Item};
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Code, Diagnostic, FileId, SourceKind, SourceMap, Span};
 use std::collections::BTreeSet;
@@ -194,7 +194,7 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
     }
     for (name, arity) in retracted.into_iter().flatten() {
         program.items.retain(|item| {
-            head_keys(item)
+            item.head_keys()
                 .iter()
                 .all(|(head, head_arity)| *head != name || arity.is_some_and(|a| a != *head_arity))
         });
@@ -346,22 +346,6 @@ fn not_one_clause(file: FileId, text: &str) -> Diagnostic {
     .with_help("give each replacement clause its own `--set`")
 }
 
-/// The predicates a clause item defines (several for an annotated disjunction).
-fn head_keys(item: &Item) -> Vec<(String, usize)> {
-    let Item::Clause(clause) = item else {
-        return Vec::new();
-    };
-    let atoms: Vec<&ast::Term> = match &clause.head {
-        Head::Atom { atom, .. } | Head::Distribution { atom, .. } => vec![atom],
-        Head::Disjunction(choices) => choices.iter().map(|choice| &choice.atom).collect(),
-    };
-    atoms
-        .into_iter()
-        .filter_map(|atom| atom.functor())
-        .map(|(name, arity)| (name.to_string(), arity))
-        .collect()
-}
-
 /// Replaces a variable first argument of every query by the location atom.
 fn bind_locations(program: &mut ast::SourceFile, location_atom: &str) {
     for item in &mut program.items {
@@ -381,10 +365,11 @@ fn replace_by_head(program: &mut ast::SourceFile, set_clauses: Vec<Item>) {
     if set_clauses.is_empty() {
         return;
     }
-    let replaced: BTreeSet<(String, usize)> = set_clauses.iter().flat_map(head_keys).collect();
+    let replaced: BTreeSet<(String, usize)> =
+        set_clauses.iter().flat_map(Item::head_keys).collect();
     program
         .items
-        .retain(|item| head_keys(item).iter().all(|key| !replaced.contains(key)));
+        .retain(|item| item.head_keys().iter().all(|key| !replaced.contains(key)));
     program.items.extend(set_clauses);
 }
 

@@ -29,6 +29,23 @@ pub enum Item {
 }
 
 impl Item {
+    /// The predicates (name, arity) a clause item defines: one, or several for an annotated disjunction;
+    /// none for a directive.
+    pub fn head_keys(&self) -> Vec<(String, usize)> {
+        let Item::Clause(clause) = self else {
+            return Vec::new();
+        };
+        let atoms: Vec<&Term> = match &clause.head {
+            Head::Atom { atom, .. } | Head::Distribution { atom, .. } => vec![atom],
+            Head::Disjunction(choices) => choices.iter().map(|choice| &choice.atom).collect(),
+        };
+        atoms
+            .into_iter()
+            .filter_map(|atom| atom.functor())
+            .map(|(name, arity)| (name.to_string(), arity))
+            .collect()
+    }
+
     pub fn span(&self) -> Span {
         match self {
             Item::Clause(clause) => clause.span,

@@ -540,7 +540,7 @@ impl Session {
                 Some((name, arity)) => (name, arity.parse::<usize>().ok()),
                 None => (predicate, None),
             };
-            item_heads(item)
+            item.head_keys()
                 .iter()
                 .any(|(head, head_arity)| head == name && arity.is_none_or(|a| a == *head_arity))
         };
@@ -717,22 +717,6 @@ fn clause_heads(clause: &str) -> Vec<(String, usize)> {
         .program()
         .items
         .iter()
-        .flat_map(item_heads)
-        .collect()
-}
-
-/// The predicates a clause item defines.
-fn item_heads(item: &Item) -> Vec<(String, usize)> {
-    let Item::Clause(clause) = item else {
-        return Vec::new();
-    };
-    let atoms: Vec<&ast::Term> = match &clause.head {
-        ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. } => vec![atom],
-        ast::Head::Disjunction(choices) => choices.iter().map(|choice| &choice.atom).collect(),
-    };
-    atoms
-        .into_iter()
-        .filter_map(|atom| atom.functor())
-        .map(|(name, arity)| (name.to_string(), arity))
+        .flat_map(Item::head_keys)
         .collect()
 }

@@ -282,16 +282,10 @@ impl Plan<'_> {
 
     /// True when a clause of the program (not a temporary one) defines `name/arity`.
     fn defines(&self, name: &str, arity: usize) -> bool {
-        self.program.items.iter().any(|item| match item {
-            Item::Clause(clause) => match &clause.head {
-                Head::Atom { atom, .. } | Head::Distribution { atom, .. } => {
-                    atom.functor() == Some((name, arity))
-                }
-                Head::Disjunction(choices) => choices
-                    .iter()
-                    .any(|choice| choice.atom.functor() == Some((name, arity))),
-            },
-            _ => false,
+        self.program.items.iter().any(|item| {
+            item.head_keys()
+                .iter()
+                .any(|(head, head_arity)| head == name && *head_arity == arity)
         })
     }
 }
