@@ -61,6 +61,18 @@ struct LogArgs {
     /// Skip bad rows (counted) instead of failing at the first.
     #[arg(long)]
     skip_bad_rows: bool,
+    /// A log ends at its first error longer than this (metres), e.g. after a collision.
+    #[arg(long, value_name = "METRES")]
+    max_error: Option<f64>,
+}
+
+impl LogArgs {
+    fn options(&self) -> coco_doubt::logs::LogOptions {
+        coco_doubt::logs::LogOptions {
+            skip_bad_rows: self.skip_bad_rows,
+            max_error: self.max_error,
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -94,6 +106,10 @@ struct FitArgs {
     hidden: usize,
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// The axes the errors are modelled in: heading ([along, cross] of the `heading` feature; the default
+    /// when the program declares one) or world (the map's x and y).
+    #[arg(long, value_name = "FRAME")]
+    frame: Option<String>,
     /// Output model file (safetensors); the loss curve goes beside it as NAME.loss.png.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
@@ -230,7 +246,7 @@ pub fn run(args: &DoubtArgs) -> Result<Outcome, Failure> {
                 &score.logs,
                 score.log_args.map_config.as_deref(),
                 &theta,
-                score.log_args.skip_bad_rows,
+                score.log_args.options(),
             )
             .map(|report| report.render())
         }),
@@ -256,6 +272,7 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
         mapping_file: args.log_args.map_config.clone(),
         constants: constants(&args.log_args)?,
         skip_bad_rows: args.log_args.skip_bad_rows,
+        max_error: args.log_args.max_error,
         output: args.output.clone(),
         config: TrainConfig {
             kind,
@@ -270,7 +287,13 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
             validation_fraction: args.validation,
             patience: args.patience,
             seed: args.seed,
+            frame: coco_doubt::frame::ErrorFrame::World,
         },
+        frame: args
+            .frame
+            .as_deref()
+            .map(coco_doubt::frame::ErrorFrame::parse)
+            .transpose()?,
         progress: std::io::stderr().is_terminal(),
     })
 }

@@ -20,6 +20,12 @@ pub struct ExperimentArgs {
     /// The output folder instead of the config's `output`.
     #[arg(long, value_name = "FOLDER")]
     output: Option<PathBuf>,
+    /// A learned doubt model (`coco doubt fit`) for CoCo's calibration instead of the config's `doubt`.
+    #[arg(long, value_name = "MODEL")]
+    doubt: Option<PathBuf>,
+    /// The model's other doubt features instead of the config's `theta`, e.g. controller=tuning_0.
+    #[arg(long, value_name = "THETA")]
+    theta: Option<String>,
 }
 
 pub fn run(args: &ExperimentArgs) -> Result<Outcome, Failure> {
@@ -38,6 +44,12 @@ pub fn run(args: &ExperimentArgs) -> Result<Outcome, Failure> {
     }
     if let Some(output) = &args.output {
         config.output = output.clone();
+    }
+    if let Some(model) = &args.doubt {
+        config.doubt = Some(model.clone());
+    }
+    if let Some(theta) = &args.theta {
+        config.theta = theta.clone();
     }
     if !config.logs.is_dir() {
         return Err(Failure::usage(format!(

@@ -171,31 +171,19 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
     let layers = match &args.doubt {
         None => Landscapes::per_speed(landscapes.values.clone()),
         Some(model_path) => {
-            let model = coco_doubt::model::load_model(model_path)
-                .map_err(|error| Failure::input(error.to_string()))?;
-            let program_schema =
-                coco_doubt::schema::DoubtSchema::from_program_text(&constitution.text)
-                    .map_err(|error| Failure::input(error.to_string()))?;
-            model
-                .schema()
-                .check_same(&program_schema)
-                .map_err(|error| Failure::input(error.to_string()))?;
-            let theta = coco_doubt::schema::Theta::parse(args.theta.as_deref().unwrap_or(""))
-                .map_err(|error| Failure::usage(error.to_string()))?;
-            let calibrator = coco_plan::learned::LearnedDoubt {
-                model: model.as_ref(),
-                theta,
-                config: coco_doubt::calibrate::CalibrationConfig::default(),
-                name: model_path.display().to_string(),
-            };
-            let per_speed = speeds
-                .iter()
-                .zip(&landscapes.values)
-                .map(|(&speed, values)| {
-                    coco_plan::calibrate::Calibrator::calibrate(&calibrator, &grid, values, speed)
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(plan_failure)?;
+            let doubt = coco_plan::learned::LoadedDoubt::load(
+                model_path,
+                &constitution.text,
+                args.theta.as_deref().unwrap_or(""),
+            )
+            .map_err(plan_failure)?;
+            let per_speed = coco_plan::learned::calibrate_speeds(
+                &doubt.calibrator(),
+                &grid,
+                &speeds,
+                &landscapes.values,
+            )
+            .map_err(plan_failure)?;
             Landscapes::per_speed_and_heading(per_speed).map_err(plan_failure)?
         }
     };
@@ -235,6 +223,7 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
             &meta,
             &[&path],
             &speeds,
+            &[],
         );
         write_png(file, &image).map_err(|error| Failure::usage(error.to_string()))?;
     }

@@ -9,6 +9,7 @@
 
 use crate::calibrate::{calibrate, Calibrated, CalibrationConfig, Raster};
 use crate::error::{write_atomically, DoubtError};
+use crate::frame::ErrorFrame;
 use crate::logs::{read_logs, LogMapping, LogOptions, MappingValue};
 use crate::model::{load_model, DoubtModel};
 use crate::schema::{DoubtSchema, FeatureDomain, FeatureValue, OutOfDomain, Theta};
@@ -45,8 +46,12 @@ pub struct FitOptions {
     pub mapping_file: Option<PathBuf>,
     pub constants: Theta,
     pub skip_bad_rows: bool,
+    pub max_error: Option<f64>,
     pub output: PathBuf,
+    /// `config.frame` is replaced by this frame, or without one by the schema's default (heading axes
+    /// when the program declares a heading).
     pub config: TrainConfig,
+    pub frame: Option<ErrorFrame>,
     pub progress: bool,
 }
 
@@ -65,15 +70,18 @@ pub fn run_fit(options: &FitOptions) -> Result<String, DoubtError> {
         &mapping,
         LogOptions {
             skip_bad_rows: options.skip_bad_rows,
+            max_error: options.max_error,
         },
     )?;
     let mut report = String::new();
     let _ = writeln!(
         report,
-        "read {} rows from {} logs ({} bad rows skipped, {} values clamped to their range)",
+        "read {} rows from {} logs ({} bad rows skipped, {} rows of a standing set point and {} after a lost track left out, {} values clamped to their range)",
         dataset.len(),
         dataset.files.len(),
         dataset.skipped_rows,
+        dataset.standing_rows,
+        dataset.lost_rows,
         dataset.clamped_values
     );
     let bar = if options.progress {
@@ -88,7 +96,13 @@ pub fn run_fit(options: &FitOptions) -> Result<String, DoubtError> {
             epoch.train_log_likelihood, epoch.validation_log_likelihood
         ));
     };
-    let trained = train(&dataset, &options.config, &mut on_epoch)?;
+    let config = TrainConfig {
+        frame: options
+            .frame
+            .unwrap_or_else(|| ErrorFrame::default_for(&schema)),
+        ..options.config.clone()
+    };
+    let trained = train(&dataset, &config, &mut on_epoch)?;
     bar.finish_and_clear();
     trained.save(&options.output)?;
     if let Some(summary) = &trained.header.training {
@@ -117,8 +131,9 @@ pub fn run_fit(options: &FitOptions) -> Result<String, DoubtError> {
             .unwrap_or(f64::NAN);
         let _ = writeln!(
             report,
-            "{} model: best validation log-likelihood {best:.4} per row at epoch {} of {} ({} training rows, {} validation rows)",
+            "{} model in {} axes: best validation log-likelihood {best:.4} per row at epoch {} of {} ({} training rows, {} validation rows)",
             options.config.kind.name(),
+            config.frame.name(),
             summary.best_epoch,
             summary.epochs_run,
             summary.n_train,
@@ -382,24 +397,22 @@ pub fn run_score(
     logs: &[PathBuf],
     mapping_file: Option<&Path>,
     constants: &Theta,
-    skip_bad_rows: bool,
+    options: LogOptions,
 ) -> Result<ScoreReport, DoubtError> {
     let model = load_model(model_path)?;
     let mapping = build_mapping(mapping_file, constants)?;
-    let dataset = read_logs(logs, model.schema(), &mapping, LogOptions { skip_bad_rows })?;
+    let dataset = read_logs(logs, model.schema(), &mapping, options)?;
     Ok(score_model(model.as_ref(), &dataset))
 }
 
 /// `coco eval --doubt`: checks the model against the program's doubt schema, builds the context of the
 /// theta and calibrates the landscape; warnings (clamped values) are returned beside the result.
-pub fn calibrate_for_eval(
-    program_text: &str,
+/// Loads a model and checks that its doubt schema is the program's (the same features, categories and
+/// ranges); a mismatch names the model file. Returns the model and the program's schema.
+pub fn load_model_for_program(
     model_path: &Path,
-    theta: &Theta,
-    out_of_domain: OutOfDomain,
-    landscape: Raster<'_>,
-    config: &CalibrationConfig,
-) -> Result<(Calibrated, Vec<String>), DoubtError> {
+    program_text: &str,
+) -> Result<(Box<dyn DoubtModel>, DoubtSchema), DoubtError> {
     let program_schema = DoubtSchema::from_program_text(program_text)?;
     let model = load_model(model_path)?;
     model
@@ -411,6 +424,18 @@ pub fn calibrate_for_eval(
             }
             other => other,
         })?;
+    Ok((model, program_schema))
+}
+
+pub fn calibrate_for_eval(
+    program_text: &str,
+    model_path: &Path,
+    theta: &Theta,
+    out_of_domain: OutOfDomain,
+    landscape: Raster<'_>,
+    config: &CalibrationConfig,
+) -> Result<(Calibrated, Vec<String>), DoubtError> {
+    let (model, program_schema) = load_model_for_program(model_path, program_text)?;
     let (context, warnings) = program_schema.context(theta, out_of_domain)?;
     let calibrated = calibrate(landscape, model.as_ref(), &context, config)?;
     Ok((calibrated, warnings))

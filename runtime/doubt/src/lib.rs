@@ -13,6 +13,7 @@ pub mod calibrate;
 pub mod commands;
 pub mod error;
 pub mod flow;
+pub mod frame;
 pub mod gaussian;
 pub mod logs;
 pub mod model;

@@ -51,6 +51,9 @@ pub struct LogMapping {
 pub struct LogOptions {
     /// Skip bad rows (and count them) instead of failing at the first.
     pub skip_bad_rows: bool,
+    /// A log ends at its first error longer than this (metres): the drone lost its track, e.g. after a
+    /// collision, and what it records afterwards is no tracking error.
+    pub max_error: Option<f64>,
 }
 
 /// The training set read from flight logs.
@@ -66,6 +69,11 @@ pub struct LogDataset {
     pub files: Vec<PathBuf>,
     pub skipped_rows: usize,
     pub clamped_values: usize,
+    /// Rows whose set point was not cruising (its speed under half the commanded one: take-off, hover,
+    /// landing), left out: their heading is the direction of a standing set point's noise.
+    pub standing_rows: usize,
+    /// Rows after a log's first error longer than `LogOptions::max_error`, left out.
+    pub lost_rows: usize,
 }
 
 impl LogDataset {
@@ -93,6 +101,8 @@ impl LogDataset {
             file_of_row: Vec::new(),
             files: self.files.clone(),
             skipped_rows: 0,
+            standing_rows: 0,
+            lost_rows: 0,
             clamped_values: 0,
         };
         for row in 0..self.len() {
@@ -287,6 +297,8 @@ pub fn read_logs(
         file_of_row: Vec::new(),
         files: files.clone(),
         skipped_rows: 0,
+        standing_rows: 0,
+        lost_rows: 0,
         clamped_values: 0,
     };
     for (file_idx, file) in files.iter().enumerate() {
@@ -338,6 +350,7 @@ fn read_one_log(
     let folder = folder_name(path);
     let mut sources: Vec<Source> = Vec::new();
     let mut speed_feature: Option<usize> = None;
+    let mut commanded_feature: Option<usize> = None;
     for (feature_idx, feature) in dataset.schema.features.iter().enumerate() {
         let Some(entry) = mapping.entry(&folder, &feature.name) else {
             return Err(DoubtError::log_file(
@@ -359,6 +372,7 @@ fn read_one_log(
             (FeatureDomain::Continuous { .. }, MappingValue::Text(keyword)) => match keyword.as_str() {
                 "commanded" => {
                     speed_feature = Some(feature_idx);
+                    commanded_feature = Some(feature_idx);
                     let Some(speed) = speed_from_folder_name(&folder) else {
                         return Err(DoubtError::log_file(
                             path,
@@ -400,6 +414,7 @@ fn read_one_log(
     };
 
     let mut row_context = Vec::new();
+    let mut lost = false;
     for record in reader.records() {
         let record = record.map_err(|error| {
             let line = error
@@ -459,6 +474,30 @@ fn read_one_log(
             }
             Err(message) => return Err(DoubtError::log_row(path, line, message)),
         };
+        if lost {
+            dataset.lost_rows += 1;
+            continue;
+        }
+        if options
+            .max_error
+            .is_some_and(|max_error| error[0].hypot(error[1]) > max_error)
+        {
+            lost = true;
+            dataset.lost_rows += 1;
+            continue;
+        }
+        if let (Some([vx, vy]), Some(FeatureValue::Number(commanded))) = (
+            heading_columns,
+            commanded_feature.and_then(|idx| values.get(idx)),
+        ) {
+            let target_speed = field(vx)
+                .and_then(|vx| field(vy).map(|vy| vx.hypot(vy)))
+                .unwrap_or(0.0);
+            if target_speed < 0.5 * commanded {
+                dataset.standing_rows += 1;
+                continue;
+            }
+        }
         row_context.clear();
         let mut speed = f64::NAN;
         for (feature_idx, (feature, value)) in

@@ -7,12 +7,14 @@
 //!
 //! The file is safetensors: the tensors of the model (f32, f64 or i64) and, in the header's
 //! `__metadata__` map, the key `coco_doubt` holding a JSON [`ModelHeader`]: the format tag, the model kind
-//! (`flow` or `gaussian`), the schema it was trained on, the standardisation of the errors, and a summary
+//! (`flow` or `gaussian`), the schema it was trained on, the standardisation of the errors, the frame the
+//! errors were modelled in (world or heading axes, `frame.rs`), and a summary
 //! of the training run. [`load_model`] dispatches on the kind. The tensor names of the flow are those of an
 //! nflows state dict (see `flow.rs`), so a Python-trained nflows model exported with
 //! `safetensors.torch.save_file(state_dict, path, metadata={"coco_doubt": header_json})` loads unchanged.
 
 use crate::error::{write_atomically, DoubtError};
+use crate::frame::{ErrorFrame, HeadingFramed};
 use crate::schema::DoubtSchema;
 use rand::RngCore;
 use serde::{Deserialize, Serialize};
@@ -139,6 +141,9 @@ pub struct ModelHeader {
     pub kind: ModelKind,
     pub schema: DoubtSchema,
     pub standardisation: Standardisation,
+    /// The axes the errors were modelled in (files without it: world axes).
+    #[serde(default)]
+    pub frame: ErrorFrame,
     #[serde(default)]
     pub training: Option<TrainingSummary>,
 }
@@ -306,13 +311,30 @@ pub fn take_tensor(
 /// Loads a model file of either kind.
 pub fn load_model(path: &Path) -> Result<Box<dyn DoubtModel>, DoubtError> {
     let (header, tensors) = read_model_file(path)?;
-    Ok(match header.kind {
+    model_from_parts(path, &header, &tensors)
+}
+
+/// The model of a header and its tensors (`path` names it in errors): the kind's density, answering in
+/// world axes whatever frame it was trained in.
+pub fn model_from_parts(
+    path: &Path,
+    header: &ModelHeader,
+    tensors: &TensorMap,
+) -> Result<Box<dyn DoubtModel>, DoubtError> {
+    let model: Box<dyn DoubtModel> = match header.kind {
         ModelKind::Flow => Box::new(crate::flow::ConditionalFlow::from_tensors(
-            path, &header, &tensors,
+            path, header, tensors,
         )?),
         ModelKind::Gaussian => Box::new(crate::gaussian::ConditionalGaussian::from_tensors(
-            path, &header, &tensors,
+            path, header, tensors,
         )?),
+    };
+    Ok(match header.frame {
+        ErrorFrame::World => model,
+        ErrorFrame::Heading => Box::new(
+            HeadingFramed::new(model)
+                .map_err(|error| DoubtError::model(path, error.to_string()))?,
+        ),
     })
 }
 

@@ -253,6 +253,8 @@ pub fn simulated_dataset(
         file_of_row: Vec::new(),
         files: vec![std::path::PathBuf::from("<simulated>")],
         skipped_rows: 0,
+        standing_rows: 0,
+        lost_rows: 0,
         clamped_values: 0,
     };
     for theta in conditions {

@@ -15,6 +15,7 @@
 
 use crate::error::DoubtError;
 use crate::flow::{made_masks, transform_prefix, FlowShape};
+use crate::frame::{to_heading_frame, ErrorFrame, HeadingSlot};
 use crate::gaussian::{CHOLESKY_BIAS, CHOLESKY_WEIGHT, MEAN_BIAS, MEAN_WEIGHT};
 use crate::logs::LogDataset;
 use crate::model::{
@@ -38,6 +39,8 @@ pub struct TrainConfig {
     pub validation_fraction: f64,
     pub patience: usize,
     pub seed: u64,
+    /// The axes the errors are modelled in (`frame.rs`).
+    pub frame: ErrorFrame,
 }
 
 impl Default for TrainConfig {
@@ -51,6 +54,7 @@ impl Default for TrainConfig {
             validation_fraction: 0.2,
             patience: 15,
             seed: 0,
+            frame: ErrorFrame::World,
         }
     }
 }
@@ -79,19 +83,7 @@ impl TrainedModel {
 
     /// The model for inference (through the same loader as a file).
     pub fn to_model(&self) -> Result<Box<dyn DoubtModel>, DoubtError> {
-        let path = Path::new("<trained model>");
-        Ok(match self.header.kind {
-            ModelKind::Flow => Box::new(crate::flow::ConditionalFlow::from_tensors(
-                path,
-                &self.header,
-                &self.tensors,
-            )?),
-            ModelKind::Gaussian => Box::new(crate::gaussian::ConditionalGaussian::from_tensors(
-                path,
-                &self.header,
-                &self.tensors,
-            )?),
-        })
+        crate::model::model_from_parts(Path::new("<trained model>"), &self.header, &self.tensors)
     }
 }
 
@@ -488,6 +480,19 @@ pub fn train(
             "--layers and --hidden must be at least 1".to_string(),
         ));
     }
+    let in_frame;
+    let dataset = match config.frame {
+        ErrorFrame::World => dataset,
+        ErrorFrame::Heading => {
+            let slot = HeadingSlot::of(&dataset.schema)?;
+            let mut rotated = dataset.clone();
+            for (row, error) in rotated.errors.iter_mut().enumerate() {
+                *error = to_heading_frame(*error, slot.heading(dataset.context_of(row)));
+            }
+            in_frame = rotated;
+            &in_frame
+        }
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let (train_rows, validation_rows) = split_rows(dataset, config.validation_fraction, &mut rng);
     if train_rows.len() < 2 {
@@ -604,6 +609,7 @@ pub fn train(
             kind: config.kind,
             schema: dataset.schema.clone(),
             standardisation,
+            frame: config.frame,
             training: Some(summary),
         },
         tensors: parameters.export(match config.kind {

@@ -133,6 +133,7 @@ fn bad_logs_are_errors_with_their_place() {
         &good_map,
         LogOptions {
             skip_bad_rows: true,
+            ..LogOptions::default()
         },
     )
     .unwrap();
@@ -222,8 +223,16 @@ fn real_testbed_flights_load_and_train() {
     let map = mapping("[features]\ncontroller = \"tuning_0\"\n");
     let dataset = read_logs(&[flights.clone()], &schema, &map, LogOptions::default()).unwrap();
     assert_eq!(dataset.files.len(), 84);
-    assert!(dataset.len() > 10_000, "{} rows", dataset.len());
-    // The README's medians: the error grows with the commanded speed.
+    // About 12,000 rows, of which the take-offs, hovers and landings (set point slower than half the
+    // commanded speed) are left out.
+    assert!(dataset.len() > 7_000, "{} rows", dataset.len());
+    assert!(
+        dataset.standing_rows > 3_000,
+        "{} standing rows",
+        dataset.standing_rows
+    );
+    // The error grows with the commanded speed. (The README's 0.09 / 0.19 / 0.39 m count the standing
+    // rows too; cruising, the drone trails its set point by about 0.47 m at 1 m/s.)
     let median = |speed: f64| {
         let mut norms: Vec<f64> = (0..dataset.len())
             .filter(|row| (dataset.speeds[*row] - speed).abs() < 1e-9)
@@ -237,7 +246,23 @@ fn real_testbed_flights_load_and_train() {
         slow < medium && medium < fast,
         "medians {slow} {medium} {fast}"
     );
-    assert!((fast - 0.39).abs() < 0.08, "median at 1.0 m/s: {fast}");
+    assert!((fast - 0.47).abs() < 0.06, "median at 1.0 m/s: {fast}");
+    // A collision's aftermath (errors up to 2.8 m in the promis-1.0 logs) is cut by the error bound.
+    let bounded = read_logs(
+        &[flights.clone()],
+        &schema,
+        &map,
+        LogOptions {
+            max_error: Some(0.8),
+            ..LogOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(bounded.lost_rows > 0 && bounded.len() < dataset.len());
+    assert!(bounded
+        .errors
+        .iter()
+        .all(|error| error[0].hypot(error[1]) <= 0.8));
     let config = TrainConfig {
         kind: ModelKind::Flow,
         shape: FlowShape {

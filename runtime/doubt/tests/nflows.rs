@@ -66,6 +66,7 @@ fn an_nflows_maf_exported_to_safetensors_gives_the_same_log_densities() {
         kind: ModelKind::Flow,
         schema: schema.clone(),
         standardisation: Standardisation::IDENTITY,
+        frame: coco_doubt::frame::ErrorFrame::World,
         training: None,
     };
     let folder = std::env::temp_dir().join(format!("coco-doubt-nflows-{}", std::process::id()));

@@ -168,3 +168,64 @@ fn training_is_deterministic_for_a_seed() {
     let c = train(&data, &other_seed, &mut |_| {}).unwrap();
     assert_ne!(a.tensors, c.tensors);
 }
+
+#[test]
+fn a_heading_frame_model_turns_with_headings_it_never_saw() {
+    // A lag of 0.3 m along the heading with 3 cm spread, simulated only at headings 0 and pi/2. In the
+    // heading frame that is one density; asked at 3 pi/4 the model must put the lag along 3 pi/4, where
+    // a world-axes model has seen nothing.
+    let shape = ErrorShape::Gaussian {
+        mean: [0.3, 0.0],
+        log_sigma_x: [(0.03f64).ln(), 0.0],
+        log_sigma_y: [(0.03f64).ln(), 0.0],
+    };
+    let schema = DoubtSchema::from_program_text(
+        "doubt_feature(velocity, [0, 1]).\ndoubt_feature(heading, [-3.14, 3.14]).\n",
+    )
+    .unwrap();
+    let conditions: Vec<Theta> = [0.0, std::f64::consts::FRAC_PI_2]
+        .iter()
+        .map(|heading| Theta::parse(&format!("velocity=0.5,heading={heading}")).unwrap())
+        .collect();
+    // The shape draws in world axes; turn each condition's rows to its heading.
+    let mut dataset = simulated_dataset(&schema, &conditions, 1500, shape, 3).unwrap();
+    for (row, error) in dataset.errors.iter_mut().enumerate() {
+        let heading = if row < 1500 {
+            0.0
+        } else {
+            std::f64::consts::FRAC_PI_2
+        };
+        *error = coco_doubt::frame::from_heading_frame(*error, heading);
+    }
+    let config = TrainConfig {
+        kind: ModelKind::Gaussian,
+        max_epochs: 150,
+        learning_rate: 0.03,
+        patience: 150,
+        validation_fraction: 0.0,
+        frame: coco_doubt::frame::ErrorFrame::Heading,
+        ..TrainConfig::default()
+    };
+    let trained = train(&dataset, &config, &mut |_| {}).unwrap();
+    assert_eq!(trained.header.frame, coco_doubt::frame::ErrorFrame::Heading);
+    let model = trained.to_model().unwrap();
+    let heading = 3.0 * std::f64::consts::FRAC_PI_4;
+    let theta = Theta::parse(&format!("velocity=0.5,heading={heading}")).unwrap();
+    let (context, _) = schema.context(&theta, OutOfDomain::Error).unwrap();
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(9);
+    let samples = model.sample(4000, &context, &mut rng);
+    let mean = samples.iter().fold([0.0, 0.0], |sum, e| {
+        [sum[0] + e[0] / 4000.0, sum[1] + e[1] / 4000.0]
+    });
+    let expected = [0.3 * heading.cos(), 0.3 * heading.sin()];
+    assert!(
+        (mean[0] - expected[0]).abs() < 0.02 && (mean[1] - expected[1]).abs() < 0.02,
+        "mean error {mean:?}, expected {expected:?}"
+    );
+    // The density agrees: highest at the lag along 3 pi/4, far lower at the lag along the axes.
+    let log_prob = model.log_prob(&[expected, [0.3, 0.0], [0.0, 0.3]], &context);
+    assert!(
+        log_prob[0] > log_prob[1] + 10.0 && log_prob[0] > log_prob[2] + 10.0,
+        "{log_prob:?}"
+    );
+}

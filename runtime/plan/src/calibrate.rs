@@ -38,6 +38,10 @@ pub trait Calibrator {
 
     /// A one-line description for reports.
     fn describe(&self) -> String;
+
+    /// The time constant of the tracking (mean lag / speed, seconds) at a commanded speed, as far as
+    /// the calibrator knows it: what `repair` simulates the nominal track with.
+    fn time_constant(&self, speed: f64) -> Option<f64>;
 }
 
 /// Monte Carlo over recorded tracking errors of the speed (the stand-in until the doubt model lands).
@@ -147,5 +151,14 @@ impl Calibrator for EmpiricalErrorBlur<'_> {
             "empirical error blur: {} recorded tracking errors per speed, Monte Carlo, seed {}",
             self.n_offsets, self.seed
         )
+    }
+
+    fn time_constant(&self, speed: f64) -> Option<f64> {
+        let errors = self.library.at_speed(speed)?.all_errors();
+        if errors.is_empty() || speed <= 0.0 {
+            return None;
+        }
+        let mean_along = errors.iter().map(|error| error[0]).sum::<f64>() / errors.len() as f64;
+        Some(mean_along.max(0.0) / speed)
     }
 }

@@ -7,21 +7,24 @@
 //! ([`crate::flight_log`]); then per speed a baseline plan (the planner's `[baseline]` weights on the
 //! uncalibrated landscape: by default alpha = 0, the shortest time through every cell that is compliant
 //! enough, as a planner without doubt does) and a CoCo plan (the `[coco]` weights on the landscapes
-//! calibrated per heading by a [`Calibrator`], today the empirical error blur); finally the dynamic-speed
+//! calibrated per heading by a [`Calibrator`]: the learned doubt model of the config's `doubt` key, or
+//! without one the empirical error blur of the recorded errors); finally the dynamic-speed
 //! mode, where CoCo plans over all speeds at once and picks the speed per segment. Every plan is flown
 //! `flights` times ([`crate::simulate`]); the seed of each run is derived from the config's seed, the
 //! planner and the speed, so each row of the table is reproducible by itself. The table, a CSV of it,
 //! and a PNG per plan are written to the output folder.
 
-use crate::astar::astar;
+use crate::astar::{astar, Plan};
 use crate::calibrate::{Calibrator, EmpiricalErrorBlur};
 use crate::error::PlanError;
-use crate::flight_log::{read_folder, ErrorLibrary, DEFAULT_MIN_HEIGHT};
+use crate::flight_log::{read_folder, ErrorLibrary, LogFilter, DEFAULT_MIN_HEIGHT};
 use crate::graph::{Landscapes, PlanConfig, PlanGraph};
 use crate::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT_PERCEPTION};
+use crate::learned::{calibrate_speeds, LoadedDoubt};
 use crate::output::write_atomically;
 use crate::path::Path;
 use crate::picture::{overlay_of, path_picture};
+use crate::repair::{plan_clear_of_cut_corners, TrackingCheck};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
 use coco_eval::grid::Grid;
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
@@ -80,8 +83,10 @@ pub struct ExperimentConfig {
     pub speeds: Vec<f64>,
     pub flights: usize,
     pub seed: u64,
-    /// Columns x rows of the planning grid over the map's bounding box.
+    /// Columns x rows of the planning grid over `bbox`.
     pub grid: [usize; 2],
+    /// The flying area `[x_min, y_min, x_max, y_max]`; without it the map's bounding box.
+    pub bbox: Option<[f64; 4]>,
     #[serde(default = "default_samples")]
     pub samples: usize,
     #[serde(default = "default_perception")]
@@ -101,8 +106,21 @@ pub struct ExperimentConfig {
     pub calibration_offsets: usize,
     #[serde(default = "default_min_height")]
     pub min_height: f64,
+    /// A flight log ends at its first error longer than this (metres): after a collision the drone's
+    /// records are no tracking errors. Without it every cruising row counts.
+    pub max_tracking_error: Option<f64>,
+    /// How many times CoCo may re-plan around corners its tracking lag would cut (1: never).
+    #[serde(default = "default_repair_rounds")]
+    pub repair_rounds: usize,
     /// The table reports where each path crosses this x (which route it took).
     pub route_probe_x: Option<f64>,
+    /// A learned doubt model (`coco doubt fit`) that calibrates CoCo's landscapes per speed and move
+    /// heading; without it the recorded errors of `logs` are the stand-in ([`EmpiricalErrorBlur`]).
+    pub doubt: Option<PathBuf>,
+    /// The model's other doubt features, e.g. `controller=tuning_0` (velocity and heading are set per
+    /// speed layer and move).
+    #[serde(default)]
+    pub theta: String,
     pub baseline: PlannerWeights,
     pub coco: PlannerWeights,
 }
@@ -121,6 +139,10 @@ fn default_time_step() -> f64 {
 
 fn default_offsets() -> usize {
     64
+}
+
+fn default_repair_rounds() -> usize {
+    30
 }
 
 fn default_min_height() -> f64 {
@@ -153,6 +175,17 @@ impl ExperimentConfig {
                 self.time_step
             ));
         }
+        if let Some([x_min, y_min, x_max, y_max]) = self.bbox {
+            if !([x_min, y_min, x_max, y_max].iter().all(|v| v.is_finite())
+                && x_min < x_max
+                && y_min < y_max)
+            {
+                return problem(format!(
+                    "`bbox` must be [x_min, y_min, x_max, y_max] with min < max, got {:?}",
+                    [x_min, y_min, x_max, y_max]
+                ));
+            }
+        }
         if self.grid[0] == 0
             || self.grid[1] == 0
             || self.samples == 0
@@ -175,6 +208,7 @@ impl ExperimentConfig {
         ]
         .into_iter()
         .chain(self.map_config.as_mut())
+        .chain(self.doubt.as_mut())
         {
             if path.is_relative() {
                 *path = config_folder.join(&*path);
@@ -262,9 +296,12 @@ pub fn run(
     };
     let (map, map_config) =
         map::load(&config.map, &base_config).map_err(|error| PlanError::Input(error.message))?;
-    let bbox = map
-        .bbox()
-        .ok_or_else(|| PlanError::Input("the map has no coordinates".to_string()))?;
+    let bbox = match config.bbox {
+        Some(bbox) => bbox,
+        None => map
+            .bbox()
+            .ok_or_else(|| PlanError::Input("the map has no coordinates".to_string()))?,
+    };
     let grid = Grid::new(bbox, config.grid[0], config.grid[1])
         .map_err(|error| PlanError::Input(error.to_string()))?;
     let source = LandscapeSource {
@@ -292,24 +329,38 @@ pub fn run(
     ));
     let library = match library {
         Some(library) => library,
-        None => read_folder(&config.logs, config.min_height)?,
+        None => read_folder(
+            &config.logs,
+            &LogFilter {
+                min_height: config.min_height,
+                max_error: config.max_tracking_error.unwrap_or(f64::INFINITY),
+            },
+        )?,
     };
     let n_recorded_errors: Vec<(f64, usize)> = library
         .speeds
         .iter()
         .map(|errors| (errors.speed, errors.n_errors()))
         .collect();
-    let calibrator = EmpiricalErrorBlur {
+    let empirical = EmpiricalErrorBlur {
         library: &library,
         n_offsets: config.calibration_offsets,
         seed: config.seed,
     };
-    let calibrated: Vec<Vec<Vec<f64>>> = config
-        .speeds
-        .iter()
-        .zip(&landscapes.values)
-        .map(|(&speed, values)| calibrator.calibrate(&grid, values, speed))
-        .collect::<Result<_, _>>()?;
+    let loaded = match &config.doubt {
+        Some(model_path) => Some(LoadedDoubt::load(
+            model_path,
+            &constitution.text,
+            &config.theta,
+        )?),
+        None => None,
+    };
+    let learned = loaded.as_ref().map(LoadedDoubt::calibrator);
+    let calibrator: &dyn Calibrator = match &learned {
+        Some(learned) => learned,
+        None => &empirical,
+    };
+    let calibrated = calibrate_speeds(calibrator, &grid, &config.speeds, &landscapes.values)?;
     progress(&format!("calibrated: {}", calibrator.describe()));
     let obstacles = Obstacles::from_map(&map, &config.obstacle_tags, &config.no_fly_tags);
     if obstacles.is_empty() {
@@ -331,10 +382,10 @@ pub fn run(
                               speed_idx: usize,
                               speed: Option<f64>,
                               graph: &PlanGraph,
+                              plan: &Plan,
                               picture_landscape: &[f64]|
      -> Result<(), PlanError> {
-        let plan = astar(graph, config.start, config.goal)?;
-        let path = Path::from_plan(graph, &plan);
+        let path = Path::from_plan(graph, plan);
         let outcomes = fly_many(
             &path,
             &library,
@@ -370,6 +421,7 @@ pub fn run(
             &meta,
             &[&path],
             &config.speeds,
+            &outcomes,
         );
         write_png(&picture, &image).map_err(|error| PlanError::Io(error.to_string()))?;
         path.write_csv(&config.output.join(format!("{planner}-{label}.csv")))?;
@@ -407,30 +459,59 @@ pub fn run(
             Landscapes::per_speed(vec![values.clone()]),
             config.baseline.config(),
         )?;
-        fly_and_record("baseline", 0, speed_idx, Some(speed), &graph, values)?;
+        let plan = astar(&graph, config.start, config.goal)?;
+        fly_and_record("baseline", 0, speed_idx, Some(speed), &graph, &plan, values)?;
     }
+    // CoCo re-plans around the corners its own tracking lag would cut (`repair`), with the time
+    // constant its calibrator knows.
+    let time_constants: Vec<(f64, Option<f64>)> = config
+        .speeds
+        .iter()
+        .map(|&speed| (speed, calibrator.time_constant(speed)))
+        .collect();
+    let time_constant_of = |speed: f64| {
+        time_constants
+            .iter()
+            .find(|(known, _)| (known - speed).abs() < 1e-9)
+            .and_then(|(_, time_constant)| *time_constant)
+    };
+    let check = TrackingCheck {
+        time_constant_of: &time_constant_of,
+        time_step: config.time_step,
+        max_rounds: config.repair_rounds,
+    };
+    let mut repairs = Vec::new();
     for (speed_idx, (&speed, per_heading)) in config.speeds.iter().zip(&calibrated).enumerate() {
-        let graph = PlanGraph::new(
-            grid.clone(),
-            vec![speed],
-            Landscapes::per_speed_and_heading(vec![per_heading.clone()])?,
-            config.coco.config(),
+        let repaired = plan_clear_of_cut_corners(
+            &grid,
+            &[speed],
+            vec![per_heading.clone()],
+            &config.coco.config(),
+            config.start,
+            config.goal,
+            &check,
         )?;
+        repairs.push((Some(speed), repaired.report.clone()));
         fly_and_record(
             "coco",
             1,
             speed_idx,
             Some(speed),
-            &graph,
+            &repaired.graph,
+            &repaired.plan,
             &worst_heading(per_heading),
         )?;
     }
-    let graph = PlanGraph::new(
-        grid.clone(),
-        config.speeds.clone(),
-        Landscapes::per_speed_and_heading(calibrated.clone())?,
-        config.coco.config(),
+    let repaired = plan_clear_of_cut_corners(
+        &grid,
+        &config.speeds,
+        calibrated.clone(),
+        &config.coco.config(),
+        config.start,
+        config.goal,
+        &check,
     )?;
+    repairs.push((None, repaired.report.clone()));
     let fastest = config
         .speeds
         .iter()
@@ -446,9 +527,19 @@ pub fn run(
         2,
         config.speeds.len(),
         None,
-        &graph,
+        &repaired.graph,
+        &repaired.plan,
         &picture_landscape,
     )?;
+    for (speed, report) in &repairs {
+        progress(&format!(
+            "coco {}: {} plan(s), {} states forbidden around cut corners, {:?}",
+            speed.map_or("dynamic".to_string(), |v| format!("{v}")),
+            report.rounds,
+            report.forbidden_states,
+            report.outcome
+        ));
+    }
     let report = ExperimentReport {
         rows,
         calibrator: calibrator.describe(),

@@ -66,13 +66,33 @@ impl ErrorLibrary {
 /// Heights below this (metres) count as not airborne.
 pub const DEFAULT_MIN_HEIGHT: f64 = 0.25;
 
+/// Which rows of a log are tracking errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogFilter {
+    /// Rows below this height (target or estimate) are on the ground.
+    pub min_height: f64,
+    /// A log ends at its first cruising error longer than this (metres): the drone lost its track, e.g.
+    /// after a collision, and nothing it records afterwards is a tracking error.
+    pub max_error: f64,
+}
+
+impl Default for LogFilter {
+    fn default() -> LogFilter {
+        LogFilter {
+            min_height: DEFAULT_MIN_HEIGHT,
+            max_error: f64::INFINITY,
+        }
+    }
+}
+
 /// The cruising error sequences of one log.
 pub fn read_log(
     text: &str,
     file_name: &str,
     commanded_speed: f64,
-    min_height: f64,
+    filter: &LogFilter,
 ) -> Result<Vec<ErrorSequence>, PlanError> {
+    let min_height = filter.min_height;
     let mut reader = csv::ReaderBuilder::new().from_reader(text.as_bytes());
     let headers = reader
         .headers()
@@ -139,6 +159,9 @@ pub fn read_log(
             finish(&mut current, &mut times);
             continue;
         }
+        if error_x.hypot(error_y) > filter.max_error {
+            break;
+        }
         let (ux, uy) = (vx / target_speed, vy / target_speed);
         current.push([error_x * ux + error_y * uy, -error_x * uy + error_y * ux]);
         times.push(timestamp * 1e-9);
@@ -154,7 +177,7 @@ fn folder_speed(name: &str) -> Option<f64> {
 }
 
 /// Reads every `<name>-<speed>/*.csv` under `folder`, pooled by speed.
-pub fn read_folder(folder: &Path, min_height: f64) -> Result<ErrorLibrary, PlanError> {
+pub fn read_folder(folder: &Path, filter: &LogFilter) -> Result<ErrorLibrary, PlanError> {
     let list = |path: &Path| -> Result<Vec<std::path::PathBuf>, PlanError> {
         let mut entries: Vec<_> = std::fs::read_dir(path)
             .map_err(|error| PlanError::Io(format!("cannot read '{}': {error}", path.display())))?
@@ -182,7 +205,7 @@ pub fn read_folder(folder: &Path, min_height: f64) -> Result<ErrorLibrary, PlanE
             let name = file.display().to_string();
             let text = std::fs::read_to_string(&file)
                 .map_err(|error| PlanError::Io(format!("cannot read '{name}': {error}")))?;
-            let sequences = read_log(&text, &name, speed, min_height)?;
+            let sequences = read_log(&text, &name, speed, filter)?;
             by_speed
                 .entry((speed * 1000.0).round() as i64)
                 .or_insert_with(|| SpeedErrors {

@@ -19,6 +19,7 @@ pub mod learned;
 pub mod output;
 pub mod path;
 pub mod picture;
+pub mod repair;
 pub mod simulate;
 pub mod validate;
 

@@ -4,11 +4,13 @@
 //! A path picture is the heat map of one landscape with the map's features, each path drawn on top as a
 //! 3-pixel line whose colour says the commanded speed of the segment (one colour per speed of the speed
 //! set, slowest first: white, cyan, magenta, orange, ...), a square on the start and a ring-like marker on
-//! the goal, and a strip under the picture with the speed legend. A validation picture is a track drawn
+//! the goal, and a strip under the picture with the speed legend. Simulated flights of the path, when
+//! given, are drawn under it: grey tracks, orange for the flights that crashed, a red dot at each crash. A validation picture is a track drawn
 //! the same way (coloured by whether compliance is below the threshold) with a chart under it: P(C_t)
 //! over time in a frame from 0 to 1, the threshold as a red line, and time ticks in seconds.
 
 use crate::path::Path;
+use crate::simulate::FlightOutcome;
 use coco_eval::grid::Grid;
 use coco_eval::landscape_output::canvas::{self, Rect};
 use coco_eval::landscape_output::{render_heatmap_picture, LandscapeMeta, Overlay, OverlayShape};
@@ -26,6 +28,8 @@ const SPEED_COLOURS: [Rgb<u8>; 6] = [
 const INK: Rgb<u8> = Rgb([25, 25, 25]);
 const ALARM: Rgb<u8> = Rgb([228, 26, 28]);
 const GOOD: Rgb<u8> = Rgb([255, 255, 255]);
+const FLOWN: Rgb<u8> = Rgb([190, 190, 190]);
+const CRASHED: Rgb<u8> = Rgb([255, 150, 40]);
 const BACKGROUND: Rgb<u8> = Rgb([255, 255, 255]);
 const STRIP_LINE: u32 = 16;
 const CHART_HEIGHT: u32 = 200;
@@ -88,12 +92,38 @@ pub fn path_picture(
     meta: &LandscapeMeta,
     paths: &[&Path],
     speeds: &[f64],
+    flights: &[FlightOutcome],
 ) -> RgbImage {
     let picture = render_heatmap_picture(grid, landscape, overlay, meta);
     let map = picture.map;
     let mut image = extend_down(&picture.image, STRIP_LINE * 2);
     let mut sorted_speeds = speeds.to_vec();
     sorted_speeds.sort_by(f64::total_cmp);
+    // The simulated flights under the plan: thin grey tracks, orange up to a crash, a red dot where the
+    // footprint first touched.
+    for flight in flights {
+        let colour = if flight.crash.is_some() {
+            CRASHED
+        } else {
+            FLOWN
+        };
+        for pair in flight.track.windows(2) {
+            let from = to_pixel(&map, grid, pair[0]);
+            let to = to_pixel(&map, grid, pair[1]);
+            canvas::line(&mut image, &map, from, to, 1, colour);
+        }
+    }
+    for (_, _, point) in flights.iter().filter_map(|flight| flight.crash.as_ref()) {
+        let [cx, cy] = to_pixel(&map, grid, *point);
+        canvas::stamp(
+            &mut image,
+            &map,
+            cx.round() as i64,
+            cy.round() as i64,
+            5,
+            ALARM,
+        );
+    }
     for path in paths {
         for pair in path.waypoints.windows(2) {
             let from = to_pixel(&map, grid, [pair[0].x, pair[0].y]);

@@ -2,17 +2,18 @@
 //! counting crashes.
 //!
 //! The set point moves along the path at the planned speeds (the waypoints' times, linear in between).
-//! Every `time_step` seconds the next recorded `[along, cross]` error of the current segment's speed is
-//! applied in the frame of the set point's recent motion: the recordings show the error lying along the
-//! set point's velocity (the drone trails by `along`, about 0.09 m at 0.2 m/s and 0.45 m at 1 m/s, with
-//! a cross-track part of a few centimetres), so the drone is placed `along` metres behind the set point
-//! on the chord to where the set point was `along / v` seconds earlier, and `cross` metres to the right
-//! of that chord (error = target - estimate). On a straight segment this is the path itself, delayed; on
-//! a bend the chord cuts the corner, and the faster the flight the longer the lag and the deeper the cut,
-//! which is how the real flights hit obstacles. Each speed has its own replay cursor: a flight starts at
-//! a seeded random sequence and row of that speed's recordings and walks on through the following rows
-//! and sequences (cyclically), so a flight replays a real contiguous error history. The flight ends when
-//! the set point reaches the goal.
+//! The drone follows it as a first-order tracking controller: its position relaxes towards the moving
+//! set point with the time constant `tau = mean lag / speed` of the segment's speed, where the mean lag
+//! is the mean along-track error of that speed's recordings (about 0.09 m at 0.2 m/s and 0.45 m at
+//! 1 m/s: tau is about 0.45 s at every speed, as for one controller). On a straight segment this gives
+//! the recorded mean lag; at a bend the drone cuts the corner on the inside, the faster the deeper; at the
+//! start it accelerates from rest at the start point. On top of these dynamics every `time_step` seconds
+//! the next recorded error minus the speed's mean lag, `[along - mean, cross]`, is applied in the frame of
+//! the path's direction at the set point (error = target - estimate): the recorded fluctuation of the lag
+//! and the cross-track error. Each speed has its own replay cursor: a flight starts at a seeded random
+//! sequence and row of that speed's recordings and walks on through the following rows and sequences
+//! (cyclically), so a flight replays a real contiguous error history. When the set point reaches the goal
+//! the drone settles for five time constants, and the flight ends.
 //!
 //! A crash is the drone's footprint, a disc of `radius` metres, touching a polygon of an obstacle tag
 //! (the yellow obstacles: the disc's centre inside the polygon, or its distance to the polygon's
@@ -197,26 +198,129 @@ impl<'a> ArcPath<'a> {
     }
 }
 
-/// A replay cursor over one speed's recorded errors.
+/// A replay cursor over one speed's recorded errors, giving each error minus the speed's mean lag.
 struct Cursor<'a> {
     errors: &'a SpeedErrors,
     sequence: usize,
     row: usize,
+    /// The mean along-track error of the speed: the lag the tracking dynamics produce themselves.
+    mean_along: f64,
 }
 
 impl Cursor<'_> {
-    fn next(&mut self) -> [f64; 2] {
+    /// The next recorded `[along - mean_along, cross]`, walking on through the sequences cyclically.
+    fn next_residual(&mut self) -> [f64; 2] {
         for _ in 0..=self.errors.sequences.len() {
             if let Some(sequence) = self.errors.sequences.get(self.sequence) {
                 if let Some(error) = sequence.errors.get(self.row) {
                     self.row += 1;
-                    return *error;
+                    return [error[0] - self.mean_along, error[1]];
                 }
             }
             self.sequence = (self.sequence + 1) % self.errors.sequences.len().max(1);
             self.row = 0;
         }
         [0.0, 0.0]
+    }
+
+    /// The time constant of the first-order tracking: the mean lag divided by the speed.
+    fn time_constant(&self) -> f64 {
+        if self.errors.speed > 0.0 {
+            self.mean_along.max(0.0) / self.errors.speed
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Sub-steps of the tracking dynamics per simulation step (the set point moves during a step).
+const TRACKING_SUBSTEPS: usize = 10;
+/// After the set point reaches the goal the drone flies on for this many time constants.
+const SETTLING_TIME_CONSTANTS: f64 = 5.0;
+
+/// One step of the tracking dynamics, from `time - time_step` to `time`: the drone relaxes towards the
+/// moving set point with the time constant of the speed it is commanded at (kept once the set point
+/// stands at the goal, and where `time_constant_of` knows no value for a speed).
+fn relax(
+    arc: &ArcPath,
+    mut tracked: [f64; 2],
+    time: f64,
+    time_step: f64,
+    time_constant: &mut f64,
+    time_constant_of: &dyn Fn(f64) -> Option<f64>,
+) -> [f64; 2] {
+    let duration = arc.path.duration();
+    let h = time_step / TRACKING_SUBSTEPS as f64;
+    for sub in 1..=TRACKING_SUBSTEPS {
+        let sub_time = (time - time_step + sub as f64 * h).min(duration);
+        let (s, speed) = arc.at_time(sub_time);
+        if let Some(value) = time_constant_of(speed) {
+            *time_constant = value;
+        }
+        let (set_point, _) = arc.point(s);
+        let keep = if *time_constant > 0.0 {
+            (-h / *time_constant).exp()
+        } else {
+            0.0
+        };
+        tracked = [
+            set_point[0] + keep * (tracked[0] - set_point[0]),
+            set_point[1] + keep * (tracked[1] - set_point[1]),
+        ];
+    }
+    tracked
+}
+
+/// One position of a nominal track: where the tracking dynamics alone put the drone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackSample {
+    pub time: f64,
+    pub position: [f64; 2],
+    /// The commanded speed at that time.
+    pub speed: f64,
+}
+
+/// The drone's track along `path` under the tracking dynamics without recorded errors (the mean
+/// behaviour: the lag and the corners it cuts), sampled every `time_step` seconds until it settled.
+pub fn nominal_track(
+    path: &Path,
+    time_constant_of: &dyn Fn(f64) -> Option<f64>,
+    time_step: f64,
+) -> Vec<TrackSample> {
+    let arc = ArcPath::new(path);
+    let duration = path.duration();
+    let longest_time_constant = path
+        .waypoints
+        .iter()
+        .filter_map(|waypoint| time_constant_of(waypoint.speed))
+        .fold(0.0, f64::max);
+    let end_time = duration + SETTLING_TIME_CONSTANTS * longest_time_constant;
+    let (mut tracked, _) = arc.point(0.0);
+    let mut time_constant = 0.0;
+    let mut samples = Vec::new();
+    let mut step = 0usize;
+    loop {
+        let time = step as f64 * time_step;
+        if step > 0 {
+            tracked = relax(
+                &arc,
+                tracked,
+                time,
+                time_step,
+                &mut time_constant,
+                time_constant_of,
+            );
+        }
+        let (_, speed) = arc.at_time(time.min(duration));
+        samples.push(TrackSample {
+            time,
+            position: tracked,
+            speed,
+        });
+        if time >= end_time || time_step.is_nan() || time_step <= 0.0 {
+            return samples;
+        }
+        step += 1;
     }
 }
 
@@ -242,6 +346,8 @@ pub fn fly(
                     "the flight logs have no cruising errors at {speed} m/s"
                 ))
             })?;
+        let all = errors.all_errors();
+        let mean_along = all.iter().map(|error| error[0]).sum::<f64>() / all.len() as f64;
         let sequence = rng.gen_range(0..errors.sequences.len());
         let row = rng.gen_range(0..errors.sequences[sequence].errors.len().max(1));
         cursors.push((
@@ -250,37 +356,52 @@ pub fn fly(
                 errors,
                 sequence,
                 row,
+                mean_along,
             },
         ));
     }
+    let cursor_of = |cursors: &[(f64, Cursor)], speed: f64| {
+        cursors
+            .iter()
+            .position(|(candidate, _)| (candidate - speed).abs() < 1e-9)
+    };
+    let longest_time_constant = cursors
+        .iter()
+        .map(|(_, cursor)| cursor.time_constant())
+        .fold(0.0, f64::max);
     let duration = path.duration();
+    let end_time = duration + SETTLING_TIME_CONSTANTS * longest_time_constant;
+    let (start, _) = arc.point(0.0);
+    let mut tracked = start;
+    let mut time_constant = 0.0;
     let mut track: Vec<[f64; 2]> = Vec::new();
     let mut step = 0usize;
     loop {
         let time = step as f64 * config.time_step;
+        if step > 0 {
+            let time_constant_of =
+                |speed: f64| cursor_of(&cursors, speed).map(|idx| cursors[idx].1.time_constant());
+            tracked = relax(
+                &arc,
+                tracked,
+                time,
+                config.time_step,
+                &mut time_constant,
+                &time_constant_of,
+            );
+        }
         let (s, speed) = arc.at_time(time.min(duration));
-        let error = cursors
-            .iter_mut()
-            .find(|(candidate, _)| (candidate - speed).abs() < 1e-9)
-            .map_or([0.0, 0.0], |(_, cursor)| cursor.next());
-        let (target, tangent_normal) = arc.point(s);
-        let lag_time = if speed > 0.0 {
-            error[0].max(0.0) / speed
-        } else {
-            0.0
+        // The recorded deviation around the mean lag, in the frame of the path's direction; zero once
+        // the set point stands at the goal (the logs are cruising rows).
+        let residual = match cursor_of(&cursors, speed) {
+            Some(idx) if time < duration => cursors[idx].1.next_residual(),
+            _ => [0.0, 0.0],
         };
-        let (earlier, _) = arc.point(arc.at_time((time.min(duration) - lag_time).max(0.0)).0);
-        let chord = [target[0] - earlier[0], target[1] - earlier[1]];
-        let chord_length = chord[0].hypot(chord[1]);
-        // The direction of recent motion; on the first step (no motion yet) the path's own direction.
-        let (ux, uy) = if chord_length > 1e-9 {
-            (chord[0] / chord_length, chord[1] / chord_length)
-        } else {
-            (tangent_normal[1], -tangent_normal[0])
-        };
+        let (_, normal) = arc.point(s);
+        let (ux, uy) = (normal[1], -normal[0]);
         let position = [
-            target[0] - error[0] * ux + error[1] * uy,
-            target[1] - error[0] * uy - error[1] * ux,
+            tracked[0] - residual[0] * ux + residual[1] * uy,
+            tracked[1] - residual[0] * uy - residual[1] * ux,
         ];
         let from = track.last().copied().unwrap_or(position);
         let distance = (position[0] - from[0]).hypot(position[1] - from[1]);
@@ -300,7 +421,7 @@ pub fn fly(
             }
         }
         track.push(position);
-        if time >= duration {
+        if time >= end_time {
             return Ok(FlightOutcome { crash: None, track });
         }
         step += 1;

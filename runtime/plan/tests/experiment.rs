@@ -4,7 +4,7 @@
 
 use coco_eval::map::{Feature, Map, Part};
 use coco_plan::experiment::{run, ExperimentConfig};
-use coco_plan::flight_log::{read_folder, read_log};
+use coco_plan::flight_log::{read_folder, read_log, LogFilter};
 use coco_plan::simulate::Obstacles;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -70,7 +70,7 @@ fn config(logs: &Path, output: &Path) -> ExperimentConfig {
 fn the_log_reader_turns_errors_into_the_heading_frame() {
     // Heading north (VY > 0): an error of +0.1 in y is along-track, +0.05 in x is to the right (-cross).
     let text = format!("{HEADER}\n0,0,0,0.35,0,0.5,0.35,0.05,0.1\n100000000,0,0.05,0.35,0,0.5,0.35,0.05,0.1\n200000000,0,0.1,0.35,0,0.1,0.35,0.05,0.1\n");
-    let sequences = read_log(&text, "north.csv", 0.5, 0.25).unwrap();
+    let sequences = read_log(&text, "north.csv", 0.5, &LogFilter::default()).unwrap();
     // The third row is slower than half the commanded speed: not cruising.
     assert_eq!(sequences.len(), 1);
     let errors = &sequences[0].errors;
@@ -81,7 +81,7 @@ fn the_log_reader_turns_errors_into_the_heading_frame() {
         &format!("{HEADER}\n0,0,0,x,0,0,0,0,0\n"),
         "bad.csv",
         0.5,
-        0.25,
+        &LogFilter::default(),
     )
     .unwrap_err();
     assert_eq!(
@@ -190,7 +190,7 @@ fn the_experiment_runs_on_the_real_testbed_logs_when_present() {
         eprintln!("skipped: no real flight logs at {}", real.display());
         return;
     }
-    let library = read_folder(&real, 0.25).unwrap();
+    let library = read_folder(&real, &LogFilter::default()).unwrap();
     let speeds: Vec<f64> = library.speeds.iter().map(|errors| errors.speed).collect();
     assert_eq!(speeds, vec![0.2, 0.5, 1.0]);
     // The README's figures: the lag grows with the speed (about 0.09, 0.19 to 0.24, 0.45 m).
@@ -216,4 +216,127 @@ fn the_experiment_runs_on_the_real_testbed_logs_when_present() {
     assert_eq!(report.rows.len(), 7);
     assert!(report.rows.iter().all(|row| row.crashes <= row.flights));
     std::fs::remove_dir_all(output).unwrap();
+}
+
+/// The set-point path of a real flight log (airborne rows; times from the first of them), shifted from
+/// the flights' frame into the box map's, and the real drone's positions likewise.
+fn real_flight(file: &Path, speed: f64) -> (coco_plan::path::Path, Vec<[f64; 2]>) {
+    let mut reader = csv::Reader::from_path(file).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let column = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let [t, tx, ty, ex, ey, ez] = [
+        "timestamp",
+        "posCtltargetX",
+        "posCtltargetY",
+        "stateEstimateX",
+        "stateEstimateY",
+        "stateEstimateZ",
+    ]
+    .map(column);
+    let (mut waypoints, mut estimates) = (Vec::new(), Vec::new());
+    let mut first_time = None;
+    for record in reader.records() {
+        let record = record.unwrap();
+        let value = |idx: usize| record[idx].parse::<f64>().unwrap();
+        if value(ez) < 0.25 {
+            continue;
+        }
+        let time = value(t) * 1e-9;
+        let start = *first_time.get_or_insert(time);
+        waypoints.push(coco_plan::path::Waypoint {
+            x: value(tx) + 1.835,
+            y: value(ty) + 1.47,
+            speed,
+            heading: 0.0,
+            compliance: 1.0,
+            cumulative_cost: 0.0,
+            time: time - start,
+        });
+        estimates.push([value(ex) + 1.835, value(ey) + 1.47]);
+    }
+    (
+        coco_plan::path::Path {
+            waypoints,
+            cost: 0.0,
+        },
+        estimates,
+    )
+}
+
+#[test]
+fn the_simulation_flown_on_the_real_set_points_crashes_where_the_real_flights_did() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/coco-testbed");
+    if !data.is_dir() {
+        eprintln!("skipped: no real testbed data at {}", data.display());
+        return;
+    }
+    let (map, _) = coco_eval::map::load(
+        &data.join("bounding_boxes.csv"),
+        &coco_eval::map::MapConfig::from_file(&testbed().join("boxes.toml")).unwrap(),
+    )
+    .unwrap();
+    let obstacles = Obstacles::from_map(&map, &["yellow".to_string()], &["red".to_string()]);
+    let library = read_folder(
+        &data.join("flights"),
+        &LogFilter {
+            max_error: 0.8,
+            ..LogFilter::default()
+        },
+    )
+    .unwrap();
+    let simulation = coco_plan::simulate::SimulationConfig {
+        radius: 0.06,
+        time_step: 0.1,
+    };
+    let mut table = BTreeMap::new();
+    for folder in [
+        "promis-1.0",
+        "coco-fixed-1.0",
+        "promis-0.5",
+        "coco-fixed-0.5",
+    ] {
+        let speed: f64 = folder.rsplit('-').next().unwrap().parse().unwrap();
+        let mut files: Vec<_> = std::fs::read_dir(data.join("flights").join(folder))
+            .unwrap()
+            .map(|entry| entry.unwrap().path())
+            .collect();
+        files.sort();
+        let (mut real_hits, mut simulated_crashes, mut simulated) = (0, 0, 0);
+        for (idx, file) in files.iter().enumerate() {
+            let (path, estimates) = real_flight(file, speed);
+            if path.waypoints.len() < 2 {
+                continue;
+            }
+            // The real drone: its centre over red or its footprint on yellow at any recorded position.
+            real_hits += usize::from(
+                estimates
+                    .iter()
+                    .any(|point| obstacles.hit(*point, 0.06).is_some()),
+            );
+            let outcomes = coco_plan::simulate::fly_many(
+                &path,
+                &library,
+                &obstacles,
+                &simulation,
+                5,
+                idx as u64,
+            )
+            .unwrap();
+            simulated += outcomes.len();
+            simulated_crashes += outcomes.iter().filter(|o| o.crash.is_some()).count();
+        }
+        let real_share = real_hits as f64 / files.len() as f64;
+        let simulated_share = simulated_crashes as f64 / simulated as f64;
+        eprintln!(
+            "{folder}: real {real_hits}/{} ({real_share:.2}), simulated {simulated_crashes}/{simulated} ({simulated_share:.2})",
+            files.len()
+        );
+        table.insert(folder, (real_share, simulated_share));
+    }
+    // The real baseline at 1 m/s hit something on most flights, CoCo's real flights never did; the
+    // simulation flown on the same set points must rank them the same way.
+    let (promis_real, promis_simulated) = table["promis-1.0"];
+    let (coco_real, coco_simulated) = table["coco-fixed-1.0"];
+    assert!(promis_real > 0.5 && coco_real == 0.0, "{table:?}");
+    assert!(promis_simulated > coco_simulated, "{table:?}");
 }
