@@ -19,13 +19,15 @@ pub use check::{
     BuiltinSymbol, CheckConfig, DoubtFeatureSymbol, PredicateKey, PredicateKind, PredicateSymbol,
     SymbolAt, Symbols, Use, UseSite,
 };
-pub use circuit::{Circuit, Tape};
+pub use circuit::{Circuit, Node, NodeId, Tape};
+// The vocabulary of a circuit's leaves, so that evaluators outside the compiler can read its weights.
 pub use compile::{CompileConfig, CompiledProgram, CompiledQuery, SampleTable};
 pub use driver::{
     add_flag_sources, analyse, compile, flag_sources, sort_diagnostics, Analysis, Checked, Flags,
     FrontConfig,
 };
 pub use ground::{InputSpec, InputStat, Limits};
+pub use logic::{Distribution, InputId, RandomVar, Scalar, VarId, Weight};
 pub use stdlib::MapRelation;
 
 /// Internals for the differential tests and the benchmarks only (the knowledge compiler on hand-built

@@ -8,8 +8,7 @@ use coco_compiler::testing::to_ddnnf;
 use coco_compiler::testing::{
     Distribution, FormulaArena, InputId, RandomVar, Scalar, VarId, Weight,
 };
-use coco_compiler::Tape;
-use coco_eval::batch::{evaluate_batch, InputTable};
+use coco_eval::batch::{evaluate_batch, InputTable, Plan};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 const N_CELLS: usize = 300 * 300;
@@ -33,7 +32,7 @@ fn distance(arena: &mut FormulaArena, name: &str, mu: u32, sigma: u32, bounds: &
     })
 }
 
-fn tape() -> Tape {
+fn tape() -> Plan {
     let mut arena = FormulaArena::new();
     let inf = f64::INFINITY;
     let over = arena.add_var(RandomVar::boolean_input("over", InputId(0)));
@@ -56,7 +55,7 @@ fn tape() -> Tape {
         circuit.n_nodes(),
         circuit.n_edges()
     );
-    Tape::new(&circuit)
+    Plan::new(&circuit)
 }
 
 fn inputs() -> Option<InputTable> {

@@ -15,8 +15,7 @@
 
 use coco_compiler::CompiledProgram;
 use coco_compiler::InputStat;
-use coco_compiler::Tape;
-use coco_eval::batch::{evaluate_batch, InputTable};
+use coco_eval::batch::{evaluate_batch, InputTable, Plan};
 use coco_eval::query::{self, QueryRequest};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -90,7 +89,7 @@ fn bench_graph(c: &mut Criterion) {
     c.bench_function("graph_20_17_compile", |b| {
         b.iter(|| compile(black_box(GRAPH), &[]))
     });
-    let tape = Tape::new(&compiled.circuit);
+    let tape = Plan::new(&compiled.circuit);
     let Ok(inputs) = InputTable::new(N_CELLS, Vec::new()) else {
         return;
     };
@@ -138,7 +137,7 @@ fn bench_testbed(c: &mut Criterion) {
     c.bench_function("testbed_compile", |b| {
         b.iter(|| compile(black_box(TESTBED), &queries))
     });
-    let tape = Tape::new(&compiled.circuit);
+    let tape = Plan::new(&compiled.circuit);
     let Some(inputs) = testbed_inputs(&compiled) else {
         return;
     };

@@ -1,16 +1,33 @@
 //! Batch evaluation of a compiled circuit over a grid of cells.
 //!
 //! The inputs are a structure-of-arrays [`InputTable`]: one column of `n_cells` numbers per circuit input
-//! (an over-probability, a distance mean, a distance sigma, ...). The cells are cut into chunks of
-//! `Tape::chunk_len` cells (sized so one chunk's scratch stays in cache), rayon evaluates the chunks in
-//! parallel with one reused scratch buffer per worker, and each chunk's results are written in place into
-//! its slice of the preallocated output column of each root. `eval_one` evaluates a single point through the same kernel, and since
-//! the kernel's per-cell arithmetic does not depend on the chunking, batch and single-point results are
-//! equal bit for bit. Results are clamped into `[0, 1]`; a NaN input (missing map data) gives NaN.
+//! (an over-probability, a distance mean, a distance sigma, ...). A circuit is planned once ([`Plan`],
+//! `batch/plan.rs`: constants folded, input leaves fused into the ops that read them, the normal interval
+//! leaves of one distribution sharing one vectorised `erfc` per threshold, `batch/erfc.rs`), then the cells
+//! are cut into chunks of [`CHUNK_LEN`] whose scratch stays in cache and the chunk kernel
+//! (`batch/kernel.rs`) runs over them. The chunks are split between the threads in contiguous blocks, one
+//! block per thread and a few more for balance, so that each thread streams through its own part of the
+//! columns. Every output column is preallocated and each chunk writes its slice in place.
+//!
+//! The per-cell arithmetic does not depend on the chunking or the thread count, so batch and single-point
+//! results ([`eval_one`]) are equal bit for bit, and both equal the scalar path (`Circuit::evaluate` with
+//! libm's `erfc`) to 1e-15. Results are clamped into `[0, 1]`; a NaN input (missing map data) gives NaN.
+//! [`evaluate_selection`] evaluates only part of a plan, reading the rest from kept slot columns: the
+//! incremental re-evaluation of `landscape::Landscape::update`.
 
+#[cfg(test)]
+mod differential_tests;
+mod erfc;
+mod kernel;
+mod plan;
+
+pub use erfc::erfc;
+pub use kernel::{Sink, CHUNK_LEN};
+pub use plan::{Change, Operand, Plan, Selection};
+
+use kernel::ChunkJob;
 use std::fmt;
 
-use coco_compiler::Tape;
 use rayon::prelude::*;
 
 /// The per-cell inputs: `columns[k][cell]` is input `k` of cell `cell`.
@@ -89,61 +106,119 @@ impl InputTable {
 }
 
 /// Every root's value in every cell: `result[root][cell]`.
-pub fn evaluate_batch(tape: &Tape, inputs: &InputTable) -> Result<Vec<Vec<f64>>, BatchError> {
-    check_inputs(tape, inputs.n_inputs())?;
-    let n_cells = inputs.n_cells;
-    let chunk_len = tape.chunk_len();
-    let n_chunks = n_cells.div_ceil(chunk_len);
-    let mut results: Vec<Vec<f64>> = (0..tape.n_roots()).map(|_| vec![0.0; n_cells]).collect();
-    // Chunk `i`'s output slices, one per root, so every worker writes its cells in place.
-    let mut targets: Vec<Vec<&mut [f64]>> = (0..n_chunks)
-        .map(|_| Vec::with_capacity(results.len()))
-        .collect();
-    for root_values in &mut results {
-        for (target, values) in targets.iter_mut().zip(root_values.chunks_mut(chunk_len)) {
-            target.push(values);
-        }
-    }
-    targets.into_par_iter().enumerate().for_each_init(
-        || (Vec::new(), Vec::new(), Vec::new()),
-        |(scratch, columns, out): &mut (Vec<f64>, Vec<&[f64]>, Vec<f64>), (chunk_idx, target)| {
-            let start = chunk_idx * chunk_len;
-            let end = (start + chunk_len).min(n_cells);
-            columns.clear();
-            columns.extend(
-                inputs
-                    .columns
-                    .iter()
-                    .map(|column| column.get(start..end).unwrap_or(&[])),
-            );
-            tape.evaluate_chunk(columns, end - start, scratch, out);
-            for (root_values, values) in target
-                .into_iter()
-                .zip(out.chunks_exact((end - start).max(1)))
-            {
-                root_values
-                    .iter_mut()
-                    .zip(values)
-                    .for_each(|(slot, value)| *slot = *value);
-            }
-        },
-    );
+pub fn evaluate_batch(plan: &Plan, inputs: &InputTable) -> Result<Vec<Vec<f64>>, BatchError> {
+    let columns: Vec<&[f64]> = inputs.columns.iter().map(Vec::as_slice).collect();
+    evaluate_roots(plan, &columns, inputs.n_cells)
+}
+
+/// [`evaluate_batch`] over borrowed columns (each at least `n_cells` long).
+pub fn evaluate_roots(
+    plan: &Plan,
+    columns: &[&[f64]],
+    n_cells: usize,
+) -> Result<Vec<Vec<f64>>, BatchError> {
+    let sinks: Vec<Sink> = (0..plan.n_roots()).map(Sink::Root).collect();
+    let mut results: Vec<Vec<f64>> = sinks.iter().map(|_| vec![0.0; n_cells]).collect();
+    let mut outputs: Vec<&mut [f64]> = results.iter_mut().map(Vec::as_mut_slice).collect();
+    evaluate_selection(
+        plan,
+        &plan.full(),
+        columns,
+        n_cells,
+        &[],
+        &sinks,
+        &mut outputs,
+    )?;
     Ok(results)
 }
 
 /// Every root's value at one point (`inputs[k]` = input `k`), through the batch kernel.
-pub fn eval_one(tape: &Tape, inputs: &[f64]) -> Result<Vec<f64>, BatchError> {
-    check_inputs(tape, inputs.len())?;
+pub fn eval_one(plan: &Plan, inputs: &[f64]) -> Result<Vec<f64>, BatchError> {
     let columns: Vec<&[f64]> = inputs.iter().map(std::slice::from_ref).collect();
-    let mut out = Vec::new();
-    tape.evaluate_chunk(&columns, 1, &mut Vec::new(), &mut out);
-    Ok(out)
+    Ok(evaluate_roots(plan, &columns, 1)?
+        .into_iter()
+        .map(|values| values.first().copied().unwrap_or(f64::NAN))
+        .collect())
 }
 
-fn check_inputs(tape: &Tape, given: usize) -> Result<(), BatchError> {
-    if given < tape.n_inputs() {
+/// Evaluates the `selection` of `plan` over `n_cells` cells: `columns` are the input columns, `restore`
+/// the kept columns of the slots the selection reads but does not compute, and `outputs[i]` (each
+/// `n_cells` long) receives `sinks[i]`.
+pub fn evaluate_selection(
+    plan: &Plan,
+    selection: &Selection,
+    columns: &[&[f64]],
+    n_cells: usize,
+    restore: &[(u32, &[f64])],
+    sinks: &[Sink],
+    outputs: &mut [&mut [f64]],
+) -> Result<(), BatchError> {
+    check_inputs(plan, columns.len())?;
+    if let Some((column, values)) = columns
+        .iter()
+        .enumerate()
+        .find(|(_, values)| values.len() < n_cells)
+    {
+        return Err(BatchError::ColumnLength {
+            column,
+            len: values.len(),
+            n_cells,
+        });
+    }
+    let n_chunks = n_cells.div_ceil(CHUNK_LEN);
+    // Chunk `i`'s slice of every output.
+    let mut targets: Vec<Vec<&mut [f64]>> = (0..n_chunks)
+        .map(|_| Vec::with_capacity(outputs.len()))
+        .collect();
+    for output in outputs.iter_mut() {
+        let output = match output.get_mut(..n_cells) {
+            Some(output) => output,
+            None => continue,
+        };
+        for (target, values) in targets.iter_mut().zip(output.chunks_mut(CHUNK_LEN)) {
+            target.push(values);
+        }
+    }
+    if targets.iter().any(|target| target.len() != sinks.len()) {
         return Err(BatchError::MissingInputs {
-            needed: tape.n_inputs(),
+            needed: sinks.len(),
+            given: outputs.len(),
+        });
+    }
+    let arch = pulp::Arch::new();
+    // Contiguous blocks of chunks: about four per thread, so each thread streams through its own cells.
+    let block = n_chunks
+        .div_ceil(4 * rayon::current_num_threads().max(1))
+        .max(1);
+    targets
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(block)
+        .for_each_init(
+            || (Vec::new(), Vec::new()),
+            |(scratch, chunk_columns): &mut (Vec<f64>, Vec<&[f64]>), (chunk_idx, outputs)| {
+                let start = chunk_idx * CHUNK_LEN;
+                arch.dispatch(ChunkJob {
+                    plan,
+                    selection,
+                    columns,
+                    restore,
+                    sinks,
+                    start,
+                    len: CHUNK_LEN.min(n_cells - start),
+                    scratch,
+                    chunk_columns,
+                    outputs,
+                });
+            },
+        );
+    Ok(())
+}
+
+fn check_inputs(plan: &Plan, given: usize) -> Result<(), BatchError> {
+    if given < plan.n_inputs() {
+        return Err(BatchError::MissingInputs {
+            needed: plan.n_inputs(),
             given,
         });
     }
@@ -157,7 +232,7 @@ mod tests {
     use coco_compiler::testing::{Distribution, FormulaArena, InputId, RandomVar, Scalar, Weight};
 
     /// `over & dist < 2` and `over | dist > 5` with per-cell over-probability, mean and sigma.
-    fn tape() -> Tape {
+    fn tape() -> Plan {
         let mut arena = FormulaArena::new();
         let over = arena.add_var(RandomVar::boolean_input("over", InputId(0)));
         let dist = Distribution::Normal {
@@ -182,7 +257,7 @@ mod tests {
         let far = arena.value(distance, 2);
         let near_over = arena.and([over_true, near]);
         let far_or_over = arena.or([over_true, far]);
-        Tape::new(&to_ddnnf(&arena, &[near_over, far_or_over]))
+        Plan::new(&to_ddnnf(&arena, &[near_over, far_or_over]))
     }
 
     fn table(n_cells: usize) -> Result<InputTable, BatchError> {

@@ -12,11 +12,9 @@
 //! distance mean, a floored distance sigma), evaluates the circuit in batch over all cells, and divides by
 //! the evidence per cell.
 
-use crate::batch::{self, InputTable};
+use crate::batch;
 use crate::starmap::{RelationKey, StarMap};
 use coco_compiler::sort_diagnostics;
-use coco_compiler::InputStat;
-use coco_compiler::Tape;
 use coco_compiler::{Checked, FrontConfig};
 use coco_compiler::{CompileConfig, CompiledProgram};
 use coco_grammar::ast::{self, TermKind};
@@ -280,35 +278,36 @@ pub fn evaluate(
     star_map: &StarMap,
     min_sigma: f64,
 ) -> Result<Vec<f64>, String> {
-    let n_cells = star_map.grid.n_cells();
-    let mut columns = Vec::with_capacity(prepared.compiled.inputs.len());
-    for input in &prepared.compiled.inputs {
-        let key = RelationKey {
-            relation: input.relation,
-            tag: input.args.get(1).cloned().unwrap_or_default(),
-        };
-        let layer = star_map.layer(&key).ok_or_else(|| {
-            format!("the StaR Map has no layer for `{key}`; build it for this program")
-        })?;
-        columns.push(match input.stat {
-            InputStat::Probability | InputStat::Mean => layer.mean.clone(),
-            InputStat::Sigma => layer.sigma(min_sigma),
-        });
-    }
-    let table = InputTable::new(n_cells, columns).map_err(|error| error.to_string())?;
-    let tape = Tape::new(&prepared.compiled.circuit);
-    let roots = batch::evaluate_batch(&tape, &table).map_err(|error| error.to_string())?;
-    let mut root_values = vec![0.0; roots.len()];
-    let mut values = Vec::with_capacity(n_cells);
-    for cell in 0..n_cells {
-        for (value, root) in root_values.iter_mut().zip(&roots) {
-            *value = root.get(cell).copied().unwrap_or(f64::NAN);
-        }
-        let probability = prepared.compiled.probabilities(&root_values);
-        values.push(probability.first().copied().unwrap_or(f64::NAN));
-    }
+    let columns = incremental::input_columns(prepared, star_map, min_sigma)?;
+    let plan = batch::Plan::new(&prepared.compiled.circuit);
+    evaluate_columns(prepared, &plan, &columns, star_map.grid.n_cells())
+}
+
+/// [`evaluate`] from the input columns and a plan made once: the batch kernel with the query's
+/// probability (evidence divided out) written straight into the result.
+pub fn evaluate_columns(
+    prepared: &Prepared,
+    plan: &batch::Plan,
+    columns: &[Vec<f64>],
+    n_cells: usize,
+) -> Result<Vec<f64>, String> {
+    let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+    let mut values = vec![0.0; n_cells];
+    batch::evaluate_selection(
+        plan,
+        &plan.full(),
+        &columns,
+        n_cells,
+        &[],
+        &[incremental::probability_sink(prepared)],
+        &mut [values.as_mut_slice()],
+    )
+    .map_err(|error| error.to_string())?;
     Ok(values)
 }
+
+mod incremental;
+pub use incremental::{input_columns, Landscape, UpdateReport, UpdateValues};
 
 #[cfg(test)]
 mod tests;

@@ -8,7 +8,6 @@
 
 use crate::batch;
 use coco_compiler::sort_diagnostics;
-use coco_compiler::Tape;
 use coco_compiler::{Checked, FrontConfig};
 use coco_compiler::{CompileConfig, CompiledProgram};
 use coco_grammar::diagnostic::has_errors;
@@ -110,7 +109,7 @@ pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>
         .with_help("evaluate it over a map with `coco eval FILE --map MAP`, or define the relation in the program");
         return Err(Box::new(diagnostic));
     }
-    let tape = Tape::new(&compiled.circuit);
+    let tape = batch::Plan::new(&compiled.circuit);
     let internal = |error: batch::BatchError| {
         let message = format!("internal error: {error}, please report");
         Box::new(Diagnostic::new(Code::Internal, Span::default(), message))

@@ -1,0 +1,20 @@
+import mpmath as mp
+mp.mp.dps = 50
+A_MAX = mp.mpf(28); K = mp.mpf(4); N = 26
+def f(a): return (a+1)*mp.erfc(a)*mp.exp(a*a)
+t0 = (0-K)/(0+K); t1 = (A_MAX-K)/(A_MAX+K)
+def g(u):
+    t = (t1-t0)/2*u + (t1+t0)/2
+    a = K*(1+t)/(1-t)
+    return f(a)
+M = 80
+nodes = [mp.cos(mp.pi*(k+mp.mpf(1)/2)/M) for k in range(M)]
+vals = [g(u) for u in nodes]
+c = []
+for j in range(N):
+    s = mp.fsum(vals[k]*mp.cos(mp.pi*j*(k+mp.mpf(1)/2)/M) for k in range(M))
+    c.append(2*s/M)
+c[0] /= 2
+print("t0", t0, "t1", t1)
+print("mid", mp.nstr((t1+t0)/2, 20), "half", mp.nstr((t1-t0)/2,20))
+for x in c: print("    %s," % repr(float(x)))
