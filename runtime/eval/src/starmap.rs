@@ -14,6 +14,7 @@
 //! count. A StaR Map can be written to bytes and read back ([`file`]) so repeated evaluations skip the
 //! sampling.
 
+mod buckets;
 pub mod file;
 mod raster;
 mod sample;

@@ -9,16 +9,16 @@
 //!
 //! `distance`: 0 inside a polygon of the tag, else the Euclidean distance from the cell centre to the
 //! nearest primitive of the tag (polygon edges, line segments, points). A tag with few primitives is
-//! searched by brute force; above [`INDEX_THRESHOLD`] an R-tree (rstar) over the primitives answers the
-//! nearest-neighbour query. `depth`: the depth property of the polygon under the cell centre (the largest
+//! searched by brute force; from [`INDEX_THRESHOLD`] on, a bucket grid over the primitives
+//! (`buckets.rs`) answers the nearest-neighbour query. `depth`: the depth property of the polygon under the cell centre (the largest
 //! where polygons overlap), 0 outside.
 
+use super::buckets::BucketGrid;
 use super::sample::SampledFeature;
 use crate::grid::Grid;
 use crate::map::Part;
-use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
-/// From this many primitives on, the nearest primitive is found through an R-tree.
+/// From this many primitives on, the nearest primitive is found through a bucket grid.
 pub const INDEX_THRESHOLD: usize = 64;
 
 /// A piece whose distance to a point is measured: a segment or a point.
@@ -47,23 +47,6 @@ impl Primitive {
     }
 }
 
-impl RTreeObject for Primitive {
-    type Envelope = AABB<[f64; 2]>;
-
-    fn envelope(&self) -> Self::Envelope {
-        match *self {
-            Primitive::Point(p) => AABB::from_point(p),
-            Primitive::Segment(a, b) => AABB::from_corners(a, b),
-        }
-    }
-}
-
-impl PointDistance for Primitive {
-    fn distance_2(&self, point: &[f64; 2]) -> f64 {
-        Primitive::distance_2(self, *point)
-    }
-}
-
 /// One polygon of a sampled copy, with its y extent for skipping rows and its depth property.
 #[derive(Clone, Debug)]
 struct Polygon {
@@ -78,7 +61,7 @@ struct Polygon {
 pub struct TagGeometry {
     polygons: Vec<Polygon>,
     primitives: Vec<Primitive>,
-    index: Option<RTree<Primitive>>,
+    index: Option<BucketGrid>,
     segments: Segments,
 }
 
@@ -175,8 +158,7 @@ impl TagGeometry {
                 }
             }
         }
-        let index =
-            (primitives.len() >= INDEX_THRESHOLD).then(|| RTree::bulk_load(primitives.clone()));
+        let index = (primitives.len() >= INDEX_THRESHOLD).then(|| BucketGrid::new(&primitives));
         let segments = if index.is_none() {
             Segments::new(&primitives)
         } else {
@@ -250,8 +232,8 @@ impl TagGeometry {
         let width = grid.cell_width();
         let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
         // The nearest primitive of the previous cell bounds the distance of the next one from above
-        // (neighbouring centres are close), so the R-tree is only asked for the few primitives within it.
-        let mut previous: Option<Primitive> = None;
+        // (neighbouring centres are close), so the bucket search stops after the first rings.
+        let mut previous: Option<usize> = None;
         let ry: Vec<f64> = self.segments.ay.iter().map(|ay| y - ay).collect();
         for (ix, (value, &is_inside)) in out.iter_mut().zip(inside).enumerate() {
             if is_inside {
@@ -261,27 +243,12 @@ impl TagGeometry {
             let point = [grid.x_min + (ix as f64 + 0.5) * width, y];
             let distance_2 = match &self.index {
                 Some(index) => {
-                    let nearest = match previous {
-                        Some(candidate) => {
-                            let bound = candidate.distance_2(point);
-                            index
-                                .locate_within_distance(point, bound)
-                                .map(|primitive| (primitive.distance_2(point), *primitive))
-                                .fold((bound, candidate), |best, next| {
-                                    if next.0 < best.0 {
-                                        next
-                                    } else {
-                                        best
-                                    }
-                                })
-                        }
-                        None => match index.nearest_neighbor_with_distance_2(point) {
-                            Some((primitive, d2)) => (d2, *primitive),
-                            None => (f64::INFINITY, Primitive::Point(point)),
-                        },
-                    };
-                    previous = Some(nearest.1);
-                    nearest.0
+                    let bound = previous
+                        .and_then(|idx| Some((self.primitives.get(idx)?.distance_2(point), idx)))
+                        .unwrap_or((f64::INFINITY, usize::MAX));
+                    let (distance_2, nearest) = index.nearest_2(&self.primitives, point, bound);
+                    previous = (nearest != usize::MAX).then_some(nearest);
+                    distance_2
                 }
                 None => self.segments.nearest_2(point[0], &ry),
             };
@@ -360,7 +327,7 @@ mod tests {
         geometry.distance_row(&grid, 0, &inside, &mut distance);
         assert!((distance[0] - 0.5_f64.sqrt()).abs() < 1e-12);
         assert_eq!(distance[5], 4.5);
-        // Many small squares: the R-tree answers, and must agree with the brute-force minimum.
+        // Many small squares: the bucket grid answers, and must agree with the brute-force minimum.
         let squares: Vec<SampledFeature> = (0..30)
             .map(|k| {
                 let (x, y) = ((k % 6) as f64 * 1.7 + 0.1, (k / 6) as f64 * 1.9 + 0.2);
