@@ -14,6 +14,8 @@ driver, the one behind the ``coco`` command, so every number equals the CLI's:
 - ``Program(program)`` compiles once; ``.landscape(map, grid, bbox, samples, seed, set, evidence)``
   gives ``P(query | x)`` over a grid, row 0 in the south (``numpy.flipud`` for a north-up image);
 - ``StarMap.sample/load/save`` keep a sampled map for repeated evaluations;
+- ``Landscape(program, star_map)`` keeps a landscape whose ``update(input, values)`` re-evaluates only
+  what depends on the changed perception value or map layer;
 - ``tile_rows`` and ``landscape(..., tile=(i, n))`` cut a grid into row bands that equal the whole
   landscape bit for bit when stacked (``numpy.vstack``), for Dask or any other fan-out;
   ``write_landscape`` writes an array as .npy, GeoTIFF, .csv or .png.
@@ -27,6 +29,7 @@ from ._native import (
     MAX_CELLS,
     CocoError,
     Diagnostic,
+    Landscape,
     Program,
     StarMap,
     check,
@@ -42,6 +45,7 @@ __all__ = [
     "CocoError",
     "Diagnostic",
     "Program",
+    "Landscape",
     "StarMap",
     "check",
     "map_bbox",

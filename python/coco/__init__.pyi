@@ -110,6 +110,25 @@ class Program:
     def answer(self, queries: Strings = None, evidence: Evidence = None) -> dict[str, float]:
         """``coco.query`` on this program."""
 
+class Landscape:
+    """A landscape kept with its program and StaR Map for incremental updates."""
+
+    def __init__(
+        self, program: "Program", star_map: "StarMap", min_sigma: float = DEFAULT_MIN_SIGMA
+    ) -> None: ...
+    @property
+    def values(self) -> npt.NDArray[np.float64]:
+        """P(query | x) per cell, shape ``(n_y, n_x)``, row 0 south."""
+    def update(
+        self,
+        input: str,
+        values: Union[
+            str, float, Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]
+        ],
+    ) -> dict[str, Union[bool, int, float]]:
+        """New values for ``input`` (``"velocity(z)", "normal(0.5, 0.1)"``; a probability; or
+        ``"over(x, red)", (mean, variance)``), re-evaluating only what depends on it."""
+
 class StarMap:
     """Per-cell statistics of the map relations over sampled copies of an uncertain map."""
 

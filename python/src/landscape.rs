@@ -358,3 +358,88 @@ pub fn map_bbox(
     let [x_min, y_min, x_max, y_max] = bbox.map_err(|failure| failure.into_py_err(py))?;
     Ok((x_min, y_min, x_max, y_max))
 }
+
+/// `coco.Landscape(program, star_map, min_sigma=...)`: a landscape kept with its compiled program and
+/// StaR Map, so that `update(input, values)` re-evaluates only what depends on the changed input
+/// (`coco_eval::landscape::Landscape`). `values` is a distribution text for a perception atom
+/// (`update("velocity(z)", "normal(0.5, 0.1)")`), a probability for a probabilistic fact, or a
+/// `(mean, variance)` pair of `(n_y, n_x)` arrays for a map relation (`update("over(x, red)", (m, v))`).
+/// `update` returns a dict: `incremental`, `recomputed_ops`, `total_ops`, `compile_seconds`,
+/// `evaluate_seconds`.
+#[pyclass(module = "coco")]
+pub struct Landscape {
+    inner: landscape::Landscape,
+}
+
+#[pymethods]
+impl Landscape {
+    #[new]
+    #[pyo3(signature = (program, star_map, min_sigma = coco_eval::starmap::DEFAULT_MIN_SIGMA))]
+    fn new(
+        py: Python<'_>,
+        program: &Bound<'_, crate::program::Program>,
+        star_map: &Bound<'_, crate::star_map::StarMap>,
+        min_sigma: f64,
+    ) -> PyResult<Landscape> {
+        if !(min_sigma.is_finite() && min_sigma > 0.0) {
+            return Err(
+                Failure::Argument("min_sigma must be a positive number".into()).into_py_err(py),
+            );
+        }
+        let text = program.get().program_text();
+        let sources = coco_grammar::SourceMap::single(&text.name, &text.text);
+        let star_map = star_map.get().star_map.clone();
+        py.detach(|| landscape::Landscape::new(sources, star_map, min_sigma))
+            .map(|inner| Landscape { inner })
+            .map_err(|message| Failure::Input(message).into_py_err(py))
+    }
+
+    /// `P(query | evidence)` per cell as an `(n_y, n_x)` array.
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        to_array(
+            py,
+            self.inner.values().to_vec(),
+            &self.inner.star_map().grid,
+        )
+    }
+
+    /// Gives `input` new values and re-evaluates what depends on it.
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        input: &str,
+        values: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        use pyo3::types::PyDictMethods;
+        let values = if let Ok(text) = values.extract::<String>() {
+            landscape::UpdateValues::Distribution(text)
+        } else if let Ok(p) = values.extract::<f64>() {
+            landscape::UpdateValues::Probability(p)
+        } else if let Ok((mean, variance)) =
+            values.extract::<(PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>)>()
+        {
+            let flat =
+                |array: PyReadonlyArray2<'py, f64>| array.as_array().iter().copied().collect();
+            landscape::UpdateValues::Layer {
+                mean: flat(mean),
+                variance: flat(variance),
+            }
+        } else {
+            return Err(pyo3::exceptions::PyTypeError::new_err(
+                "values is a distribution (str), a probability (float) or a (mean, variance) pair of arrays",
+            ));
+        };
+        let inner = &mut self.inner;
+        let report = py
+            .detach(|| inner.update(input, values))
+            .map_err(|message| Failure::Input(message).into_py_err(py))?;
+        let dict = pyo3::types::PyDict::new(py);
+        dict.set_item("incremental", report.incremental)?;
+        dict.set_item("recomputed_ops", report.recomputed_ops)?;
+        dict.set_item("total_ops", report.total_ops)?;
+        dict.set_item("compile_seconds", report.compile_time.as_secs_f64())?;
+        dict.set_item("evaluate_seconds", report.evaluate_time.as_secs_f64())?;
+        Ok(dict)
+    }
+}

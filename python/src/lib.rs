@@ -26,6 +26,7 @@ fn coco_native(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<diagnostics::Diagnostic>()?;
     module.add_class::<program::Program>()?;
     module.add_class::<star_map::StarMap>()?;
+    module.add_class::<landscape::Landscape>()?;
     module.add_function(wrap_pyfunction!(program::check, module)?)?;
     module.add_function(wrap_pyfunction!(program::query, module)?)?;
     module.add_function(wrap_pyfunction!(landscape::tile_rows, module)?)?;

@@ -16,7 +16,7 @@
 //! `cargo bench -p coco-eval --bench compare -- scale N K` prints one line for an N x N grid and K features
 //! (`compare.sh` runs it under GNU time for the peak memory): StaR Map and landscape seconds.
 
-use coco_compiler::{CompiledProgram, Tape};
+use coco_compiler::{CompiledProgram, InputStat, Tape};
 use coco_eval::batch::Plan;
 use coco_eval::grid::Grid;
 use coco_eval::landscape::{self, Landscape, Prepared, UpdateValues};
@@ -138,6 +138,22 @@ fn previous_kernel(compiled: &CompiledProgram, tape: &Tape, columns: &[Vec<f64>]
         .collect()
 }
 
+/// The input columns as little-endian f64 files named after their relation, for the peers' scripts.
+fn export(prepared: &Prepared, columns: &[Vec<f64>], directory: &Path) {
+    for (spec, column) in prepared.compiled.inputs.iter().zip(columns) {
+        let tag = spec.args.get(1).cloned().unwrap_or_default();
+        let name = match spec.stat {
+            InputStat::Probability => format!("{}_{tag}", spec.relation.name()),
+            InputStat::Mean => format!("{}_{tag}_mean", spec.relation.name()),
+            InputStat::Sigma => format!("{}_{tag}_sigma", spec.relation.name()),
+        };
+        let bytes: Vec<u8> = column.iter().flat_map(|v| v.to_le_bytes()).collect();
+        if let Err(error) = std::fs::write(directory.join(format!("{name}.f64")), bytes) {
+            fail(format!("writing {name}: {error}"));
+        }
+    }
+}
+
 fn line(measure: &str, coco: f64, baseline: f64, baseline_name: &str) {
     println!("{measure}\t{coco:.6}\t{baseline:.6}\t{baseline_name}");
 }
@@ -148,6 +164,9 @@ fn circuits(text: &str) {
     let star_map = testbed_star_map(&prepared, 300);
     let columns = landscape::input_columns(&prepared, &star_map, starmap::DEFAULT_MIN_SIGMA)
         .unwrap_or_else(|e| fail(e));
+    if let Ok(directory) = std::env::var("COCO_COMPARE_EXPORT") {
+        export(&prepared, &columns, Path::new(&directory));
+    }
     let plan = Plan::new(&prepared.compiled.circuit);
     let tape = Tape::new(&prepared.compiled.circuit);
     let big = tiled(&columns, 300, 4);
@@ -323,6 +342,28 @@ fn star_maps(text: &str) {
     }
 }
 
+/// The discrete testbed at one cell as a plain ProbLog program (the text `compare.sh` gives ProbLog):
+/// compiling it and evaluating the cell, as `coco query` does.
+fn point() {
+    let text = "0.2::over_red. 0.1::over_green. 0.05::over_yellow. 0.9999997133484281::slow.
+rule_1 :- \\+ over_red. rule_2 :- \\+ over_yellow. rule_3 :- \\+ over_green. rule_3 :- slow.
+constitution :- rule_1, rule_2, rule_3. query(constitution).";
+    let sources = SourceMap::single("point.pl", text);
+    let mut answer = f64::NAN;
+    let seconds = median(21, || {
+        if let (Some(compiled), _) =
+            coco_eval::query::compile(&sources, &coco_eval::query::QueryRequest::default())
+        {
+            let plan = Plan::new(&compiled.circuit);
+            if let Ok(roots) = coco_eval::batch::eval_one(&plan, &[]) {
+                answer = compiled.probabilities(&roots)[0];
+            }
+        }
+    });
+    eprintln!("point_discrete: P(constitution) = {answer:.12}");
+    line("point_discrete", seconds, f64::NAN, "-");
+}
+
 fn scale(text: &str, n: usize, n_features: usize) {
     let prepared = prepare(&SourceMap::single("testbed.coco", text));
     let started = Instant::now();
@@ -358,9 +399,11 @@ fn main() {
         ["circuits"] => circuits(&text),
         ["updates"] => updates(&text),
         ["starmaps"] => star_maps(&text),
+        ["point"] => point(),
         [] | ["table"] => {
             circuits(&text);
             updates(&text);
+            point();
             star_maps(&text);
         }
         _ => {

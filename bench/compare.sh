@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# CoCo beside its peers on the same inputs, and how it scales: prints `measure | CoCo | peer | ratio`.
+#
+# 1. `cargo bench -p coco-eval --bench compare -- table` (runtime/eval/benches/compare.rs) measures the
+#    testbed circuit over 90,000 and 1,440,000 cells, the discrete variant, the incremental
+#    `Landscape::update` of velocity(z) and StaR Maps of 25..2,500 features, each beside its baseline
+#    measured in the same process (the previous kernel, a full re-evaluation, one thread), and writes the
+#    testbed StaR Map's columns for the peers.
+# 2. Resin (pyresin), when importable by $RESIN_PYTHON (default /tmp/resinvenv/bin/python; make it with
+#    `python3 -m venv /tmp/resinvenv && /tmp/resinvenv/bin/pip install pyresin numpy`), runs the same
+#    constitution on those columns (bench/resin_testbed.py): `full_update`, the discrete variant, and its
+#    reactive `update()` after a new velocity distribution.
+# 3. ProbLog 2 ($PROBLOG_PYTHON, default /tmp/plvenv/bin/python with problog and pysdd) answers the
+#    discrete testbed at one cell; CoCo's figure for it is compiling plus evaluating that cell.
+# 4. ProMis ($PROMIS_PYTHON, default /tmp/promisvenv/bin/python) is only reported as found or not: its
+#    landscapes take minutes at 300 x 300 (see BRIEF.md), so it is not run here.
+# 5. The scaling table: grids 150..1200 (250 features) and 25..2,500 features (300 x 300), StaR Map and
+#    landscape seconds and peak memory (GNU time), one fresh process per row.
+#
+# Every time is a median. The machine line (CPU, cores, load) is printed first: on a shared machine the
+# load average says how far to trust the thread scaling. bench/README.md keeps the last table.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_INCREMENTAL=0
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//' || echo unknown)
+echo "machine: $(uname -sr), $cpu, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+
+cargo bench -q -p coco-eval --bench compare --no-run >/dev/null 2>&1 || cargo bench -p coco-eval --bench compare --no-run
+COCO_COMPARE_EXPORT="$work" cargo bench -q -p coco-eval --bench compare -- table >"$work/coco.tsv" 2>"$work/coco.err" || {
+    cat "$work/coco.err" >&2
+    exit 1
+}
+
+resin_python=${RESIN_PYTHON:-/tmp/resinvenv/bin/python}
+: >"$work/resin.tsv"
+if [ -x "$resin_python" ] && "$resin_python" -c 'import resin, numpy' 2>/dev/null; then
+    "$resin_python" bench/resin_testbed.py "$work" >"$work/resin.tsv"
+    resin_note="Resin $("$resin_python" -c 'import importlib.metadata as m; print(m.version("pyresin"))')"
+else
+    resin_note="Resin: not installed (no 'import resin' in $resin_python), its rows are empty"
+fi
+
+problog_python=${PROBLOG_PYTHON:-/tmp/plvenv/bin/python}
+: >"$work/problog.tsv"
+if [ -x "$problog_python" ] && "$problog_python" -c 'import problog' 2>/dev/null; then
+    "$problog_python" - >"$work/problog.tsv" <<'EOF'
+import time
+from problog.program import PrologString
+from problog import get_evaluatable
+# The discrete testbed at one cell: P(over red) = 0.2, P(over green) = 0.1, P(over yellow) = 0.05 and
+# P(velocity < 0.8) = Phi(5) as a fact (ProbLog has no normal distributions).
+text = """0.2::over_red. 0.1::over_green. 0.05::over_yellow. 0.9999997133484281::slow.
+rule_1 :- \\+ over_red. rule_2 :- \\+ over_yellow. rule_3 :- \\+ over_green. rule_3 :- slow.
+constitution :- rule_1, rule_2, rule_3. query(constitution)."""
+times = []
+for _ in range(7):
+    start = time.perf_counter()
+    result = get_evaluatable().create_from(PrologString(text)).evaluate()
+    times.append(time.perf_counter() - start)
+times.sort()
+print(f"point_discrete\t{times[len(times) // 2]:.6f}\t{list(result.values())[0]:.12f}")
+EOF
+    problog_note="ProbLog $("$problog_python" -c 'import importlib.metadata as m; print(m.version("problog"))')"
+else
+    problog_note="ProbLog: not installed (no 'import problog' in $problog_python)"
+fi
+
+promis_python=${PROMIS_PYTHON:-/tmp/promisvenv/bin/python}
+if [ -x "$promis_python" ] && "$promis_python" -c 'import promis' 2>/dev/null; then
+    promis_note="ProMis: installed, not run (minutes per 300 x 300 landscape)"
+else
+    promis_note="ProMis: not installed"
+fi
+
+echo "peers: $resin_note; $problog_note; $promis_note"
+echo
+peer() { awk -F'\t' -v m="$1" '$1 == m { print $2 }' "$2"; }
+row() { # measure coco_seconds peer_seconds peer_name
+    awk -v m="$1" -v c="$2" -v p="$3" -v n="$4" 'BEGIN {
+        if (p == "" || p == "nan" || p == "NaN") { printf "| %-26s | %10.3f ms | %-34s | %8s |\n", m, c * 1000, n ": -", "-"; exit }
+        printf "| %-26s | %10.3f ms | %-34s | %7.2fx |\n", m, c * 1000, sprintf("%s %.3f ms", n, p * 1000), p / c }'
+}
+echo "| measure                    |          CoCo | peer                               |    ratio |"
+echo "|----------------------------|---------------|------------------------------------|----------|"
+while IFS=$'\t' read -r measure coco baseline baseline_name; do
+    row "$measure" "$coco" "$baseline" "$baseline_name"
+    base=${measure%_[12]t}
+    case "$measure" in
+        circuit_90k_2t | circuit_1440k_2t | discrete_1440k_2t) row "$measure" "$coco" "$(peer "$base" "$work/resin.tsv")" "Resin full_update" ;;
+        update_velocity_90k_2t) row "$measure" "$coco" "$(peer update_velocity_90k "$work/resin.tsv")" "Resin update()" ;;
+        point_discrete) row "$measure" "$coco" "$(peer point_discrete "$work/problog.tsv")" "ProbLog 2" ;;
+    esac
+done <"$work/coco.tsv"
+
+echo
+echo "Scaling (one process per row; StaR Map of the three testbed relations, 25 samples):"
+echo
+echo "| grid      | features | StaR Map  | landscape  | peak memory |"
+echo "|-----------|----------|-----------|------------|-------------|"
+bench_binary=$(ls -t "${CARGO_TARGET_DIR:-target}"/release/deps/compare-* 2>/dev/null | grep -v '\.d$' | head -1)
+for spec in "150 250" "300 250" "600 250" "1200 250" "300 25" "300 2500"; do
+    set -- $spec
+    /usr/bin/time -f '%M' -o "$work/mem" "$bench_binary" scale "$1" "$2" >"$work/scale" 2>/dev/null
+    awk -F'\t' -v mem="$(cat "$work/mem")" '{ printf "| %4s x %-4s | %8s | %7.3f s | %8.2f ms | %8.0f MB |\n", $2, $2, $3, $4, $5 * 1000, mem / 1024 }' "$work/scale"
+done
