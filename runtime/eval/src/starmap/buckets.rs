@@ -1,13 +1,15 @@
 //! A uniform bucket grid over the primitives of one tag, for nearest-primitive distance queries.
 //!
-//! The primitives' bounding box is cut into square buckets about two primitives' spacing wide
-//! (`side = 2 sqrt(area / n)`, at most 1024 buckets a side); every primitive is listed in each bucket its
+//! The primitives' bounding box is cut into square buckets about one primitive's spacing wide
+//! (`side = sqrt(area / n)`, at most 1024 buckets a side); every primitive is listed in each bucket its
 //! bounding box touches. A query at `p` starts from the bucket of `p` (the nearest bucket when `p` lies
 //! outside the box) and visits rings of buckets at Chebyshev distance `r = 0, 1, 2, ...`, keeping the
 //! smallest squared distance; it stops once `(r - 1) * side` (a lower bound on the distance from `p` to
 //! any bucket of ring `r`: true inside the box, and outside it too since the projection onto a convex
-//! box only brings points closer) is at least the best distance found, or the rings cover the grid. An
-//! upper bound known in advance (the previous cell's nearest primitive) prunes from the first ring on.
+//! box only brings points closer) is at least the best distance found, or the rings cover the grid;
+//! within a ring, a bucket whose box is farther than the best distance is skipped. An upper bound known
+//! in advance (the previous cell's nearest primitive) prunes from the first ring on, so a typical query
+//! reads the few buckets that the disc around the previous answer touches.
 //!
 //! The answer is the minimum of `Primitive::distance_2` over all primitives, the same number an exhaustive
 //! search (or the R-tree this replaces) gives; only the order of the work differs. Compared with walking
@@ -56,11 +58,12 @@ impl BucketGrid {
         let (width, height) = ((x1 - x0).max(0.0), (y1 - y0).max(0.0));
         let n = primitives.len().max(1) as f64;
         let extent = width.max(height);
-        let mut side = 2.0 * (width.max(extent * 1e-3) * height.max(extent * 1e-3) / n).sqrt();
+        let mut side = (width.max(extent * 1e-3) * height.max(extent * 1e-3) / n).sqrt();
         if !(side.is_finite() && side > 0.0) {
             side = 1.0;
         }
-        side = side.max(extent / MAX_SIDE as f64);
+        // At most MAX_SIDE buckets a side, every point of the box inside its nominal bucket.
+        side = side.max(extent / (MAX_SIDE - 1) as f64);
         let n_x = ((width / side).floor() as usize + 1).min(MAX_SIDE);
         let n_y = ((height / side).floor() as usize + 1).min(MAX_SIDE);
         let bucket_range = |lo: f64, hi: f64, origin: f64, count: usize| {
@@ -141,6 +144,18 @@ impl BucketGrid {
                     .flatten()
                 };
                 for ix in xs {
+                    // Skip a bucket whose box is no closer than the best distance so far.
+                    let box_x = self.x0 + ix as f64 * self.side;
+                    let box_y = self.y0 + iy as f64 * self.side;
+                    let dx = (box_x - point[0])
+                        .max(point[0] - (box_x + self.side))
+                        .max(0.0);
+                    let dy = (box_y - point[1])
+                        .max(point[1] - (box_y + self.side))
+                        .max(0.0);
+                    if dx * dx + dy * dy > best {
+                        continue;
+                    }
                     let bucket = iy * self.n_x + ix;
                     let (Some(start), Some(end)) =
                         (self.starts.get(bucket), self.starts.get(bucket + 1))
@@ -183,15 +198,18 @@ mod tests {
     #[test]
     fn nearest_equals_the_exhaustive_minimum_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        for round in 0..30 {
+        for round in 0..32 {
             let n = [1, 2, 70, 500, 3000][round % 5];
             let spread = [0.0, 1.0, 10.0][round % 3];
+            // The last two rounds: a long thin strip, which hits the limit of buckets a side.
+            let (n, x_spread, y_spread) = if round >= 30 {
+                (3000, 3000.0, 0.01)
+            } else {
+                (n, spread, spread * 0.3)
+            };
             let primitives: Vec<Primitive> = (0..n)
                 .map(|_| {
-                    let a = [
-                        rng.gen_range(0.0..=spread),
-                        rng.gen_range(0.0..=spread * 0.3),
-                    ];
+                    let a = [rng.gen_range(0.0..=x_spread), rng.gen_range(0.0..=y_spread)];
                     if rng.gen_bool(0.2) {
                         Primitive::Point(a)
                     } else {
@@ -207,7 +225,10 @@ mod tests {
             let mut previous = (f64::INFINITY, usize::MAX);
             for _ in 0..300 {
                 // Points inside and far outside the primitives' box.
-                let point = [rng.gen_range(-5.0..15.0), rng.gen_range(-5.0..8.0)];
+                let point = [
+                    rng.gen_range(-5.0..15.0 + x_spread),
+                    rng.gen_range(-5.0..8.0),
+                ];
                 let expected = brute_force(&primitives, point);
                 let bound = primitives
                     .get(previous.1)
