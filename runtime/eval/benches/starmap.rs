@@ -7,7 +7,7 @@
 //!   build the StaR Map, evaluate the circuit in every cell, write a `.npy` (target < 1.5 s).
 //! - `cells/NxN`: the testbed StaR Map at 150^2, 300^2, 600^2 cells (1x, 4x, 16x).
 //! - `features/K`: synthetic maps of K = 25, 250, 2500 small squares (a third each red, green, yellow),
-//!   300 x 300 cells, 25 samples; from 64 primitives on, distances go through the R-tree.
+//!   300 x 300 cells, 25 samples; from 64 primitives on, distances go through the bucket grid.
 
 use coco_eval::grid::Grid;
 use coco_eval::landscape::{self, Prepared};
