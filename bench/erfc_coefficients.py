@@ -1,3 +1,10 @@
+"""The Chebyshev coefficients of runtime/eval/src/batch/erfc.rs, computed with mpmath at 50 digits.
+
+f(a) = (a + 1) exp(a^2) erfc(a) on [0, 28], in t = (a - 4) / (a + 4) rescaled from [-1, 0.75] to
+u in [-1, 1] (u = (9a - 28) / (7a + 28)); the coefficients are the discrete Chebyshev transform at 80
+Chebyshev nodes, 26 kept (the last ones are below 1e-18). Prints the interval and the coefficients as
+f64 literals. Run: python3 bench/erfc_coefficients.py (needs mpmath).
+"""
 import mpmath as mp
 mp.mp.dps = 50
 A_MAX = mp.mpf(28); K = mp.mpf(4); N = 26

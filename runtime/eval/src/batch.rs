@@ -48,6 +48,8 @@ pub enum BatchError {
     },
     /// The circuit reads more input columns than were given.
     MissingInputs { needed: usize, given: usize },
+    /// A selection was asked for a different number of outputs (each `n_cells` long) than sinks.
+    Outputs { sinks: usize, outputs: usize },
 }
 
 impl fmt::Display for BatchError {
@@ -67,6 +69,12 @@ impl fmt::Display for BatchError {
                 write!(
                     f,
                     "the circuit reads {needed} input columns but {given} were given"
+                )
+            }
+            BatchError::Outputs { sinks, outputs } => {
+                write!(
+                    f,
+                    "{sinks} outputs were asked for but {outputs} full-length columns were given"
                 )
             }
         }
@@ -165,6 +173,7 @@ pub fn evaluate_selection(
             n_cells,
         });
     }
+    let n_outputs = outputs.len();
     let n_chunks = n_cells.div_ceil(CHUNK_LEN);
     // Chunk `i`'s slice of every output.
     let mut targets: Vec<Vec<&mut [f64]>> = (0..n_chunks)
@@ -179,10 +188,10 @@ pub fn evaluate_selection(
             target.push(values);
         }
     }
-    if targets.iter().any(|target| target.len() != sinks.len()) {
-        return Err(BatchError::MissingInputs {
-            needed: sinks.len(),
-            given: outputs.len(),
+    if n_outputs != sinks.len() || targets.iter().any(|target| target.len() != sinks.len()) {
+        return Err(BatchError::Outputs {
+            sinks: sinks.len(),
+            outputs: n_outputs,
         });
     }
     let arch = pulp::Arch::new();
@@ -320,6 +329,24 @@ mod tests {
         assert!(eval_one(&tape, &[f64::NAN, 2.0, 1.0])?
             .iter()
             .all(|value| value.is_nan()));
+        // An output too short for the cells is refused, not written past its end.
+        let column = [0.5, 0.5];
+        let mut short = [0.0];
+        assert_eq!(
+            evaluate_selection(
+                &tape,
+                &tape.full(),
+                &[&column, &column, &column],
+                2,
+                &[],
+                &[Sink::Root(0)],
+                &mut [&mut short],
+            ),
+            Err(BatchError::Outputs {
+                sinks: 1,
+                outputs: 1
+            })
+        );
         Ok(())
     }
 }
