@@ -15,8 +15,6 @@
 //! [`evaluate_selection`] evaluates only part of a plan, reading the rest from kept slot columns: the
 //! incremental re-evaluation of `landscape::Landscape::update`.
 
-#[cfg(test)]
-mod differential_tests;
 mod erfc;
 mod kernel;
 mod plan;
@@ -234,8 +232,12 @@ fn check_inputs(plan: &Plan, given: usize) -> Result<(), BatchError> {
     Ok(())
 }
 
+/// The differential tests against the scalar path and of re-evaluated selections.
 #[cfg(test)]
-mod tests {
+mod tests;
+
+#[cfg(test)]
+mod single_point_tests {
     use super::*;
     use coco_compiler::testing::to_ddnnf;
     use coco_compiler::testing::{Distribution, FormulaArena, InputId, RandomVar, Scalar, Weight};
