@@ -10,6 +10,8 @@
 //!   circuit is well formed and survives the compiled-program file format (`programs.rs`);
 //!   `tests/programs/unsupported/` and `tests/programs/fixme/`: inline expectations, as for diagnostics.
 //! - `tests/repl/*.session`: typed lines and the exact text the REPL session prints (`repl.rs`).
+//! - `reliability/...`: generated inputs that used to abort or run away (deep nesting, diagnostic floods,
+//!   and the grounding and compilation budgets of `reliability.rs`), each with its expected diagnostic;
 //! - `harness/...`: checks of the expectation matcher itself, and a property trial that checking and
 //!   rendering never panic (`render_fuzz.rs`).
 //!
@@ -20,6 +22,7 @@
 mod expectations;
 mod files;
 mod programs;
+mod reliability;
 mod render_fuzz;
 mod repl;
 
@@ -78,6 +81,12 @@ fn main() {
     trials.push(Trial::test("reliability/deep_terms", || {
         deep_terms().map_err(Failed::from)
     }));
+    for case in reliability::cases() {
+        let name = format!("reliability/budget/{}", case.name);
+        trials.push(Trial::test(name, move || {
+            reliability::run(&case).map_err(Failed::from)
+        }));
+    }
     trials.push(Trial::test("reliability/diagnostic_flood", || {
         diagnostic_flood().map_err(Failed::from)
     }));

@@ -9,12 +9,15 @@
 mod artifact;
 mod bdd;
 mod continuous;
+mod draws_text;
 mod fixpoint;
 mod formula;
 mod montecarlo;
 mod scc;
 
-pub use montecarlo::SampleTable;
+pub use montecarlo::{
+    DrawTerm, SampleSpec, SampleTable, SampledComparison, SampledDist, SampledVar,
+};
 
 use crate::circuit::Circuit;
 use crate::ground::lower::{LoweredClause, Lowerer};

@@ -14,6 +14,7 @@
 //! `tables.rs` (the call tables and their fixpoint), `solve.rs` (running a body's goals), `record.rs`
 //! (answers, ground rules, choices, map inputs and random variables).
 
+mod budget;
 pub(crate) mod builtins;
 pub(crate) mod lower;
 mod program;
@@ -29,6 +30,7 @@ use lower::{ClauseHead, Goal, LoweredClause};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use term::{variant_key, Interner, Subst, Sym, T};
 
+pub use budget::{Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
 pub use program::{
     AtomId, BuiltinKind, Choice, CompareOpKey, Comparison, Dist, GroundProgram, InputSpec,
     InputStat, Lit, Param, QueryResult, RandomVar, Rule,
@@ -43,23 +45,6 @@ pub struct GroundInput<'a> {
     pub limits: Limits,
 }
 
-#[derive(Clone, Copy, Debug)]
-pub struct Limits {
-    pub max_atoms: usize,
-    pub max_tables: usize,
-    pub max_passes: usize,
-}
-
-impl Default for Limits {
-    fn default() -> Limits {
-        Limits {
-            max_atoms: 5_000_000,
-            max_tables: 2_000_000,
-            max_passes: 10_000,
-        }
-    }
-}
-
 /// A recorded rule: body, choice, and the clause's span; a set of them dedupes instances.
 type RuleKey = (Vec<Lit>, Option<(u32, u32)>, Span);
 
@@ -72,6 +57,27 @@ struct Table {
     evaluated_pass: usize,
     /// True while the table is being evaluated (a call of it then reads its current answers).
     on_stack: bool,
+}
+
+/// One semi-naive run of a clause over the answers of `table` (those from `start` on are new): its
+/// self call at position `new_at` reads only the new answers, the self calls before it only the old ones,
+/// those after it all of them; over the runs `new_at = 0 .. n`, every combination with at least one new
+/// answer is joined exactly once (the textbook rule for non-linear recursion).
+#[derive(Clone, Copy, Debug)]
+struct Delta {
+    table: usize,
+    start: usize,
+    clause: usize,
+    new_at: usize,
+    /// What the call being solved reads (set per call goal).
+    window: Window,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Window {
+    All,
+    Old,
+    New,
 }
 
 #[derive(Clone)]
@@ -106,12 +112,14 @@ struct Grounder<'a> {
     diagnostics: Vec<Diagnostic>,
     reported: BTreeSet<(coco_grammar::FileId, u32, Code)>,
     overflow: bool,
+    /// Counts, bytes and term depth against the limits (`budget.rs`).
+    budget: budget::Budget,
     /// The current fixpoint pass (from 1).
     pass: usize,
-    /// Per clause: how many positive calls of its own predicate its body makes.
-    self_calls: Vec<usize>,
-    /// Semi-naive re-evaluation: a call of this table reads only its answers from this index on.
-    delta: Option<(usize, usize)>,
+    /// Per clause: the spans of the positive calls of its own predicate its body makes, in body order.
+    self_calls: Vec<Vec<Span>>,
+    /// Semi-naive re-evaluation: which answers of the re-evaluated table each call of it reads.
+    delta: Option<Delta>,
     /// Tables that gained answers in the current pass.
     grew_in_pass: BTreeSet<usize>,
 }
@@ -146,6 +154,7 @@ pub fn ground(
         diagnostics: Vec::new(),
         reported: BTreeSet::new(),
         overflow: false,
+        budget: budget::Budget::new(input.limits),
         pass: 0,
         self_calls: Vec::new(),
         delta: None,
@@ -167,6 +176,7 @@ pub fn ground(
         passes += 1;
         grounder.pass = passes;
         grounder.rules.clear();
+        grounder.budget.clear_rules();
         grounder.random_vars.clear();
         let mut changed = false;
         let mut idx = 0;
@@ -186,15 +196,11 @@ pub fn ground(
         }
         grounder.grew_in_pass.clear();
         if grounder.overflow || passes >= input.limits.max_passes {
-            let span = input.queries.first().map_or(Span::default(), |q| q.2);
-            grounder.diagnostics.push(
-                Diagnostic::new(Code::GroundingLimit, span, "grounding exceeded its limit")
-                    .with_label("grounding this query does not terminate or is too large")
-                    .with_note(format!(
-                        "limits: {} ground atoms, {} tables, {} passes; a recursive clause that builds ever larger terms never ends",
-                        input.limits.max_atoms, input.limits.max_tables, input.limits.max_passes
-                    )),
-            );
+            if !grounder.overflow {
+                grounder.budget.exceed_passes();
+            }
+            let diagnostic = grounder.over_limit_diagnostic();
+            grounder.diagnostics.push(diagnostic);
             return (None, grounder.diagnostics);
         }
         if !changed {
@@ -281,13 +287,51 @@ impl Grounder<'_> {
         if let Some(&id) = self.atom_index.get(&term) {
             return id;
         }
-        if self.atoms.len() >= self.input.limits.max_atoms {
+        if !self
+            .budget
+            .admit_atom(&term, self.atoms.len(), &self.interner)
+        {
             self.overflow = true;
         }
         let id = self.atoms.len() as AtomId;
         self.atoms.push(term.clone());
         self.atom_index.insert(term, id);
         id
+    }
+
+    /// E0406 at the first clause of the predicate that grew (the query is a second label): what went
+    /// over, how much that predicate held, and how to get further.
+    fn over_limit_diagnostic(&self) -> Diagnostic {
+        let query_span = self.input.queries.first().map_or(Span::default(), |q| q.2);
+        let (label, held) = self.budget.explain(&self.interner);
+        let predicate = self.budget.exceeded.and_then(|(_, predicate)| predicate);
+        let clause_span = predicate
+            .and_then(|key| self.by_predicate.get(&key))
+            .and_then(|clauses| clauses.first())
+            .and_then(|&idx| self.input.clauses.get(idx))
+            .map(|clause| clause.span);
+        let limits = self.budget.limits();
+        let mut diagnostic = Diagnostic::new(
+            Code::GroundingLimit,
+            clause_span.unwrap_or(query_span),
+            "grounding exceeded its limit",
+        )
+        .with_label(label)
+        .with_note(format!(
+            "it held {held}; limits: {} ground atoms, {} tables, {} passes, {} (`--memory-budget`), terms {} levels deep",
+            limits.max_atoms,
+            limits.max_tables,
+            limits.max_passes,
+            budget::bytes_text(limits.max_bytes),
+            limits.max_term_depth
+        ))
+        .with_help(
+            "a recursive clause that builds ever larger terms or counts without an end never stops: bound it (e.g. `N < 100`), or raise `--memory-budget` for a program that is just large",
+        );
+        if clause_span.is_some_and(|span| span != query_span) {
+            diagnostic = diagnostic.with_secondary(query_span, "grounding this query");
+        }
+        diagnostic
     }
 
     fn is_random(&self, term: &T) -> bool {

@@ -20,12 +20,15 @@ pub use check::{
     SymbolAt, Symbols, Use, UseSite,
 };
 pub use circuit::{Circuit, Tape};
-pub use compile::{CompileConfig, CompiledProgram, CompiledQuery, SampleTable};
+pub use compile::{
+    CompileConfig, CompiledProgram, CompiledQuery, DrawTerm, SampleSpec, SampleTable,
+    SampledComparison, SampledDist, SampledVar,
+};
 pub use driver::{
     add_flag_sources, analyse, compile, flag_sources, sort_diagnostics, Analysis, Checked, Flags,
     FrontConfig,
 };
-pub use ground::{InputSpec, InputStat, Limits};
+pub use ground::{InputSpec, InputStat, Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
 pub use stdlib::MapRelation;
 
 /// Internals for the differential tests and the benchmarks only (the knowledge compiler on hand-built

@@ -200,3 +200,56 @@ fn only_queries_whose_circuit_samples_are_estimates() {
     let with_evidence = format!("{source}evidence(p, true).\n");
     assert!(estimated_queries(&with_evidence).iter().all(|(_, e)| *e));
 }
+
+#[test]
+fn monte_carlo_draws_survive_the_compiled_program_file() {
+    // A product (sampled), a quotient with a constant and `sqrt` (sampled with it, sharing a), and an
+    // exact interval: the file keeps the seed, the count and the sampled comparisons, and the reader
+    // draws the same columns again, with each query's exactness.
+    let source = "a ~ normal(0, 1).\nb ~ uniform(0, 2).\np :- a * b > 0.5.\nq :- a / 2 + sqrt(b) < 1.\ns :- b > 1.\nquery(p).\nquery(q).\nquery(s).\n";
+    let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), source);
+    let config = CompileConfig {
+        samples: Some(3_000),
+        seed: Some(11),
+        ..CompileConfig::default()
+    };
+    let (compiled, diagnostics) = testing::compile_program(&file, &BTreeMap::new(), &config);
+    let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
+    let samples = compiled.samples.as_ref().expect("sampled");
+    let text = compiled.to_text();
+    assert!(text.contains("draws 3000 11\n"), "{text}");
+    assert!(text.contains("query 0 estimate p\n"), "{text}");
+    let reloaded =
+        coco_compiler::CompiledProgram::from_text(&text).unwrap_or_else(|e| panic!("{e}"));
+    let again = reloaded.samples.as_ref().expect("the draws are read back");
+    assert_eq!(again.n_samples, 3_000);
+    assert_eq!(again.seed, 11);
+    assert_eq!(
+        again.columns, samples.columns,
+        "the same draws from the file"
+    );
+    let marks = |program: &coco_compiler::CompiledProgram| -> Vec<(String, bool)> {
+        program
+            .queries
+            .iter()
+            .map(|q| (q.text.clone(), q.estimated))
+            .collect()
+    };
+    assert_eq!(marks(&reloaded), marks(&compiled));
+    assert_eq!(marks(&compiled)[2], ("s".to_string(), false));
+    // A file whose draws are damaged is an error with its line, not a wrong answer.
+    let damaged = text.replace("draws 3000 11", "draws 3000");
+    let error = coco_compiler::CompiledProgram::from_text(&damaged)
+        .err()
+        .unwrap_or_default();
+    assert!(error.contains("expected a seed"), "{error}");
+    let no_draws: String = text
+        .lines()
+        .filter(|line| !line.starts_with("draw"))
+        .map(|line| format!("{line}\n"))
+        .collect();
+    let error = coco_compiler::CompiledProgram::from_text(&no_draws)
+        .err()
+        .unwrap_or_default();
+    assert!(error.contains("reads input column"), "{error}");
+}

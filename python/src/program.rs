@@ -51,7 +51,7 @@ pub fn query<'py>(
     let request = QueryRequest {
         samples,
         seed,
-        node_budget: None,
+        ..QueryRequest::default()
     };
     let result = py.detach(|| {
         let (compiled, mut diagnostics) = coco_eval::query::compile(&sources, &request);

@@ -1,17 +1,24 @@
-//! The compiled-program file written by `coco compile` (format `coco-program 1`): the queries, the evidence
-//! root, the per-cell inputs and the circuit (in its own `coco-circuit 1` format) in one text file.
+//! The compiled-program file written by `coco compile` (format `coco-program 2`): the queries, the evidence
+//! root, the per-cell inputs, the draws of the Monte Carlo fallback and the circuit (in its own
+//! `coco-circuit 1` format) in one text file.
 //!
 //! ```text
-//! coco-program 1
-//! query <root> <atom text>
+//! coco-program 2
+//! query <root> exact|estimate <atom text>
 //! evidence <root>            (absent without evidence)
 //! input <relation> <stat> <arg>...
+//! draws <n> <seed>           (absent without sampled comparisons; then `draw-var` and
+//! draw-var ...                `draw-compare` lines, see `draws_text.rs`)
+//! draw-compare ...
 //! circuit
 //! coco-circuit 1
 //! ...
 //! ```
 //!
-//! `from_text` reports the first problem with its line number and never panics.
+//! A query is `estimate` when its probability depends on a draw. The draws are kept as their
+//! specification (seed, count, the sampled variables and comparisons), and the reader draws the same
+//! columns again. Version 1 files (`query <root> <atom text>`, no draws) are still read. `from_text`
+//! reports the first problem with its line number and never panics.
 
 use super::{CompiledProgram, CompiledQuery};
 use crate::circuit::Circuit;
@@ -19,7 +26,11 @@ use crate::ground::{InputSpec, InputStat};
 use coco_grammar::Span;
 use std::fmt::Write;
 
-const HEADER: &str = "coco-program 1";
+use super::draws_text::{spec_text, SpecReader};
+
+const HEADER: &str = "coco-program 2";
+/// The first version: no draws, no exactness per query.
+const HEADER_V1: &str = "coco-program 1";
 
 impl CompiledProgram {
     pub fn to_text(&self) -> String {
@@ -27,8 +38,9 @@ impl CompiledProgram {
         for query in &self.queries {
             let _ = writeln!(
                 out,
-                "query {} {}",
+                "query {} {} {}",
                 query.root,
+                if query.estimated { "estimate" } else { "exact" },
                 query.text.replace('\n', " ")
             );
         }
@@ -48,6 +60,9 @@ impl CompiledProgram {
                 input.args.join(" ")
             );
         }
+        if let Some(samples) = &self.samples {
+            out.push_str(&spec_text(&samples.spec));
+        }
         out.push_str("circuit\n");
         out.push_str(&self.circuit.to_text());
         out
@@ -55,13 +70,15 @@ impl CompiledProgram {
 
     pub fn from_text(text: &str) -> Result<CompiledProgram, String> {
         let mut lines = text.lines().enumerate();
-        match lines.next() {
-            Some((_, HEADER)) => {}
+        let version = match lines.next() {
+            Some((_, HEADER)) => 2,
+            Some((_, HEADER_V1)) => 1,
             Some((_, other)) => {
                 return Err(format!("line 1: expected `{HEADER}`, found `{other}`"))
             }
-            None => return Err("empty file: expected `coco-program 1`".to_string()),
-        }
+            None => return Err(format!("empty file: expected `{HEADER}`")),
+        };
+        let mut draws = SpecReader::default();
         let mut queries = Vec::new();
         let mut evidence_root = None;
         let mut inputs = Vec::new();
@@ -72,9 +89,30 @@ impl CompiledProgram {
             match words.next() {
                 Some("query") => {
                     let root = parse_root(words.next(), number)?;
+                    let estimated = match (version, words.next()) {
+                        (1, first) => {
+                            // Version 1 had no mark: the first word belongs to the atom.
+                            let mut text: Vec<&str> = first.into_iter().collect();
+                            text.extend(words.by_ref());
+                            queries.push(CompiledQuery {
+                                estimated: false,
+                                text: text.join(" "),
+                                root,
+                                span: Span::default(),
+                            });
+                            continue;
+                        }
+                        (_, Some("exact")) => false,
+                        (_, Some("estimate")) => true,
+                        _ => {
+                            return Err(format!(
+                                "line {number}: expected `exact` or `estimate` after the root"
+                            ))
+                        }
+                    };
                     let text: Vec<&str> = words.collect();
                     queries.push(CompiledQuery {
-                        estimated: false,
+                        estimated,
                         text: text.join(" "),
                         root,
                         span: Span::default(),
@@ -105,6 +143,7 @@ impl CompiledProgram {
                     circuit_start = Some(number);
                     break;
                 }
+                _ if version >= 2 && draws.line(line, number)? => {}
                 _ => return Err(format!("line {number}: unexpected `{line}`")),
             }
         }
@@ -122,13 +161,36 @@ impl CompiledProgram {
                 "a query or the evidence names a root the circuit does not have".to_string(),
             );
         }
+        let samples = match draws.finish() {
+            Some(spec) => Some(spec.draw().map_err(|error| format!("the draws: {error}"))?),
+            None => None,
+        };
+        // Every input column the circuit reads must exist: the map inputs, then one per sampled comparison.
+        let n_columns = inputs.len() + samples.as_ref().map_or(0, |table| table.columns.len());
+        let reads = circuit
+            .vars()
+            .iter()
+            .flat_map(|var| var.weights.iter())
+            .filter_map(crate::logic::Weight::max_input)
+            .map(|input| input.0 as usize + 1)
+            .max()
+            .unwrap_or(0);
+        if reads > n_columns {
+            return Err(format!(
+                "the circuit reads input column {} but the file has {n_columns} (its inputs and draws)",
+                reads - 1
+            ));
+        }
+        if queries.iter().any(|query| query.estimated) && samples.is_none() {
+            return Err("a query is marked `estimate` but the file has no `draws`".to_string());
+        }
         Ok(CompiledProgram {
             circuit,
             queries,
             evidence_root,
             inputs,
             ground_text: String::new(),
-            samples: None,
+            samples,
         })
     }
 }

@@ -10,22 +10,70 @@
 //! is the mean over draws (Rao-Blackwellised: only the continuous part is sampled).
 
 use crate::ground::builtins;
-use crate::ground::term::T;
+use crate::ground::term::{Interner, T};
 use crate::ground::{AtomId, Dist, GroundProgram, Param};
+use coco_grammar::ast::CompareOp;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Beta, Distribution, Exp, Normal, Uniform};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeSet, HashMap};
 
-/// The 0/1 columns of the sampled comparisons, one value per draw.
+/// The 0/1 columns of the sampled comparisons, one value per draw, and what they were drawn from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SampleTable {
     pub n_samples: usize,
     pub seed: u64,
     /// `columns[k][draw]` for the k-th sampled comparison, in the order of `comparisons`.
     pub columns: Vec<Vec<f64>>,
-    /// The comparison ids, in column order.
+    /// The comparison ids, in column order (positions `0..k` in a table read from a file).
     pub comparisons: Vec<u32>,
+    /// The random variables and comparisons, enough to draw `columns` again from `seed`: what the
+    /// compiled-program file keeps instead of the columns themselves.
+    pub spec: SampleSpec,
+}
+
+/// A sampled random variable: its name and its distribution (constant parameters only).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampledVar {
+    pub name: String,
+    pub dist: SampledDist,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SampledDist {
+    Normal(f64, f64),
+    Uniform(f64, f64),
+    Beta(f64, f64),
+    Exponential(f64),
+}
+
+/// An arithmetic term of a sampled comparison, over the sampled variables.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DrawTerm {
+    Int(i64),
+    Float(f64),
+    /// The sampled variable at this position of [`SampleSpec::variables`].
+    Var(usize),
+    Atom(String),
+    Call(String, Vec<DrawTerm>),
+}
+
+/// A sampled comparison `lhs op rhs`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampledComparison {
+    pub op: CompareOp,
+    pub lhs: DrawTerm,
+    pub rhs: DrawTerm,
+}
+
+/// The draws' specification: N seeded draws of `variables` (each variable's N values in turn, from one
+/// ChaCha8 stream), every comparison evaluated per draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleSpec {
+    pub n_samples: usize,
+    pub seed: u64,
+    pub variables: Vec<SampledVar>,
+    pub comparisons: Vec<SampledComparison>,
 }
 
 /// The random-variable atoms a ground arithmetic term mentions.
@@ -56,8 +104,23 @@ pub(crate) fn sample(
     n_samples: usize,
     seed: u64,
 ) -> Result<SampleTable, String> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut draws: BTreeMap<AtomId, Vec<f64>> = BTreeMap::new();
+    let spec = specification(program, atom_ids, comparisons, variables, n_samples, seed)?;
+    let mut table = spec.draw()?;
+    table.comparisons = comparisons.to_vec();
+    Ok(table)
+}
+
+/// The specification of the draws, from the ground program.
+fn specification(
+    program: &GroundProgram,
+    atom_ids: &HashMap<&T, AtomId>,
+    comparisons: &[u32],
+    variables: &BTreeSet<AtomId>,
+    n_samples: usize,
+    seed: u64,
+) -> Result<SampleSpec, String> {
+    let mut position: HashMap<AtomId, usize> = HashMap::new();
+    let mut sampled_vars = Vec::with_capacity(variables.len());
     for &atom in variables {
         let Some(rv) = program.random_vars.get(&atom) else {
             continue;
@@ -69,80 +132,144 @@ pub(crate) fn sample(
                 program.atom_text(atom)
             )),
         };
-        let values: Vec<f64> = match rv.dist {
-            Dist::Normal(mu, sigma) => {
-                let normal =
-                    Normal::new(constant(mu)?, constant(sigma)?).map_err(|e| e.to_string())?;
-                (0..n_samples).map(|_| normal.sample(&mut rng)).collect()
-            }
-            Dist::Uniform(lo, hi) => {
-                let (lo, hi) = (constant(lo)?, constant(hi)?);
-                if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
-                    return Err("uniform with lo >= hi".to_string());
-                }
-                let uniform = Uniform::new(lo, hi);
-                (0..n_samples).map(|_| uniform.sample(&mut rng)).collect()
-            }
-            Dist::Beta(a, b) => {
-                let beta = Beta::new(constant(a)?, constant(b)?).map_err(|e| e.to_string())?;
-                (0..n_samples).map(|_| beta.sample(&mut rng)).collect()
-            }
-            Dist::Exponential(rate) => {
-                let exp = Exp::new(constant(rate)?).map_err(|e| e.to_string())?;
-                (0..n_samples).map(|_| exp.sample(&mut rng)).collect()
-            }
+        let dist = match rv.dist {
+            Dist::Normal(mu, sigma) => SampledDist::Normal(constant(mu)?, constant(sigma)?),
+            Dist::Uniform(lo, hi) => SampledDist::Uniform(constant(lo)?, constant(hi)?),
+            Dist::Beta(a, b) => SampledDist::Beta(constant(a)?, constant(b)?),
+            Dist::Exponential(rate) => SampledDist::Exponential(constant(rate)?),
         };
-        draws.insert(atom, values);
+        position.insert(atom, sampled_vars.len());
+        sampled_vars.push(SampledVar {
+            name: program.atom_text(atom),
+            dist,
+        });
     }
-    let mut columns = Vec::with_capacity(comparisons.len());
+    let mut sampled_comparisons = Vec::with_capacity(comparisons.len());
     for &id in comparisons {
         let Some((comparison, _)) = program.comparisons.get(id as usize) else {
             continue;
         };
-        let mut column = Vec::with_capacity(n_samples);
-        for draw in 0..n_samples {
-            let lhs = substitute(atom_ids, &comparison.lhs, &draws, draw);
-            let rhs = substitute(atom_ids, &comparison.rhs, &draws, draw);
-            let holds = match (
-                builtins::eval(&program.interner, &lhs, &|_| false),
-                builtins::eval(&program.interner, &rhs, &|_| false),
-            ) {
-                (Ok(a), Ok(b)) => {
-                    crate::ground::compare(comparison.op.op(), a.as_f64(), b.as_f64())
-                }
-                // Undefined arithmetic in a draw (a log of a negative draw): the comparison fails there.
-                _ => false,
-            };
-            column.push(if holds { 1.0 } else { 0.0 });
-        }
-        columns.push(column);
+        let convert = |term: &T| draw_term(program, atom_ids, &position, term);
+        sampled_comparisons.push(SampledComparison {
+            op: comparison.op.op(),
+            lhs: convert(&comparison.lhs),
+            rhs: convert(&comparison.rhs),
+        });
     }
-    Ok(SampleTable {
+    Ok(SampleSpec {
         n_samples,
         seed,
-        columns,
-        comparisons: comparisons.to_vec(),
+        variables: sampled_vars,
+        comparisons: sampled_comparisons,
     })
 }
 
-fn substitute(
+/// A ground arithmetic term with the sampled variables replaced by their positions.
+fn draw_term(
+    program: &GroundProgram,
     atom_ids: &HashMap<&T, AtomId>,
+    position: &HashMap<AtomId, usize>,
     term: &T,
-    draws: &BTreeMap<AtomId, Vec<f64>>,
-    draw: usize,
-) -> T {
-    if let Some(&atom) = atom_ids.get(term) {
-        if let Some(value) = draws.get(&atom).and_then(|values| values.get(draw)) {
-            return T::float(*value);
-        }
+) -> DrawTerm {
+    if let Some(k) = atom_ids.get(term).and_then(|atom| position.get(atom)) {
+        return DrawTerm::Var(*k);
     }
     match term {
-        T::Compound(functor, args) => T::Compound(
-            *functor,
+        T::Int(value) => DrawTerm::Int(*value),
+        T::Float(bits) => DrawTerm::Float(f64::from_bits(*bits)),
+        T::Compound(functor, args) => DrawTerm::Call(
+            program.interner.name(*functor).to_string(),
             args.iter()
-                .map(|arg| substitute(atom_ids, arg, draws, draw))
+                .map(|arg| draw_term(program, atom_ids, position, arg))
                 .collect(),
         ),
-        other => other.clone(),
+        T::Atom(sym) | T::Str(sym) => DrawTerm::Atom(program.interner.name(*sym).to_string()),
+        // A variable cannot be in a ground comparison; it evaluates to nothing (the draw fails).
+        T::Var(_) => DrawTerm::Atom("_".to_string()),
+    }
+}
+
+impl SampleSpec {
+    /// Draws the variables and evaluates every comparison per draw: the same columns from the same
+    /// specification, on every machine. `Err` for an invalid distribution (a uniform with lo >= hi).
+    pub fn draw(&self) -> Result<SampleTable, String> {
+        let n_samples = self.n_samples;
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        let mut draws: Vec<Vec<f64>> = Vec::with_capacity(self.variables.len());
+        for var in &self.variables {
+            let values: Vec<f64> = match var.dist {
+                SampledDist::Normal(mu, sigma) => {
+                    let normal = Normal::new(mu, sigma).map_err(|e| e.to_string())?;
+                    (0..n_samples).map(|_| normal.sample(&mut rng)).collect()
+                }
+                SampledDist::Uniform(lo, hi) => {
+                    if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
+                        return Err("uniform with lo >= hi".to_string());
+                    }
+                    let uniform = Uniform::new(lo, hi);
+                    (0..n_samples).map(|_| uniform.sample(&mut rng)).collect()
+                }
+                SampledDist::Beta(a, b) => {
+                    let beta = Beta::new(a, b).map_err(|e| e.to_string())?;
+                    (0..n_samples).map(|_| beta.sample(&mut rng)).collect()
+                }
+                SampledDist::Exponential(rate) => {
+                    let exp = Exp::new(rate).map_err(|e| e.to_string())?;
+                    (0..n_samples).map(|_| exp.sample(&mut rng)).collect()
+                }
+            };
+            draws.push(values);
+        }
+        let mut interner = Interner::default();
+        let mut columns = Vec::with_capacity(self.comparisons.len());
+        for comparison in &self.comparisons {
+            let mut column = Vec::with_capacity(n_samples);
+            for draw in 0..n_samples {
+                let lhs = to_term(&mut interner, &comparison.lhs, &draws, draw);
+                let rhs = to_term(&mut interner, &comparison.rhs, &draws, draw);
+                let holds = match (
+                    builtins::eval(&interner, &lhs, &|_| false),
+                    builtins::eval(&interner, &rhs, &|_| false),
+                ) {
+                    (Ok(a), Ok(b)) => crate::ground::compare(comparison.op, a.as_f64(), b.as_f64()),
+                    // Undefined arithmetic in a draw (a log of a negative draw): the comparison fails there.
+                    _ => false,
+                };
+                column.push(if holds { 1.0 } else { 0.0 });
+            }
+            columns.push(column);
+        }
+        Ok(SampleTable {
+            n_samples,
+            seed: self.seed,
+            columns,
+            comparisons: (0..self.comparisons.len() as u32).collect(),
+            spec: self.clone(),
+        })
+    }
+}
+
+/// The term of one draw: each sampled variable replaced by its value in that draw.
+fn to_term(interner: &mut Interner, term: &DrawTerm, draws: &[Vec<f64>], draw: usize) -> T {
+    match term {
+        DrawTerm::Int(value) => T::Int(*value),
+        DrawTerm::Float(value) => T::float(*value),
+        DrawTerm::Var(k) => T::float(
+            draws
+                .get(*k)
+                .and_then(|values| values.get(draw))
+                .copied()
+                .unwrap_or(f64::NAN),
+        ),
+        DrawTerm::Atom(name) => T::Atom(interner.intern(name)),
+        DrawTerm::Call(name, args) => {
+            let functor = interner.intern(name);
+            T::Compound(
+                functor,
+                args.iter()
+                    .map(|arg| to_term(interner, arg, draws, draw))
+                    .collect(),
+            )
+        }
     }
 }

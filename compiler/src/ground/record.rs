@@ -105,10 +105,15 @@ impl Grounder<'_> {
                 None
             }
         };
-        self.rules
+        let n_lits = state.lits.len();
+        let new_rule = self
+            .rules
             .entry(atom)
             .or_default()
             .insert((state.lits, choice, span));
+        if new_rule && !self.budget.admit_rule(ground_head.functor(), n_lits) {
+            self.overflow = true;
+        }
         let Some(table) = self.tables.get_mut(table_idx) else {
             return false;
         };

@@ -117,12 +117,44 @@ impl Grounder<'_> {
                 out
             }
             Goal::Call(term, span) => {
+                self.set_window(*span);
                 let mut out = Vec::new();
+                let mut checked = 0;
                 for state in states {
                     out.extend(self.call(term, *span, state));
+                    // A body multiplying its states (nested `between/3`) is stopped before they are all
+                    // built; checked every few thousand states, so the common case costs nothing.
+                    if out.len() >= checked + STATES_PER_CHECK {
+                        checked = out.len();
+                        let state_bytes = out.first().map_or(0, State::heap_bytes);
+                        if !self.budget.admit_states(out.len(), state_bytes) {
+                            self.overflow = true;
+                            return Vec::new();
+                        }
+                    }
                 }
                 out
             }
+        }
+    }
+
+    /// Under a semi-naive run, what the call goal at `span` reads of the re-evaluated table: the new
+    /// answers at the run's self call, the old ones before it, all of them after it (and elsewhere).
+    fn set_window(&mut self, span: Span) {
+        let Some(delta) = self.delta else {
+            return;
+        };
+        let position = self
+            .self_calls
+            .get(delta.clause)
+            .and_then(|spans| spans.iter().position(|s| *s == span));
+        let window = match position {
+            Some(at) if at < delta.new_at => Window::Old,
+            Some(at) if at == delta.new_at => Window::New,
+            _ => Window::All,
+        };
+        if let Some(delta) = self.delta.as_mut() {
+            delta.window = window;
         }
     }
 
@@ -226,27 +258,60 @@ impl Grounder<'_> {
             self.evaluate(table_idx);
             self.delta = saved_delta;
         }
-        let from = match self.delta {
-            Some((delta_table, start)) if delta_table == table_idx => start,
-            _ => 0,
+        let window = match self.delta {
+            Some(delta) if delta.table == table_idx => match delta.window {
+                Window::All => 0..usize::MAX,
+                Window::Old => 0..delta.start,
+                Window::New => delta.start..usize::MAX,
+            },
+            _ => 0..usize::MAX,
         };
         let answers = self
             .tables
             .get(table_idx)
-            .map(|t| t.answers.get(from..).unwrap_or(&[]).to_vec())
+            .map(|t| {
+                let end = window.end.min(t.answers.len());
+                t.answers
+                    .get(window.start.min(end)..end)
+                    .unwrap_or(&[])
+                    .to_vec()
+            })
             .unwrap_or_default();
         let mut out = Vec::new();
-        for answer in answers {
+        // The last answer takes the state itself: a body of n goals with one answer each then costs O(n),
+        // not O(n^2) for copying its growing literals at every goal.
+        let n_answers = answers.len();
+        let mut state = Some(state);
+        for (idx, answer) in answers.into_iter().enumerate() {
             let Some(atom_term) = self.atoms.get(answer as usize).cloned() else {
                 continue;
             };
-            let mut next = state.clone();
+            let next = if idx + 1 == n_answers {
+                state.take()
+            } else {
+                state.clone()
+            };
+            let Some(mut next) = next else {
+                continue;
+            };
             if next.subst.unify(&goal, &atom_term) {
                 next.lits.push(Lit::Pos(answer));
                 out.push(next);
             }
         }
         out
+    }
+}
+
+/// Working states between two checks of their bytes against the budget.
+const STATES_PER_CHECK: usize = 4096;
+
+impl State {
+    /// Bytes one working state holds (its substitution and its literals).
+    fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<State>()
+            + self.subst.heap_bytes()
+            + self.lits.len() * std::mem::size_of::<Lit>()
     }
 }
 

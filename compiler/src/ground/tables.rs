@@ -20,10 +20,11 @@ impl Grounder<'_> {
                         choices.first().and_then(|(_, atom)| atom.functor())
                     }
                 };
-                match (&clause.body, key) {
-                    (Some(body), Some(key)) => count_positive_calls(body, key),
-                    _ => 0,
+                let mut spans = Vec::new();
+                if let (Some(body), Some(key)) = (&clause.body, key) {
+                    positive_call_spans(body, key, &mut spans);
                 }
+                spans
             })
             .collect();
         for (idx, clause) in self.input.clauses.iter().enumerate() {
@@ -67,7 +68,10 @@ impl Grounder<'_> {
         if let Some(&idx) = self.table_index.get(&key) {
             return idx;
         }
-        if self.tables.len() >= self.input.limits.max_tables {
+        if !self
+            .budget
+            .admit_table(&key, self.tables.len(), &self.interner)
+        {
             self.overflow = true;
         }
         let n_vars = count_vars(&key);
@@ -94,6 +98,8 @@ impl Grounder<'_> {
         table.evaluated_pass = self.pass;
         table.on_stack = true;
         let saved_delta = self.delta.take();
+        // The working states of this table's clauses are charged to its predicate.
+        let saved_current = std::mem::replace(&mut self.budget.current, table.call.functor());
         let mut gained_any = false;
         let mut delta_start = None;
         loop {
@@ -106,6 +112,7 @@ impl Grounder<'_> {
             delta_start = Some(before);
         }
         self.delta = saved_delta;
+        self.budget.current = saved_current;
         if let Some(table) = self.tables.get_mut(table_idx) {
             table.on_stack = false;
         }
@@ -115,8 +122,8 @@ impl Grounder<'_> {
         gained_any
     }
 
-    /// One round over the clauses. With `delta_start`, only clauses that call their own predicate exactly
-    /// once run, reading only this table's answers from `delta_start` on (the others gained nothing new).
+    /// One round over the clauses. With `delta_start`, only clauses that call their own predicate run,
+    /// semi-naively: every join uses at least one of this table's answers from `delta_start` on.
     pub(super) fn evaluate_once(&mut self, table_idx: usize, delta_start: Option<usize>) -> bool {
         let Some(table) = self.tables.get(table_idx) else {
             return false;
@@ -132,12 +139,42 @@ impl Grounder<'_> {
             let Some(clause) = self.input.clauses.get(clause_idx) else {
                 continue;
             };
-            let self_calls = self.self_calls.get(clause_idx).copied().unwrap_or(0);
-            match delta_start {
-                Some(start) if self_calls == 1 => self.delta = Some((table_idx, start)),
-                Some(_) if self_calls == 0 => continue,
-                _ => self.delta = None,
+            let self_calls = self.self_calls.get(clause_idx).map_or(0, Vec::len);
+            // A full round runs a clause once; a semi-naive round once per self call (`Delta`), and not
+            // at all without one (it gained nothing new).
+            let runs: Vec<Option<Delta>> = match delta_start {
+                None => vec![None],
+                Some(start) => (0..self_calls)
+                    .map(|new_at| {
+                        Some(Delta {
+                            table: table_idx,
+                            start,
+                            clause: clause_idx,
+                            new_at,
+                            window: Window::All,
+                        })
+                    })
+                    .collect(),
+            };
+            for run in runs {
+                self.delta = run;
+                gained |= self.evaluate_clause(table_idx, clause_idx, clause, &call, n_call_vars);
             }
+        }
+        gained
+    }
+
+    /// One run of one clause against the call of a table; true when the table gained answers.
+    fn evaluate_clause(
+        &mut self,
+        table_idx: usize,
+        clause_idx: usize,
+        clause: &LoweredClause,
+        call: &T,
+        n_call_vars: u32,
+    ) -> bool {
+        let mut gained = false;
+        {
             let mut subst = Subst::default();
             subst.fresh(n_call_vars);
             let offset = subst.fresh(clause.n_vars);
@@ -153,7 +190,7 @@ impl Grounder<'_> {
             };
             for (head_idx, head) in heads {
                 let mut start = subst.clone();
-                if !start.unify(&call, &head) {
+                if !start.unify(call, &head) {
                     continue;
                 }
                 let states = match &clause.body {
@@ -199,16 +236,18 @@ impl Grounder<'_> {
     }
 }
 
-/// Positive calls of `key` in a body (calls under negation are not counted: they cannot be recursive in a
-/// stratified program). A disjunction head counts its first predicate only, so such clauses with several
-/// head predicates are treated conservatively by the caller (re-run in full).
-pub(super) fn count_positive_calls(goal: &Goal, key: (Sym, usize)) -> usize {
+/// The spans of the positive calls of `key` in a body, in body order (calls under negation are not
+/// counted: they cannot be recursive in a stratified program). A disjunction head counts its first
+/// predicate only, so such clauses with several head predicates are treated conservatively (re-run in
+/// full, reading every answer).
+pub(super) fn positive_call_spans(goal: &Goal, key: (Sym, usize), out: &mut Vec<Span>) {
     match goal {
-        Goal::Call(term, _) => usize::from(term.functor() == Some(key)),
-        Goal::And(parts) | Goal::Or(parts) => parts
-            .iter()
-            .map(|part| count_positive_calls(part, key))
-            .sum(),
-        _ => 0,
+        Goal::Call(term, span) if term.functor() == Some(key) => out.push(*span),
+        Goal::And(parts) | Goal::Or(parts) => {
+            for part in parts {
+                positive_call_spans(part, key, out);
+            }
+        }
+        _ => {}
     }
 }

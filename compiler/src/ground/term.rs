@@ -116,6 +116,12 @@ impl Subst {
         offset
     }
 
+    /// Bytes the store holds (bindings and trail), for the grounder's memory budget.
+    pub fn heap_bytes(&self) -> usize {
+        self.bindings.len() * std::mem::size_of::<Option<T>>()
+            + self.trail.len() * std::mem::size_of::<u32>()
+    }
+
     pub fn mark(&self) -> usize {
         self.trail.len()
     }

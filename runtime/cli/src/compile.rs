@@ -2,6 +2,7 @@
 //! the `coco-circuit 1` circuit), and `coco emit --stage ground|circuit FILE` prints a stage's stable text
 //! dump on stdout (the expected output of the compiler's data tests).
 
+use crate::budget::BudgetArgs;
 use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
 use crate::output::{write, write_line, Outcome, Stream};
 use coco_compiler::CompiledProgram;
@@ -23,6 +24,14 @@ pub struct CompileArgs {
     /// Evidence `ATOM=true|false`. Repeatable.
     #[arg(long = "evidence", value_name = "ATOM=BOOL")]
     evidence: Vec<String>,
+    /// Draws of the Monte Carlo fallback, for comparisons with no exact form (saved in the file).
+    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    samples: usize,
+    /// Seed of the Monte Carlo fallback (saved in the file).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    #[command(flatten)]
+    budget: BudgetArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -35,6 +44,8 @@ pub struct EmitArgs {
     /// A query atom; replaces the file's `query/1` directives. Repeatable.
     #[arg(long = "query", value_name = "ATOM")]
     queries: Vec<String>,
+    #[command(flatten)]
+    budget: BudgetArgs,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -48,6 +59,7 @@ fn compile(
     file: &std::path::Path,
     queries: &[String],
     evidence: &[String],
+    request: &QueryRequest,
 ) -> Result<Option<CompiledProgram>, Failure> {
     let flags = Flags {
         queries: queries.to_vec(),
@@ -55,20 +67,23 @@ fn compile(
         ..Flags::default()
     };
     let sources = read_program(file, &flags)?;
-    let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
+    let (compiled, diagnostics) = query::compile(&sources, request);
     show_diagnostics(&diagnostics, &sources);
     Ok(compiled)
 }
 
 pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
-    let Some(compiled) = compile(&args.file, &args.queries, &args.evidence)? else {
+    if args.samples == 0 {
+        return Err(Failure::usage("--samples must be at least 1"));
+    }
+    let request = QueryRequest {
+        samples: Some(args.samples),
+        seed: Some(args.seed),
+        ..args.budget.request()?
+    };
+    let Some(compiled) = compile(&args.file, &args.queries, &args.evidence, &request)? else {
         return Ok(Outcome::InputErrors);
     };
-    if compiled.samples.is_some() {
-        return Err(Failure::input(
-            "this program needs Monte Carlo draws (warning W0404), which the circuit file cannot hold yet",
-        ));
-    }
     // Without per-cell inputs the evidence has one probability; a circuit for impossible evidence would
     // only give NaN later, so it is E0403 now, as `coco query` says.
     if compiled.inputs.is_empty() && compiled.evidence_root.is_some() {
@@ -100,7 +115,8 @@ pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
 }
 
 pub fn run_emit(args: &EmitArgs) -> Result<Outcome, Failure> {
-    let Some(compiled) = compile(&args.file, &args.queries, &[])? else {
+    let request = args.budget.request()?;
+    let Some(compiled) = compile(&args.file, &args.queries, &[], &request)? else {
         return Ok(Outcome::InputErrors);
     };
     let text = match args.stage {

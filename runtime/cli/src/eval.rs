@@ -49,15 +49,23 @@ pub struct EvalArgs {
     tile: Option<String>,
     #[command(flatten)]
     doubt_args: crate::doubt::DoubtEvalArgs,
+    #[command(flatten)]
+    budget: crate::budget::BudgetArgs,
     /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
 }
 
-/// Reads and compiles a program for a landscape, showing its diagnostics; `None` when it has errors.
-pub fn prepare_program(path: &Path, flags: &Flags) -> Result<Option<Prepared>, Failure> {
+/// Reads and compiles a program for a landscape within the budgets, showing its diagnostics; `None`
+/// when it has errors.
+pub fn prepare_program(
+    path: &Path,
+    flags: &Flags,
+    budget: &crate::budget::BudgetArgs,
+) -> Result<Option<Prepared>, Failure> {
+    let request = budget.request()?;
     let sources = read_program(path, flags)?;
-    let (prepared, diagnostics) = landscape::prepare(&sources);
+    let (prepared, diagnostics) = landscape::prepare_within(&sources, &request);
     show_diagnostics(&diagnostics, &sources);
     Ok(prepared)
 }
@@ -106,7 +114,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         queries: args.query.iter().cloned().collect(),
         evidence: parse_all_evidence(&args.evidence)?,
     };
-    let Some(prepared) = prepare_program(&args.file, &flags)? else {
+    let Some(prepared) = prepare_program(&args.file, &flags, &args.budget)? else {
         return Ok(Outcome::InputErrors);
     };
     let compiled_at = Instant::now();
@@ -141,6 +149,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             rows.clone(),
             &prepared.keys,
             &args.map_args,
+            args.budget.limits()?.max_bytes,
         )?;
         (star_map, Overlay::from_map(&map), grid, rows)
     };

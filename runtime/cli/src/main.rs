@@ -6,6 +6,7 @@
 //! after SIGINT and SIGTERM, with the output files being written removed.
 //! Nothing here panics on any input: every failure becomes a message on stderr and an exit code.
 
+mod budget;
 mod check;
 mod common;
 mod compile;

@@ -29,9 +29,8 @@ pub struct QueryArgs {
     /// Seed of the Monte Carlo fallback.
     #[arg(long, value_name = "S", default_value_t = 0)]
     seed: u64,
-    /// Most circuit nodes exact compilation may build before giving up with E0411.
-    #[arg(long, value_name = "N")]
-    node_budget: Option<usize>,
+    #[command(flatten)]
+    budget: crate::budget::BudgetArgs,
 }
 
 pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
@@ -45,7 +44,7 @@ pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
     let request = QueryRequest {
         samples: Some(args.samples),
         seed: Some(args.seed),
-        node_budget: args.node_budget,
+        ..args.budget.request()?
     };
     let (compiled, diagnostics) = query::compile(&sources, &request);
     show_diagnostics(&diagnostics, &sources);

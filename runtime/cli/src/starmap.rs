@@ -78,6 +78,8 @@ pub struct StarmapArgs {
     #[arg(long, value_name = "ATOM")]
     query: Option<String>,
     #[command(flatten)]
+    budget: crate::budget::BudgetArgs,
+    #[command(flatten)]
     map_args: MapArgs,
     /// Output StaR Map file.
     #[arg(short, long, value_name = "OUT.star")]
@@ -189,8 +191,9 @@ pub fn build_starmap(
     grid: &Grid,
     keys: &[RelationKey],
     args: &MapArgs,
+    memory_budget: usize,
 ) -> Result<StarMap, Failure> {
-    build_starmap_rows(map, config, grid, 0..grid.n_y, keys, args)
+    build_starmap_rows(map, config, grid, 0..grid.n_y, keys, args, memory_budget)
 }
 
 /// [`build_starmap`] for the rows `rows` of the grid only (a tile of `coco eval --tile`).
@@ -201,9 +204,23 @@ pub fn build_starmap_rows(
     rows: std::ops::Range<usize>,
     keys: &[RelationKey],
     args: &MapArgs,
+    memory_budget: usize,
 ) -> Result<StarMap, Failure> {
     if args.samples == 0 {
         return Err(Failure::usage("--samples must be at least 1"));
+    }
+    // The bytes are estimated before anything is allocated, so a StaR Map too large for the machine is
+    // a usage error naming its size, not an out-of-memory kill (`--force` does not lift it).
+    let n_band_cells = rows.len().saturating_mul(grid.n_x);
+    let needed = starmap::estimated_bytes(map, keys, n_band_cells, args.samples);
+    if needed > memory_budget {
+        return Err(Failure::usage(format!(
+            "a StaR Map of {n_band_cells} cells x {} samples x {} relations needs about {}, more than the memory budget of {}; use fewer --samples or a coarser --grid, or raise --memory-budget",
+            args.samples,
+            keys.len(),
+            crate::budget::size_text(needed),
+            crate::budget::size_text(memory_budget)
+        )));
     }
     let work = rows
         .len()
@@ -243,7 +260,8 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
                 queries: args.query.iter().cloned().collect(),
                 ..coco_compiler::Flags::default()
             };
-            let Some(prepared) = crate::eval::prepare_program(program, &flags)? else {
+            let Some(prepared) = crate::eval::prepare_program(program, &flags, &args.budget)?
+            else {
                 return Ok(Outcome::InputErrors);
             };
             crate::eval::warn_missing_tags(&prepared, &map);
@@ -252,7 +270,8 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
         None => starmap::all_keys(&map, &config),
     };
     let grid = grid_for(&map, &args.map_args)?;
-    let star_map = build_starmap(&map, &config, &grid, &keys, &args.map_args)?;
+    let memory_budget = args.budget.limits()?.max_bytes;
+    let star_map = build_starmap(&map, &config, &grid, &keys, &args.map_args, memory_budget)?;
     write_file_atomically(&args.output, &starmap::file::to_bytes(&star_map)).map_err(|reason| {
         Failure::usage(format!(
             "cannot write '{}': {reason}",

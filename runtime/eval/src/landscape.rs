@@ -54,12 +54,33 @@ pub fn prepare(sources: &SourceMap) -> (Option<Prepared>, Vec<Diagnostic>) {
     prepare_with(sources, &config)
 }
 
+/// [`prepare`] within the budgets of `request` (its node budget and grounding limits; draws and seed
+/// are not used: a landscape's program has no sampled comparison).
+pub fn prepare_within(
+    sources: &SourceMap,
+    request: &crate::query::QueryRequest,
+) -> (Option<Prepared>, Vec<Diagnostic>) {
+    let config = FrontConfig {
+        require_constitution: true,
+        location_atom: Some(CELL_ATOM),
+    };
+    prepare_budgeted(sources, &config, request)
+}
+
 /// [`prepare`] with the front end's config given (the REPL does not require `constitution/2`: a program
 /// grown line by line may query any predicate over the map). The config's `location_atom` should be
 /// [`CELL_ATOM`], so that the checker sees the location bound, as it is in every cell.
 pub fn prepare_with(
     sources: &SourceMap,
     config: &FrontConfig,
+) -> (Option<Prepared>, Vec<Diagnostic>) {
+    prepare_budgeted(sources, config, &crate::query::QueryRequest::default())
+}
+
+fn prepare_budgeted(
+    sources: &SourceMap,
+    config: &FrontConfig,
+    request: &crate::query::QueryRequest,
 ) -> (Option<Prepared>, Vec<Diagnostic>) {
     let (checked, mut diagnostics) = coco_compiler::analyse(sources, config).into_checked();
     let Some(checked) = checked else {
@@ -75,6 +96,8 @@ pub fn prepare_with(
     let query_span = query.span;
     let config = CompileConfig {
         queries: vec![query],
+        node_budget: request.node_budget,
+        limits: request.limits,
         ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = crate::query::compile_with_large_stack(&checked, &config);

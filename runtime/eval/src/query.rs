@@ -22,6 +22,8 @@ pub struct QueryRequest {
     pub seed: Option<u64>,
     /// The circuit's node budget (default: the compiler's, 25 million).
     pub node_budget: Option<usize>,
+    /// Grounding limits, the memory budget among them (default: the compiler's fixed defaults).
+    pub limits: Option<coco_compiler::Limits>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -59,6 +61,7 @@ pub fn compile(
         samples: request.samples,
         seed: request.seed,
         node_budget: request.node_budget,
+        limits: request.limits,
         ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = compile_with_large_stack(&checked, &config);

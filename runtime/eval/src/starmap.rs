@@ -320,5 +320,30 @@ fn row_stats(
     stats
 }
 
+/// The peak bytes [`build_rows`] holds for `n_cells` cells, estimated before anything is allocated (so
+/// the command line can refuse a StaR Map the machine cannot hold): every sampled copy keeps each vertex
+/// of the tags it reads as geometry, an R-tree entry and a structure-of-arrays segment (about 200 bytes,
+/// plus a few hundred per feature), and the statistics are a mean and a variance per cell and relation,
+/// held twice while the rows are assembled into layers.
+pub fn estimated_bytes(map: &Map, keys: &[RelationKey], n_cells: usize, n_samples: usize) -> usize {
+    let tags: BTreeSet<&str> = keys.iter().map(|key| key.tag.as_str()).collect();
+    let vertices = |part: &crate::map::Part| match part {
+        crate::map::Part::Polygon(rings) => rings.iter().map(Vec::len).sum(),
+        crate::map::Part::Line(points) => points.len(),
+        crate::map::Part::Point(_) => 1,
+    };
+    let per_copy: usize = map
+        .features
+        .iter()
+        .filter(|feature| tags.contains(feature.tag.as_str()))
+        .map(|feature| 320 + 200 * feature.parts.iter().map(vertices).sum::<usize>())
+        .sum::<usize>()
+        + 256 * tags.len();
+    let statistics = n_cells.saturating_mul(keys.len()).saturating_mul(4 * 8);
+    per_copy
+        .saturating_mul(n_samples)
+        .saturating_add(statistics)
+}
+
 #[cfg(test)]
 mod tests;

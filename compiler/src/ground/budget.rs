@@ -1,0 +1,391 @@
+//! The grounder's budget: how large the relevant ground program may grow before grounding stops with
+//! E0406 naming the predicate that grew, instead of running the machine out of memory.
+//!
+//! Counts alone (atoms, tables, passes) do not bound memory: an atom can be a term of any size, and a
+//! body can multiply its working states (three nested `between(1, 1000, _)` are 10^9 states) without
+//! making a single atom. So the budget also keeps an estimate of the bytes grounding holds, and a limit
+//! on term depth:
+//! - every atom and table it keeps is measured once, when it is made (nodes times the size of a term
+//!   node, plus the index entries that point at it), and charged to its predicate;
+//! - every ground rule of the current pass is charged by its number of literals (rules are rebuilt each
+//!   pass, so their bytes are reset with them);
+//! - the working states of a body (a substitution and literals each) are checked against what is left,
+//!   before they are all built;
+//! - a term deeper than [`MAX_TERM_DEPTH`] levels is refused, the nesting limit of the whole toolchain
+//!   (E0018 in the front end). List tails do not count as depth: a long list is long, not deep, and is
+//!   bounded by its bytes.
+//!
+//! Measuring is iterative and capped at what is left of the budget, so a term that doubles at every
+//! step (`p(X) :- p(f(X, X))`) is refused after one look instead of being walked in exponential time.
+//! The estimate is deterministic (it depends on the program, not on the allocator), so the same program
+//! stops at the same place on every run; it is calibrated against the peak resident memory of the
+//! reproducers in `tests/reliability.rs` (see docs/notes/budgets.md).
+
+use super::term::{Interner, Sym, T};
+use std::collections::BTreeMap;
+
+/// The nesting limit of the toolchain (the front end's E0018), also for terms grounding builds.
+pub const MAX_TERM_DEPTH: usize = 1_000;
+
+/// Estimated bytes grounding may hold when the caller does not say (the command line derives its
+/// default from the machine's memory: `Limits::for_this_machine`).
+pub const DEFAULT_GROUNDING_BYTES: usize = 1 << 30;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    pub max_atoms: usize,
+    pub max_tables: usize,
+    pub max_passes: usize,
+    /// Estimated bytes of the ground program and of the grounder's working states.
+    pub max_bytes: usize,
+    /// Deepest term grounding may build.
+    pub max_term_depth: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits {
+            max_atoms: 5_000_000,
+            max_tables: 2_000_000,
+            max_passes: 10_000,
+            max_bytes: DEFAULT_GROUNDING_BYTES,
+            max_term_depth: MAX_TERM_DEPTH,
+        }
+    }
+}
+
+impl Limits {
+    /// The default limits with a byte budget fitted to this machine: an eighth of its memory, between
+    /// 256 MiB and 2 GiB, and at most a quarter of the process's address-space limit (`ulimit -v`), so a
+    /// runaway program stops with a diagnostic well before the machine (or the limit) is exhausted.
+    pub fn for_this_machine() -> Limits {
+        let mut bytes = physical_memory().map_or(DEFAULT_GROUNDING_BYTES, |total| {
+            (total / 8).clamp(256 << 20, 2 << 30)
+        });
+        if let Some(limit) = address_space_limit() {
+            bytes = bytes.min(limit / 4);
+        }
+        Limits {
+            max_bytes: bytes.max(16 << 20),
+            ..Limits::default()
+        }
+    }
+}
+
+/// `MemTotal` of /proc/meminfo, in bytes (Linux); `None` elsewhere.
+fn physical_memory() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|line| line.starts_with("MemTotal:"))?;
+    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// The soft `Max address space` of /proc/self/limits, in bytes; `None` when unlimited or unknown.
+fn address_space_limit() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = text
+        .lines()
+        .find(|line| line.starts_with("Max address space"))?;
+    line.split_whitespace().nth(3)?.parse().ok()
+}
+
+/// Bytes of one term node (the enum, and the shared slice header of a compound's arguments).
+const NODE_BYTES: usize = std::mem::size_of::<T>() + 16;
+/// Bytes of the bookkeeping around a kept atom: its id in the atom list, the index entry, the answer
+/// set and list of its table.
+const ATOM_OVERHEAD: usize = 96;
+/// Bytes of a table besides its call term.
+const TABLE_OVERHEAD: usize = 160;
+/// Bytes of a ground rule besides its literals (the set entry, the choice and the span).
+const RULE_OVERHEAD: usize = 96;
+
+/// What went over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Reason {
+    Atoms,
+    Tables,
+    Passes,
+    Bytes,
+    Depth,
+    States(usize),
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Growth {
+    atoms: usize,
+    tables: usize,
+    bytes: usize,
+}
+
+pub(super) struct Budget {
+    limits: Limits,
+    /// Bytes of the atoms and tables (kept for the whole grounding).
+    kept_bytes: usize,
+    /// Bytes of the current pass's rules.
+    rule_bytes: usize,
+    per_predicate: BTreeMap<(Sym, usize), Growth>,
+    /// The predicate whose table is being evaluated (it owns the working states).
+    pub(super) current: Option<(Sym, usize)>,
+    /// Why grounding stopped, and the predicate it names.
+    pub(super) exceeded: Option<(Reason, Option<(Sym, usize)>)>,
+    /// The first term that was too deep, as text (for the diagnostic).
+    deep_term: Option<String>,
+}
+
+impl Budget {
+    pub(super) fn new(limits: Limits) -> Budget {
+        Budget {
+            limits,
+            kept_bytes: 0,
+            rule_bytes: 0,
+            per_predicate: BTreeMap::new(),
+            current: None,
+            exceeded: None,
+            deep_term: None,
+        }
+    }
+
+    pub(super) fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    fn used(&self) -> usize {
+        self.kept_bytes.saturating_add(self.rule_bytes)
+    }
+
+    fn left(&self) -> usize {
+        self.limits.max_bytes.saturating_sub(self.used())
+    }
+
+    fn exceed(&mut self, reason: Reason, predicate: Option<(Sym, usize)>) {
+        if self.exceeded.is_none() {
+            self.exceeded = Some((reason, predicate));
+        }
+    }
+
+    /// Charges a term grounding keeps (an atom, or a table's call); false when it goes over a limit.
+    fn admit_term(
+        &mut self,
+        term: &T,
+        overhead: usize,
+        interner: &Interner,
+        is_table: bool,
+    ) -> bool {
+        let predicate = term.functor();
+        let cap = self.left() / NODE_BYTES + 1;
+        let nodes = match measure(term, cap, self.limits.max_term_depth) {
+            Ok(nodes) => nodes,
+            Err(Over::Deep) => {
+                self.deep_term = Some(abbreviated(term, interner));
+                self.exceed(Reason::Depth, predicate);
+                return false;
+            }
+            Err(Over::Large) => {
+                self.exceed(Reason::Bytes, predicate);
+                return false;
+            }
+        };
+        let bytes = nodes * NODE_BYTES + overhead;
+        self.kept_bytes = self.kept_bytes.saturating_add(bytes);
+        if let Some(key) = predicate {
+            let entry = self.per_predicate.entry(key).or_default();
+            entry.bytes += bytes;
+            if is_table {
+                entry.tables += 1;
+            } else {
+                entry.atoms += 1;
+            }
+        }
+        if self.used() > self.limits.max_bytes {
+            let largest = self.largest();
+            self.exceed(Reason::Bytes, largest);
+            return false;
+        }
+        true
+    }
+
+    /// Charges a new ground atom; false when it goes over a limit.
+    pub(super) fn admit_atom(&mut self, term: &T, n_atoms: usize, interner: &Interner) -> bool {
+        if n_atoms >= self.limits.max_atoms {
+            let largest = self.largest();
+            self.exceed(Reason::Atoms, largest);
+            return false;
+        }
+        self.admit_term(term, ATOM_OVERHEAD, interner, false)
+    }
+
+    /// Charges a new table; false when it goes over a limit.
+    pub(super) fn admit_table(&mut self, call: &T, n_tables: usize, interner: &Interner) -> bool {
+        if n_tables >= self.limits.max_tables {
+            let largest = self.largest();
+            self.exceed(Reason::Tables, largest);
+            return false;
+        }
+        self.admit_term(call, TABLE_OVERHEAD, interner, true)
+    }
+
+    /// Charges a new ground rule of `n_lits` literals; false when it goes over the bytes.
+    pub(super) fn admit_rule(&mut self, predicate: Option<(Sym, usize)>, n_lits: usize) -> bool {
+        let bytes = RULE_OVERHEAD + n_lits * std::mem::size_of::<super::Lit>();
+        self.rule_bytes = self.rule_bytes.saturating_add(bytes);
+        if let Some(key) = predicate {
+            self.per_predicate.entry(key).or_default().bytes += bytes;
+        }
+        if self.used() > self.limits.max_bytes {
+            let largest = self.largest();
+            self.exceed(Reason::Bytes, largest);
+            return false;
+        }
+        true
+    }
+
+    /// A new pass rebuilds the rules: their bytes start again from zero.
+    pub(super) fn clear_rules(&mut self) {
+        self.rule_bytes = 0;
+    }
+
+    /// Whether `n_states` working states of `state_bytes` each fit in what is left.
+    pub(super) fn admit_states(&mut self, n_states: usize, state_bytes: usize) -> bool {
+        if n_states.saturating_mul(state_bytes) <= self.left() {
+            return true;
+        }
+        let current = self.current;
+        self.exceed(Reason::States(n_states), current);
+        false
+    }
+
+    /// A pass over the limit of passes.
+    pub(super) fn exceed_passes(&mut self) {
+        let largest = self.largest();
+        self.exceed(Reason::Passes, largest);
+    }
+
+    /// The predicate holding the most bytes.
+    fn largest(&self) -> Option<(Sym, usize)> {
+        self.per_predicate
+            .iter()
+            .max_by(|a, b| a.1.bytes.cmp(&b.1.bytes).then_with(|| b.0.cmp(a.0)))
+            .map(|(key, _)| *key)
+    }
+
+    /// The label and the note of the E0406 diagnostic: what grew, and how large it was.
+    pub(super) fn explain(&self, interner: &Interner) -> (String, String) {
+        let (reason, predicate) = self.exceeded.unwrap_or((Reason::Passes, self.largest()));
+        let name = predicate.map_or("the program".to_string(), |(sym, arity)| {
+            format!("`{}/{arity}`", interner.name(sym))
+        });
+        let growth = predicate
+            .and_then(|key| self.per_predicate.get(&key))
+            .copied()
+            .unwrap_or_default();
+        let held = format!(
+            "{} ground atoms and {} tables of {name}, about {} of {} in all",
+            growth.atoms,
+            growth.tables,
+            bytes_text(growth.bytes),
+            bytes_text(self.used())
+        );
+        let label = match reason {
+            Reason::Atoms => format!(
+                "{name} grew past {} ground atoms",
+                self.limits.max_atoms
+            ),
+            Reason::Tables => format!(
+                "{name} grew past {} tables (call patterns)",
+                self.limits.max_tables
+            ),
+            Reason::Passes => format!(
+                "{name} still grew after {} passes",
+                self.limits.max_passes
+            ),
+            Reason::Bytes => format!(
+                "{name} grew past the grounding memory budget of {}",
+                bytes_text(self.limits.max_bytes)
+            ),
+            Reason::Depth => format!(
+                "{name} builds a term nested deeper than {} levels: `{}`",
+                self.limits.max_term_depth,
+                self.deep_term.as_deref().unwrap_or("?")
+            ),
+            Reason::States(n) => format!(
+                "a clause of {name} has more than {n} partial solutions, past the grounding memory budget of {}",
+                bytes_text(self.limits.max_bytes)
+            ),
+        };
+        (label, held)
+    }
+}
+
+enum Over {
+    Deep,
+    Large,
+}
+
+/// The nodes of a term, walked with an explicit stack; an error once there are more than `cap` nodes or
+/// the depth passes `max_depth`. A list cell's tail has the depth of its cell, not one more.
+fn measure(term: &T, cap: usize, max_depth: usize) -> Result<usize, Over> {
+    let mut nodes = 0usize;
+    let mut stack: Vec<(&T, usize)> = vec![(term, 1)];
+    while let Some((node, depth)) = stack.pop() {
+        nodes += 1;
+        if depth > max_depth {
+            return Err(Over::Deep);
+        }
+        if nodes > cap {
+            return Err(Over::Large);
+        }
+        if let T::Compound(_, args) = node {
+            for (idx, arg) in args.iter().enumerate() {
+                // The interner is not at hand to tell `'.'/2` apart, so the right argument of any binary
+                // compound that is itself binary counts as a tail: only binary trees deep on the right
+                // get more room than the limit says.
+                let tail = args.len() == 2
+                    && idx == 1
+                    && matches!(arg, T::Compound(_, inner) if inner.len() == 2);
+                stack.push((arg, if tail { depth } else { depth + 1 }));
+            }
+        }
+    }
+    Ok(nodes)
+}
+
+/// The term's text cut to its first 60 characters.
+fn abbreviated(term: &T, interner: &Interner) -> String {
+    // Only the top few levels are printed: the term itself may be too deep to print.
+    let mut text = String::new();
+    shallow_text(term, interner, 4, &mut text);
+    text
+}
+
+fn shallow_text(term: &T, interner: &Interner, levels: usize, out: &mut String) {
+    match term {
+        T::Compound(functor, args) => {
+            if levels == 0 {
+                out.push_str("...");
+                return;
+            }
+            out.push_str(interner.name(*functor));
+            out.push('(');
+            for (idx, arg) in args.iter().enumerate() {
+                if idx > 0 {
+                    out.push_str(", ");
+                }
+                shallow_text(arg, interner, levels - 1, out);
+            }
+            out.push(')');
+        }
+        other => out.push_str(&super::term::term_text(interner, other)),
+    }
+}
+
+/// Bytes as `12 KiB`, `3.4 MiB`, `1.0 GiB`.
+pub(super) fn bytes_text(bytes: usize) -> String {
+    let value = bytes as f64;
+    if bytes >= 1 << 30 {
+        format!("{:.1} GiB", value / f64::from(1u32 << 30))
+    } else if bytes >= 1 << 20 {
+        format!("{:.1} MiB", value / f64::from(1u32 << 20))
+    } else {
+        format!("{} KiB", bytes.div_ceil(1024))
+    }
+}
