@@ -121,6 +121,57 @@ for file in "${programs[@]}"; do
     printf '%-14s | %s | %s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" \
         "$(cell "$theirs_s" "$theirs_mb" "$theirs_status")" "$ratio" "$ours_note"
 done
+
+# The budget reproducers of issue 14 (the programs of tests/reliability.rs): runaway groundings that must end
+# with E0406 (and a StaR Map that must be refused before it is sampled) within seconds and under 2 GB, with
+# the default budget fitted to the machine. ProbLog, and `$COCO_BASELINE` (an older coco binary) when set,
+# are cut at $BUDGET_TIMEOUT seconds (default 20); the exit code of coco is shown with its first error line.
+budget_timeout="${BUDGET_TIMEOUT:-20}"
+reproducer() {
+    local file="$work/$1.pl"
+    printf '%b' "$2" >"$file"
+    echo "$file"
+}
+budget_programs=(
+    "$(reproducer succ_call 'p(X) :- p(s(X)).\nquery(p(a)).\n')"
+    "$(reproducer peano 'nat(0).\nnat(s(X)) :- nat(X).\nquery(nat(X)).\n')"
+    "$(reproducer lists 'l([]).\nl([a|T]) :- l(T).\nquery(l(X)).\n')"
+    "$(reproducer count 'count(0).\ncount(N) :- count(M), N is M+1.\nquery(count(X)).\n')"
+    "$(reproducer between3 'a :- between(1,1000,X), between(1,1000,Y), between(1,1000,Z).\nquery(a).\n')"
+)
+edges="$work/edges_40.pl"
+awk 'BEGIN { for (i = 0; i < 10; i++) { split("1 2 3 7", steps, " "); for (s = 1; s <= 4; s++) print "0.5::edge(n" i ", n" (i + steps[s]) % 10 ")." }
+             print "path(X, Y) :- edge(X, Y)."; print "path(X, Y) :- edge(X, Z), path(Z, Y)."; print "query(path(X, Y))." }' >"$edges"
+budget_programs+=("$edges")
+body="$work/body_100000.pl"
+awk 'BEGIN { for (i = 0; i < 100000; i++) print "0.5::b" i "."; printf "a :- b0"; for (i = 1; i < 100000; i++) printf ", b" i; print "."; print "query(a)." }' >"$body"
+budget_programs+=("$body")
+if [ -z "$only" ] || [[ "budgets" == *"$only"* ]]; then
+    echo
+    printf '%-14s | %-21s | %-21s | %-21s | %s\n' program coco "coco baseline" problog "coco's first error"
+    printf '%-14s-+-%-21s-+-%-21s-+-%-21s-+-%s\n' -------------- --------------------- --------------------- --------------------- ------------------
+    full_timeout="$timeout_s"
+    for file in "${budget_programs[@]}"; do
+        name="$(basename "$file" .pl)"
+        read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file")
+        if [ "$ours_status" = error ]; then ours_status=ok; fi
+        first="$(grep -m1 -E '^error' "$work/err.txt" | cut -c1-50 || true)"
+        timeout_s="$budget_timeout"
+        base="skipped"
+        if [ -n "${COCO_BASELINE:-}" ]; then
+            read -r b_s b_mb b_status < <(measure "$COCO_BASELINE" query "$file")
+            if [ "$b_status" = error ]; then b_status=ok; fi
+            base="$(cell "$b_s" "$b_mb" "$b_status")"
+        fi
+        theirs="skipped"
+        if [ -n "$problog" ]; then
+            read -r t_s t_mb t_status < <(measure "$problog" "$file")
+            theirs="$(cell "$t_s" "$t_mb" "$t_status")"
+        fi
+        timeout_s="$full_timeout"
+        printf '%-14s | %s | %-21s | %-21s | %s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" "$base" "$theirs" "${first:-none (exit 0)}"
+    done
+fi
 echo
 echo "machine: $(uname -srm), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 if [ -z "$problog" ]; then echo "ProbLog not installed, skipped (see the header of this script)"; fi

@@ -56,11 +56,11 @@ impl Default for Limits {
 
 impl Limits {
     /// The default limits with a byte budget fitted to this machine: an eighth of its memory, between
-    /// 256 MiB and 2 GiB, and at most a quarter of the process's address-space limit (`ulimit -v`), so a
+    /// 256 MiB and 1.5 GiB, and at most a quarter of the process's address-space limit (`ulimit -v`), so a
     /// runaway program stops with a diagnostic well before the machine (or the limit) is exhausted.
     pub fn for_this_machine() -> Limits {
         let mut bytes = physical_memory().map_or(DEFAULT_GROUNDING_BYTES, |total| {
-            (total / 8).clamp(256 << 20, 2 << 30)
+            (total / 8).clamp(256 << 20, 3 << 29)
         });
         if let Some(limit) = address_space_limit() {
             bytes = bytes.min(limit / 4);
@@ -96,8 +96,16 @@ const NODE_BYTES: usize = std::mem::size_of::<T>() + 16;
 const ATOM_OVERHEAD: usize = 96;
 /// Bytes of a table besides its call term.
 const TABLE_OVERHEAD: usize = 160;
-/// Bytes of a ground rule besides its literals (the set entry, the choice and the span).
-const RULE_OVERHEAD: usize = 96;
+/// Bytes of a ground rule besides its literals (its entry in its atom's rule set: the literal list, the
+/// choice and the span, in a B-tree node).
+const RULE_OVERHEAD: usize = std::mem::size_of::<super::RuleKey>() + 48;
+/// Bytes of an atom's first rule on top of that: its rule set allocates a whole B-tree leaf (eleven
+/// entries), and the map of rules an entry for it. Measured: `count(N) :- count(M), N is M + 1` holds
+/// about 850 bytes per answer, most of it this leaf.
+const FIRST_RULE_OVERHEAD: usize = 11 * std::mem::size_of::<super::RuleKey>() + 64;
+/// Working states live in vectors that grow by doubling, and the states of the previous goal are still
+/// held while the next goal's are built: charged at one and a half times their own bytes.
+const STATES_SLACK_NUMERATOR: usize = 3;
 
 /// What went over.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -224,9 +232,17 @@ impl Budget {
         self.admit_term(call, TABLE_OVERHEAD, interner, true)
     }
 
-    /// Charges a new ground rule of `n_lits` literals; false when it goes over the bytes.
-    pub(super) fn admit_rule(&mut self, predicate: Option<(Sym, usize)>, n_lits: usize) -> bool {
-        let bytes = RULE_OVERHEAD + n_lits * std::mem::size_of::<super::Lit>();
+    /// Charges a new ground rule of `n_lits` literals (`first`: the first rule of its atom); false when
+    /// it goes over the bytes.
+    pub(super) fn admit_rule(
+        &mut self,
+        predicate: Option<(Sym, usize)>,
+        n_lits: usize,
+        first: bool,
+    ) -> bool {
+        let bytes = RULE_OVERHEAD
+            + if first { FIRST_RULE_OVERHEAD } else { 0 }
+            + n_lits * std::mem::size_of::<super::Lit>();
         self.rule_bytes = self.rule_bytes.saturating_add(bytes);
         if let Some(key) = predicate {
             self.per_predicate.entry(key).or_default().bytes += bytes;
@@ -246,7 +262,8 @@ impl Budget {
 
     /// Whether `n_states` working states of `state_bytes` each fit in what is left.
     pub(super) fn admit_states(&mut self, n_states: usize, state_bytes: usize) -> bool {
-        if n_states.saturating_mul(state_bytes) <= self.left() {
+        let bytes = n_states.saturating_mul(state_bytes) / 2 * STATES_SLACK_NUMERATOR;
+        if bytes <= self.left() {
             return true;
         }
         let current = self.current;

@@ -106,12 +106,10 @@ impl Grounder<'_> {
             }
         };
         let n_lits = state.lits.len();
-        let new_rule = self
-            .rules
-            .entry(atom)
-            .or_default()
-            .insert((state.lits, choice, span));
-        if new_rule && !self.budget.admit_rule(ground_head.functor(), n_lits) {
+        let atom_rules = self.rules.entry(atom).or_default();
+        let first = atom_rules.is_empty();
+        let new_rule = atom_rules.insert((state.lits, choice, span));
+        if new_rule && !self.budget.admit_rule(ground_head.functor(), n_lits, first) {
             self.overflow = true;
         }
         let Some(table) = self.tables.get_mut(table_idx) else {

@@ -3,7 +3,7 @@
 //! hold, E0406 past it, and the bytes a StaR Map may take before it is built).
 //!
 //! Without `--memory-budget` the budget is fitted to the machine (`Limits::for_this_machine`: an eighth
-//! of its memory, between 256 MiB and 2 GiB, at most a quarter of `ulimit -v`), so a runaway program
+//! of its memory, between 256 MiB and 1.5 GiB, at most a quarter of `ulimit -v`), so a runaway program
 //! stops with a diagnostic long before the machine runs out of memory. Sizes are bytes with an optional
 //! binary suffix: `512M`, `2G`, `1.5GiB`.
 
@@ -18,7 +18,7 @@ pub struct BudgetArgs {
     #[arg(long, value_name = "N")]
     pub node_budget: Option<usize>,
     /// Most memory grounding may hold, and a StaR Map may take, e.g. `512M` or `2G` (default: an eighth
-    /// of the machine's memory, at most 2G); past it grounding stops with E0406.
+    /// of the machine's memory, at most 1.5G); past it grounding stops with E0406.
     #[arg(long, value_name = "SIZE")]
     pub memory_budget: Option<String>,
 }

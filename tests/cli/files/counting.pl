@@ -1,0 +1,3 @@
+count(0).
+count(N) :- count(M), N is M + 1.
+query(count(X)).
