@@ -100,7 +100,11 @@ printf '%-14s-+-%-21s-+-%-21s-+-%s\n' -------------- --------------------- -----
 for file in "${programs[@]}"; do
     name="$(basename "$file" .pl)"
     if [ -n "$only" ] && [[ "$name" != *"$only"* ]]; then continue; fi
-    read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file")
+    # The grids get the compiler's own node budget (25 M, about 2.7 GB): the machine-fitted default of the
+    # command line (what --memory-budget holds, at most 1.5 GiB) stops the 6 x 6 grid with E0411.
+    budget=()
+    if [[ "$name" == grid_* ]]; then budget=(--node-budget 25000000); fi
+    read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file" "${budget[@]}")
     if [ "$ours_status" = error ]; then
         # An over-budget compilation is an error with a diagnostic: show its first line.
         ours_note=" ($(grep -m1 -E 'error' "$work/err.txt" | cut -c1-60))"

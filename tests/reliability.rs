@@ -16,7 +16,7 @@ use coco_grammar::SourceMap;
 const TEST_GROUNDING_BYTES: usize = 64 << 20;
 
 /// The node budget of these trials.
-const TEST_NODE_BUDGET: usize = 300_000;
+const TEST_NODE_BUDGET: usize = 30_000;
 
 /// One generated program and the error code it must end with (`None`: it must compile without errors).
 pub struct Case {

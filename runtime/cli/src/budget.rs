@@ -1,5 +1,5 @@
 //! The budget flags of the commands that ground, compile or sample: `--node-budget N` (circuit and
-//! decision-diagram nodes, E0411 past it) and `--memory-budget SIZE` (the estimated bytes grounding may
+//! decision-diagram nodes, E0411 past it; by default what the memory budget holds) and `--memory-budget SIZE` (the estimated bytes grounding may
 //! hold, E0406 past it, and the bytes a StaR Map may take before it is built).
 //!
 //! Without `--memory-budget` the budget is fitted to the machine (`Limits::for_this_machine`: an eighth
@@ -11,10 +11,20 @@ use crate::common::Failure;
 use coco_compiler::Limits;
 use coco_eval::query::QueryRequest;
 
+/// Bytes one decision-diagram node holds with its unique and computed tables (measured: the grid 6 x 6
+/// reliability builds 19 million nodes in 2.1 GB).
+const BYTES_PER_NODE: usize = 110;
+
+/// The fewest nodes a machine-fitted default allows (a few hundred MB of memory).
+const MIN_DEFAULT_NODES: usize = 2_000_000;
+
+/// The most: the compiler's own default (`DEFAULT_NODE_BUDGET` of coco-compiler's compile.rs).
+const MAX_DEFAULT_NODES: usize = 25_000_000;
+
 #[derive(Debug, Default, clap::Args)]
 pub struct BudgetArgs {
     /// Most circuit (and decision-diagram) nodes exact compilation may build before giving up with
-    /// E0411 (default 25,000,000).
+    /// E0411 (default: what the memory budget holds at about 110 bytes a node, at most 25,000,000).
     #[arg(long, value_name = "N")]
     pub node_budget: Option<usize>,
     /// Most memory grounding may hold, and a StaR Map may take, e.g. `512M` or `2G` (default: an eighth
@@ -39,9 +49,15 @@ impl BudgetArgs {
         if self.node_budget == Some(0) {
             return Err(Failure::usage("--node-budget must be at least 1"));
         }
+        let limits = self.limits()?;
+        // Without --node-budget the nodes follow the memory budget too, so a compilation that blows up
+        // stops with E0411 before it holds more than that (at most the compiler's own default).
+        let node_budget = self.node_budget.unwrap_or(
+            (limits.max_bytes / BYTES_PER_NODE).clamp(MIN_DEFAULT_NODES, MAX_DEFAULT_NODES),
+        );
         Ok(QueryRequest {
-            node_budget: self.node_budget,
-            limits: Some(self.limits()?),
+            node_budget: Some(node_budget),
+            limits: Some(limits),
             ..QueryRequest::default()
         })
     }
