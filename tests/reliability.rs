@@ -18,6 +18,9 @@ const TEST_GROUNDING_BYTES: usize = 64 << 20;
 /// The node budget of these trials.
 const TEST_NODE_BUDGET: usize = 30_000;
 
+/// Goals of the long body (one probabilistic fact each).
+const LONG_BODY: usize = 20_000;
+
 /// One generated program and the error code it must end with (`None`: it must compile without errors).
 pub struct Case {
     pub name: &'static str,
@@ -25,6 +28,17 @@ pub struct Case {
     pub expected: Option<&'static str>,
     /// A text the error's label or note must contain (what grew).
     pub mentions: &'static str,
+}
+
+impl Case {
+    /// The grounding budget of this case: the test budget for the runaways, the library default for a
+    /// program that is only large (20,000 facts with a rule each hold about 20 MB).
+    fn grounding_bytes(&self) -> usize {
+        match self.expected {
+            Some(_) => TEST_GROUNDING_BYTES,
+            None => Limits::default().max_bytes,
+        }
+    }
 }
 
 /// The cases of issue 14 (items 2, 3 and the quadratic body of item 11).
@@ -36,8 +50,9 @@ pub fn cases() -> Vec<Case> {
             edges.push_str(&format!("0.5::edge(n{from}, n{}).\n", (from + step) % 10));
         }
     }
-    let long_body_facts: String = (0..100_000).map(|i| format!("0.5::b{i}.\n")).collect();
-    let long_body_goals: Vec<String> = (0..100_000).map(|i| format!("b{i}")).collect();
+    // 20,000 goals keep the debug build quick; bench/scale.sh measures 100,000 in release.
+    let long_body_facts: String = (0..LONG_BODY).map(|i| format!("0.5::b{i}.\n")).collect();
+    let long_body_goals: Vec<String> = (0..LONG_BODY).map(|i| format!("b{i}")).collect();
     vec![
         Case {
             name: "successor_call",
@@ -96,7 +111,7 @@ pub fn run(case: &Case) -> Result<(), String> {
     let request = QueryRequest {
         node_budget: Some(TEST_NODE_BUDGET),
         limits: Some(Limits {
-            max_bytes: TEST_GROUNDING_BYTES,
+            max_bytes: case.grounding_bytes(),
             ..Limits::default()
         }),
         ..QueryRequest::default()
