@@ -27,8 +27,8 @@ use std::collections::BTreeMap;
 /// The nesting limit of the toolchain (the front end's E0018), also for terms grounding builds.
 pub const MAX_TERM_DEPTH: usize = 1_000;
 
-/// Estimated bytes grounding may hold when the caller does not say (the command line derives its
-/// default from the machine's memory: `Limits::for_this_machine`).
+/// Estimated bytes grounding may hold when the caller does not say (the command line fits its default
+/// to the machine's memory: runtime/cli/src/budget.rs; the compiler itself reads nothing of the machine).
 pub const DEFAULT_GROUNDING_BYTES: usize = 1 << 30;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,41 +52,6 @@ impl Default for Limits {
             max_term_depth: MAX_TERM_DEPTH,
         }
     }
-}
-
-impl Limits {
-    /// The default limits with a byte budget fitted to this machine: an eighth of its memory, between
-    /// 256 MiB and 1.5 GiB, and at most a quarter of the process's address-space limit (`ulimit -v`), so a
-    /// runaway program stops with a diagnostic well before the machine (or the limit) is exhausted.
-    pub fn for_this_machine() -> Limits {
-        let mut bytes = physical_memory().map_or(DEFAULT_GROUNDING_BYTES, |total| {
-            (total / 8).clamp(256 << 20, 3 << 29)
-        });
-        if let Some(limit) = address_space_limit() {
-            bytes = bytes.min(limit / 4);
-        }
-        Limits {
-            max_bytes: bytes.max(16 << 20),
-            ..Limits::default()
-        }
-    }
-}
-
-/// `MemTotal` of /proc/meminfo, in bytes (Linux); `None` elsewhere.
-fn physical_memory() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|line| line.starts_with("MemTotal:"))?;
-    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
-    kib.checked_mul(1024)
-}
-
-/// The soft `Max address space` of /proc/self/limits, in bytes; `None` when unlimited or unknown.
-fn address_space_limit() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
-    let line = text
-        .lines()
-        .find(|line| line.starts_with("Max address space"))?;
-    line.split_whitespace().nth(3)?.parse().ok()
 }
 
 /// Bytes of one term node (the enum, and the shared slice header of a compound's arguments).

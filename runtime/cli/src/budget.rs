@@ -2,8 +2,8 @@
 //! decision-diagram nodes, E0411 past it; by default what the memory budget holds) and `--memory-budget SIZE` (the estimated bytes grounding may
 //! hold, E0406 past it, and the bytes a StaR Map may take before it is built).
 //!
-//! Without `--memory-budget` the budget is fitted to the machine (`Limits::for_this_machine`: an eighth
-//! of its memory, between 256 MiB and 1.5 GiB, at most a quarter of `ulimit -v`), so a runaway program
+//! Without `--memory-budget` the budget is fitted to the machine ([`machine_limits`]: an eighth of its
+//! memory, between 256 MiB and 1.5 GiB, at most a quarter of `ulimit -v`), so a runaway program
 //! stops with a diagnostic long before the machine runs out of memory. Sizes are bytes with an optional
 //! binary suffix: `512M`, `2G`, `1.5GiB`.
 
@@ -36,7 +36,7 @@ pub struct BudgetArgs {
 impl BudgetArgs {
     /// The grounding limits these flags ask for.
     pub fn limits(&self) -> Result<Limits, Failure> {
-        let mut limits = Limits::for_this_machine();
+        let mut limits = machine_limits();
         if let Some(text) = &self.memory_budget {
             limits.max_bytes = parse_size(text)
                 .map_err(|reason| Failure::usage(format!("--memory-budget '{text}': {reason}")))?;
@@ -61,6 +61,39 @@ impl BudgetArgs {
             ..QueryRequest::default()
         })
     }
+}
+
+/// The compiler's default limits with a byte budget fitted to this machine: an eighth of its memory,
+/// between 256 MiB and 1.5 GiB, and at most a quarter of the process's address-space limit (`ulimit -v`),
+/// so a runaway program stops with a diagnostic well before the machine (or the limit) is exhausted.
+pub fn machine_limits() -> Limits {
+    let mut bytes = physical_memory().map_or(coco_compiler::DEFAULT_GROUNDING_BYTES, |total| {
+        (total / 8).clamp(256 << 20, 3 << 29)
+    });
+    if let Some(limit) = address_space_limit() {
+        bytes = bytes.min(limit / 4);
+    }
+    Limits {
+        max_bytes: bytes.max(16 << 20),
+        ..Limits::default()
+    }
+}
+
+/// `MemTotal` of /proc/meminfo, in bytes (Linux); `None` elsewhere.
+fn physical_memory() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|line| line.starts_with("MemTotal:"))?;
+    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// The soft `Max address space` of /proc/self/limits, in bytes; `None` when unlimited or unknown.
+fn address_space_limit() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = text
+        .lines()
+        .find(|line| line.starts_with("Max address space"))?;
+    line.split_whitespace().nth(3)?.parse().ok()
 }
 
 /// `SIZE` as bytes: digits (a decimal point allowed) and an optional `K`, `M`, `G` or `T` (powers of
