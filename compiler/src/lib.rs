@@ -21,12 +21,15 @@ pub use check::{
 };
 pub use circuit::{Circuit, Node, NodeId, Tape};
 // The vocabulary of a circuit's leaves, so that evaluators outside the compiler can read its weights.
-pub use compile::{CompileConfig, CompiledProgram, CompiledQuery, SampleTable};
+pub use compile::{
+    CompileConfig, CompiledProgram, CompiledQuery, DrawTerm, SampleSpec, SampleTable,
+    SampledComparison, SampledDist, SampledVar,
+};
 pub use driver::{
     add_flag_sources, analyse, compile, flag_sources, sort_diagnostics, Analysis, Checked, Flags,
     FrontConfig,
 };
-pub use ground::{InputSpec, InputStat, Limits};
+pub use ground::{InputSpec, InputStat, Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
 pub use logic::{Distribution, InputId, RandomVar, Scalar, VarId, Weight};
 pub use stdlib::MapRelation;
 
