@@ -4,7 +4,9 @@
 For each program given on the command line, writes `atom: probability` lines (12 decimals) in CoCo's
 output order: the queries in the order their `query/1` directives appear in the file, the instances of a
 non-ground query sorted by their text. When ProbLog reports the evidence as inconsistent (probability 0),
-the output is the single line `error: E0403` instead (the .out convention, see tests/programs.rs).
+the output is the single line `error: E0403` instead, and when it refuses an annotated disjunction whose
+probabilities add up to more than 1, `error: E0204` (the .out convention, see tests/programs.rs).
+Probabilities below 1e-6 are written with all their digits.
 
     python3 bench/problog_reference.py tests/programs/*.pl          # print to stdout
     python3 bench/problog_reference.py --write tests/programs/*.pl  # write FILE.out next to each FILE
@@ -18,7 +20,7 @@ import sys
 from pathlib import Path
 
 from problog import get_evaluatable
-from problog.errors import InconsistentEvidenceError
+from problog.errors import InconsistentEvidenceError, InvalidValue
 from problog.logic import Constant, Term, Var
 from problog.program import PrologString
 
@@ -59,12 +61,23 @@ def atom_text(term):
     return str(term).replace(", ", ",")
 
 
+def probability_text(probability):
+    """12 decimals, or every digit (Python's repr) below 1e-6, where 12 decimals would round to 0."""
+    if probability == 0.0 or abs(probability) >= 1e-6:
+        return f"{probability:.12f}"
+    return repr(probability)
+
+
 def reference(text):
     """The expected .out text for a program."""
     try:
         results = get_evaluatable().create_from(PrologString(text)).evaluate()
     except InconsistentEvidenceError:
         return "error: E0403\n"
+    except InvalidValue as error:
+        if "annotated disjunction" in str(error):
+            return "error: E0204\n"
+        raise
     lines = []
     used = set()
     for query in query_terms(text):
@@ -79,7 +92,7 @@ def reference(text):
                 continue
             seen.add(name)
             used.add(name)
-            lines.append(f"{name}: {probability:.12f}")
+            lines.append(f"{name}: {probability_text(probability)}")
     missing = {atom_text(term) for term in results} - used
     if missing:
         raise RuntimeError(f"results not matched to a query: {sorted(missing)}")

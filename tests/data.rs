@@ -9,6 +9,7 @@
 //! - `tests/programs/*.pl|*.coco`: exact inference gives ProbLog 2's answers (the sibling `.out`), and the
 //!   circuit is well formed and survives the compiled-program file format (`programs.rs`);
 //!   `tests/programs/unsupported/` and `tests/programs/fixme/`: inline expectations, as for diagnostics.
+//! - `tests/arithmetic/problog.tsv`: ProbLog's arithmetic table, every row against CoCo (`arithmetic.rs`).
 //! - `tests/repl/*.session`: typed lines and the exact text the REPL session prints (`repl.rs`).
 //! - `harness/...`: checks of the expectation matcher itself, and a property trial that checking and
 //!   rendering never panic (`render_fuzz.rs`).
@@ -17,6 +18,7 @@
 //! are blessed with `UPDATE_EXPECT=1 cargo test -p coco-tests` (the expect-test convention). The CLI runs
 //! (`tests/cli/*.case`) live in `runtime/tests/cli.rs`, where Cargo builds the `coco` binary for them.
 
+mod arithmetic;
 mod expectations;
 mod files;
 mod programs;
@@ -66,6 +68,10 @@ fn main() {
             repl::run(&path).map_err(Failed::from)
         }));
     }
+    let arithmetic_root = root.clone();
+    trials.push(Trial::test("arithmetic/problog", move || {
+        arithmetic::check(&arithmetic_root).map_err(Failed::from)
+    }));
     trials.push(Trial::test("harness/programs/out_format", || {
         programs::self_check().map_err(Failed::from)
     }));

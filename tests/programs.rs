@@ -24,7 +24,7 @@ use coco_eval::query::{self, Answer, QueryRequest};
 use coco_eval::render::render_text;
 use std::path::{Path, PathBuf};
 
-/// How far a probability may be from ProbLog's.
+/// How far a probability may be from ProbLog's (and, below 1e-6, relatively: see `close_enough`).
 const TOLERANCE: f64 = 1e-9;
 
 /// What a `.out` file expects.
@@ -151,7 +151,7 @@ fn compare(expected: &[(String, f64)], answers: &[Answer]) -> Result<(), String>
             .iter()
             .zip(answers)
             .all(|((atom, probability), answer)| {
-                *atom == answer.atom && (probability - answer.probability).abs() <= TOLERANCE
+                *atom == answer.atom && close_enough(*probability, answer.probability)
             });
     if agrees {
         return Ok(());
@@ -166,11 +166,15 @@ fn compare(expected: &[(String, f64)], answers: &[Answer]) -> Result<(), String>
     ))
 }
 
+/// Within [`TOLERANCE`] of ProbLog's answer, and below 1e-6 also within a relative 1e-9 of it: an answer
+/// of 1e-24 must not pass as 0.
+fn close_enough(expected: f64, got: f64) -> bool {
+    let difference = (expected - got).abs();
+    difference <= TOLERANCE && (expected.abs() >= 1e-6 || difference <= 1e-9 * expected.abs())
+}
+
 fn format_answers(answers: &[Answer]) -> String {
-    answers
-        .iter()
-        .map(|answer| format!("{}: {:.12}\n", answer.atom, answer.probability))
-        .collect()
+    answers.iter().map(|answer| format!("{answer}\n")).collect()
 }
 
 /// The circuit trial: structural properties, and the file format round-trips with equal answers.

@@ -13,6 +13,7 @@
 
 mod builder;
 mod check;
+mod scaled;
 mod tape;
 mod text;
 
@@ -21,6 +22,7 @@ use std::fmt::Write;
 use crate::logic::{Distribution, RandomVar, Scalar, VarId, Weight};
 
 pub(crate) use builder::CircuitBuilder;
+pub use scaled::Scaled;
 pub use tape::Tape;
 
 /// A circuit node, an index into [`Circuit::nodes`].

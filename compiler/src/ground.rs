@@ -14,7 +14,9 @@
 //! `tables.rs` (the call tables and their fixpoint), `solve.rs` (running a body's goals), `record.rs`
 //! (answers, ground rules, choices, map inputs and random variables).
 
+pub(crate) mod arithmetic;
 pub(crate) mod builtins;
+mod inspect;
 pub(crate) mod lower;
 mod program;
 mod record;
@@ -299,6 +301,20 @@ impl Grounder<'_> {
 }
 
 /// `a op b` on numbers.
+/// A comparison of two evaluated numbers as Python makes it (two integers exactly).
+pub(crate) fn compare_numbers(op: CompareOp, a: builtins::Num, b: builtins::Num) -> bool {
+    use std::cmp::Ordering::{Equal, Greater, Less};
+    let order = a.compare(b);
+    match op {
+        CompareOp::Lt => order == Some(Less),
+        CompareOp::Gt => order == Some(Greater),
+        CompareOp::Le => matches!(order, Some(Less | Equal)),
+        CompareOp::Ge => matches!(order, Some(Greater | Equal)),
+        CompareOp::Eq => order == Some(Equal),
+        CompareOp::Ne => order != Some(Equal),
+    }
+}
+
 pub(crate) fn compare(op: CompareOp, a: f64, b: f64) -> bool {
     match op {
         CompareOp::Lt => a < b,

@@ -19,7 +19,7 @@ pub use check::{
     BuiltinSymbol, CheckConfig, DoubtFeatureSymbol, PredicateKey, PredicateKind, PredicateSymbol,
     SymbolAt, Symbols, Use, UseSite,
 };
-pub use circuit::{Circuit, Tape};
+pub use circuit::{Circuit, Scaled, Tape};
 pub use compile::{CompileConfig, CompiledProgram, CompiledQuery, SampleTable};
 pub use driver::{
     add_flag_sources, analyse, compile, flag_sources, sort_diagnostics, Analysis, Checked, Flags,

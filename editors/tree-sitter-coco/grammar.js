@@ -45,7 +45,7 @@ module.exports = grammar({
     // `head.` or `head :- body.`
     clause: $ => seq(
       field('head', $._head),
-      optional(seq(':-', field('body', $._body))),
+      optional(seq(choice(':-', '<-'), field('body', $._body))),
       $._end,
     ),
 
@@ -120,27 +120,27 @@ module.exports = grammar({
     // The cut is parsed so that editors show it; the compiler rejects it (E0103).
     cut: _ => '!',
 
-    negation: $ => prec.right(PREC.negation, seq('\\+', field('goal', $._term))),
+    negation: $ => prec.right(PREC.negation, seq(choice('\\+', 'not'), field('goal', $._term))),
 
     comparison: $ => prec.left(PREC.comparison, seq(
       field('left', $._term),
-      field('operator', choice('<', '>', '=<', '>=', '=:=', '=\\=', '=', '\\=', '==', '\\==', 'is')),
+      field('operator', choice('<', '>', '=<', '>=', '=:=', '=\\=', '=', '\\=', '==', '\\==', 'is', '@<', '@>', '@=<', '@>=', '=..')),
       field('right', $._term),
     )),
 
     binary_expression: $ => choice(
       prec.left(PREC.additive, seq(
-        field('left', $._term), field('operator', choice('+', '-')), field('right', $._term),
+        field('left', $._term), field('operator', choice('+', '-', 'xor', '/\\', '\\/')), field('right', $._term),
       )),
       prec.left(PREC.multiplicative, seq(
-        field('left', $._term), field('operator', choice('*', '/', '//', 'mod')), field('right', $._term),
+        field('left', $._term), field('operator', choice('*', '/', '//', 'mod', 'rem', 'div', '<<', '>>')), field('right', $._term),
       )),
       prec.right(PREC.power, seq(
         field('left', $._term), field('operator', choice('**', '^')), field('right', $._term),
       )),
     ),
 
-    unary_expression: $ => prec(PREC.unary, seq(field('operator', '-'), field('argument', $._term))),
+    unary_expression: $ => prec(PREC.unary, seq(field('operator', choice('-', '\\')), field('argument', $._term))),
 
     // `f(a, B)`. Like the real parser (and unlike standard Prolog) it accepts a space before the `(`; no
     // other reading of an atom followed by `(` exists, so this is not ambiguous.

@@ -93,13 +93,17 @@ fn classify_fact_directive(
         ("query", 1) => Some(
             callable(&args[0], "query", diagnostics).map(|atom| Item::Query(Query { atom, span })),
         ),
-        ("evidence", 1) => Some(callable(&args[0], "evidence", diagnostics).map(|atom| {
-            Item::Evidence(Evidence {
-                atom,
-                value: true,
-                span,
-            })
-        })),
+        // ProbLog's `evidence(\+ a)` is `evidence(a, false)`.
+        ("evidence", 1) => {
+            let (atom, value) = match negated(&args[0]) {
+                Some(inner) => (inner, false),
+                None => (&args[0], true),
+            };
+            Some(
+                callable(atom, "evidence", diagnostics)
+                    .map(|atom| Item::Evidence(Evidence { atom, value, span })),
+            )
+        }
         ("evidence", 2) => {
             let value = match &args[1].kind {
                 TermKind::Atom(value) if value == "true" => true,
@@ -116,8 +120,12 @@ fn classify_fact_directive(
                     return Some(None);
                 }
             };
+            let (atom, value) = match negated(&args[0]) {
+                Some(inner) => (inner, !value),
+                None => (&args[0], value),
+            };
             Some(
-                callable(&args[0], "evidence", diagnostics)
+                callable(atom, "evidence", diagnostics)
                     .map(|atom| Item::Evidence(Evidence { atom, value, span })),
             )
         }
@@ -150,6 +158,14 @@ fn classify_fact_directive(
             );
             Some(None)
         }
+        _ => None,
+    }
+}
+
+/// The goal under `\+ G` or `not G`.
+fn negated(term: &Term) -> Option<&Term> {
+    match term.functor() {
+        Some(("\\+" | "not", 1)) => term.args().first(),
         _ => None,
     }
 }
@@ -432,6 +448,14 @@ pub(crate) fn classify_body(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> O
             ("is", [lhs, rhs]) => BodyKind::Is(lhs.clone(), rhs.clone()),
             ("=", [lhs, rhs]) => BodyKind::Unify(lhs.clone(), rhs.clone()),
             ("\\=", [lhs, rhs]) => BodyKind::NotUnify(lhs.clone(), rhs.clone()),
+            // `A \== B` is `\+ A == B` (`==/2` is a prelude builtin).
+            ("\\==", [lhs, rhs]) => BodyKind::Not(Box::new(Body {
+                kind: BodyKind::Goal(Term::new(
+                    TermKind::Compound("==".to_string(), vec![lhs.clone(), rhs.clone()]),
+                    span,
+                )),
+                span,
+            })),
             ("::" | "~" | ":-", [_, _]) => {
                 diagnostics.push(
                     Diagnostic::new(

@@ -163,8 +163,7 @@ pub fn atom_text(name: &str) -> String {
     let mut chars = name.chars();
     let bare = matches!(chars.next(), Some('a'..='z'))
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && name != "is"
-        && name != "mod";
+        && !matches!(name, "is" | "mod" | "rem" | "div" | "xor" | "not");
     if bare || name == "!" {
         name.to_string()
     } else {

@@ -47,6 +47,10 @@ pub enum Tok {
     #[token("\"", string_literal)]
     Str(String),
     #[regex(r"[0-9]+", |lex| lex.slice().parse::<i64>().map_err(|_| LexError::InvalidNumber))]
+    #[regex(r"0x[0-9a-fA-F]+", |lex| radix_int(lex.slice(), 16))]
+    #[regex(r"0o[0-7]+", |lex| radix_int(lex.slice(), 8))]
+    #[regex(r"0b[01]+", |lex| radix_int(lex.slice(), 2))]
+    #[regex(r"0'([^\\'\n]|\\.|'')", |lex| char_code(lex.slice()))]
     Int(i64),
     #[regex(r"[0-9]+\.[0-9]+([eE][+-]?[0-9]+)?", parse_float)]
     #[regex(r"[0-9]+[eE][+-]?[0-9]+", parse_float)]
@@ -124,12 +128,69 @@ pub enum Tok {
     Power,
     #[token("^")]
     Caret,
+    #[token("<-")]
+    BackNeck,
+    #[token("not")]
+    Not,
+    #[token("=..")]
+    Univ,
+    #[token("@<")]
+    TermLt,
+    #[token("@>")]
+    TermGt,
+    #[token("@=<")]
+    TermLe,
+    #[token("@>=")]
+    TermGe,
+    #[token("rem")]
+    Rem,
+    #[token("div")]
+    Div,
+    #[token("xor")]
+    Xor,
+    #[token("/\\")]
+    BitAnd,
+    #[token("\\/")]
+    BitOr,
+    #[token("\\")]
+    BitNot,
+    #[token("<<")]
+    ShiftLeft,
+    #[token(">>")]
+    ShiftRight,
+}
+
+/// `0x1F`, `0o17`, `0b101`: an integer in another base.
+fn radix_int(slice: &str, radix: u32) -> Result<i64, LexError> {
+    i64::from_str_radix(slice.get(2..).unwrap_or(""), radix).map_err(|_| LexError::InvalidNumber)
+}
+
+/// `0'a`: the character code of `a` (`0'\n` a newline, `0''` or `0'\'` the quote).
+fn char_code(slice: &str) -> Result<i64, LexError> {
+    let body = slice.get(2..).unwrap_or("");
+    let ch = match body {
+        "''" => '\'',
+        _ if body.starts_with('\\') => match body.chars().nth(1) {
+            Some('n') => '\n',
+            Some('t') => '\t',
+            Some('r') => '\r',
+            Some('0') => '\0',
+            Some('s') => ' ',
+            Some(other) => other,
+            None => return Err(LexError::InvalidNumber),
+        },
+        _ => body.chars().next().ok_or(LexError::InvalidNumber)?,
+    };
+    Ok(i64::from(u32::from(ch)))
 }
 
 /// Keywords and operator symbols of the lexer, for the test that the editor grammars agree with it.
 pub const KEYWORDS: &[&str] = &[
     "is",
     "mod",
+    "rem",
+    "div",
+    "xor",
     "not",
     "query",
     "evidence",
@@ -141,7 +202,7 @@ pub const KEYWORDS: &[&str] = &[
 pub const SYMBOLS: &[&str] = &[
     "(", ")", "[", "]", "{", "}", ",", "|", ".", ":-", "::", ";", "->", "*->", "!", "~", "\\+",
     "=", "\\=", "==", "\\==", "<", ">", "=<", ">=", "=:=", "=\\=", "+", "-", "*", "/", "//", "**",
-    "^",
+    "^", "<-", "=..", "@<", "@>", "@=<", "@>=", "/\\", "\\/", "\\", "<<", ">>",
 ];
 
 fn parse_float(lex: &mut logos::Lexer<Tok>) -> Result<f64, LexError> {

@@ -7,7 +7,8 @@
 //! string or list inside one is a *leaf* that is not a number by itself: a callable leaf may still be a
 //! random variable, which only the symbol table knows, so the caller decides about those.
 
-use coco_grammar::ast::{ArithOp, Term, TermKind};
+use crate::ground::arithmetic::Num;
+use coco_grammar::ast::{Term, TermKind};
 
 /// A part of an arithmetic expression that is not arithmetic.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,47 +19,11 @@ pub(crate) enum Leaf<'a> {
     Data(&'a Term),
 }
 
-/// Evaluable functions of ISO Prolog / ProbLog arithmetic, by name and arity.
-const FUNCTIONS: &[(&str, usize)] = &[
-    ("abs", 1),
-    ("sign", 1),
-    ("min", 2),
-    ("max", 2),
-    ("sqrt", 1),
-    ("exp", 1),
-    ("log", 1),
-    ("log", 2),
-    ("log2", 1),
-    ("sin", 1),
-    ("cos", 1),
-    ("tan", 1),
-    ("asin", 1),
-    ("acos", 1),
-    ("atan", 1),
-    ("atan", 2),
-    ("atan2", 2),
-    ("sinh", 1),
-    ("cosh", 1),
-    ("tanh", 1),
-    ("floor", 1),
-    ("ceiling", 1),
-    ("round", 1),
-    ("truncate", 1),
-    ("integer", 1),
-    ("float", 1),
-    ("float_integer_part", 1),
-    ("float_fractional_part", 1),
-    ("rem", 2),
-    ("mod", 2),
-    ("div", 2),
-    ("gcd", 2),
-];
-
 /// Named constants of arithmetic.
 const CONSTANTS: &[&str] = &["pi", "e", "inf", "infinite", "nan", "epsilon"];
 
 pub(crate) fn is_function(name: &str, arity: usize) -> bool {
-    FUNCTIONS
+    crate::ground::arithmetic::FUNCTIONS
         .iter()
         .any(|(function, function_arity)| *function == name && *function_arity == arity)
 }
@@ -86,70 +51,27 @@ pub(crate) fn non_numeric_leaves<'a>(term: &'a Term, leaves: &mut Vec<Leaf<'a>>)
     }
 }
 
-/// The value of a constant expression; `None` when it contains a variable or anything not arithmetic.
-/// Division is real division, as ProbLog evaluates `1/10` in a probability.
+/// The value of a constant expression; `None` when it contains a variable or anything not arithmetic,
+/// or when its arithmetic is undefined. The arithmetic is the grounder's (ProbLog's), so `1/10` in a
+/// probability is 0.1.
 pub(crate) fn eval_const(term: &Term) -> Option<f64> {
+    eval_num(term).map(Num::as_f64)
+}
+
+fn eval_num(term: &Term) -> Option<Num> {
+    let apply = |name: &str, args: &[Num]| crate::ground::arithmetic::apply(name, args)?.ok();
     match &term.kind {
-        TermKind::Int(value) => Some(*value as f64),
-        TermKind::Float(value) => Some(*value),
-        TermKind::Atom(name) => match name.as_str() {
-            "pi" => Some(std::f64::consts::PI),
-            "e" => Some(std::f64::consts::E),
-            "inf" | "infinite" => Some(f64::INFINITY),
-            "nan" => Some(f64::NAN),
-            "epsilon" => Some(f64::EPSILON),
-            _ => None,
-        },
-        TermKind::Neg(inner) => eval_const(inner).map(|value| -value),
-        TermKind::BinOp(op, lhs, rhs) => {
-            let (lhs, rhs) = (eval_const(lhs)?, eval_const(rhs)?);
-            Some(match op {
-                ArithOp::Add => lhs + rhs,
-                ArithOp::Sub => lhs - rhs,
-                ArithOp::Mul => lhs * rhs,
-                ArithOp::Div => lhs / rhs,
-                ArithOp::IntDiv => (lhs / rhs).trunc(),
-                ArithOp::Mod => lhs - rhs * (lhs / rhs).floor(),
-                ArithOp::Pow => lhs.powf(rhs),
-            })
-        }
+        TermKind::Int(value) => Some(Num::Int(*value)),
+        TermKind::Float(value) => Some(Num::Float(*value)),
+        TermKind::Atom(name) => crate::ground::arithmetic::constant(name),
+        TermKind::Neg(inner) => apply("-", &[eval_num(inner)?]),
+        TermKind::BinOp(op, lhs, rhs) => apply(op.as_str(), &[eval_num(lhs)?, eval_num(rhs)?]),
         TermKind::Compound(name, args) => {
-            let values: Option<Vec<f64>> = args.iter().map(eval_const).collect();
-            eval_function(name, &values?)
+            let values: Option<Vec<Num>> = args.iter().map(eval_num).collect();
+            apply(name, &values?)
         }
         TermKind::Var(_) | TermKind::Str(_) | TermKind::List(_, _) | TermKind::Set(_) => None,
     }
-}
-
-fn eval_function(name: &str, args: &[f64]) -> Option<f64> {
-    Some(match (name, args) {
-        ("abs", [x]) => x.abs(),
-        ("sign", [x]) => x.signum(),
-        ("min", [x, y]) => x.min(*y),
-        ("max", [x, y]) => x.max(*y),
-        ("sqrt", [x]) => x.sqrt(),
-        ("exp", [x]) => x.exp(),
-        ("log", [x]) => x.ln(),
-        ("log", [base, x]) => x.ln() / base.ln(),
-        ("log2", [x]) => x.log2(),
-        ("sin", [x]) => x.sin(),
-        ("cos", [x]) => x.cos(),
-        ("tan", [x]) => x.tan(),
-        ("asin", [x]) => x.asin(),
-        ("acos", [x]) => x.acos(),
-        ("atan", [x]) => x.atan(),
-        ("atan", [y, x]) | ("atan2", [y, x]) => y.atan2(*x),
-        ("sinh", [x]) => x.sinh(),
-        ("cosh", [x]) => x.cosh(),
-        ("tanh", [x]) => x.tanh(),
-        ("floor", [x]) => x.floor(),
-        ("ceiling", [x]) => x.ceil(),
-        ("round", [x]) => x.round(),
-        ("truncate", [x]) | ("integer", [x]) | ("float_integer_part", [x]) => x.trunc(),
-        ("float", [x]) => *x,
-        ("float_fractional_part", [x]) => x.fract(),
-        _ => return None,
-    })
 }
 
 /// A short rendering of a term for messages: `over(X, red)`, `[0, 1]`, `"text"`.
@@ -189,6 +111,7 @@ pub(crate) fn format_number(value: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use coco_grammar::ast::ArithOp;
     use coco_grammar::Span;
 
     fn num(value: f64) -> Term {

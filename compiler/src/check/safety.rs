@@ -14,8 +14,9 @@
 //! `rule_1(x)` or from a body that has bound X. These *input* arguments come from a greatest fixpoint: start
 //! with every argument of every called predicate as input (and both of `constitution/2`, which the
 //! evaluator calls with a state and a measurement), walk every clause with its input head variables bound,
-//! and drop each argument that some call site passes unbound, until nothing changes. Facts and annotated
-//! disjunctions get no input arguments: a fact must be ground by itself.
+//! and drop each argument that some call site passes unbound, until nothing changes. Facts get input
+//! arguments like rules (ProbLog grounds `eq(X, X).` per call); a fact variable that some caller leaves
+//! unbound is reported.
 
 use super::arith::{self, Leaf};
 use super::symbols::{PredicateKey, Symbols};
@@ -181,14 +182,11 @@ fn check_clause<'a>(
     // Head arguments that every caller passes ground count as bound. An annotated disjunction is called
     // through one of its heads; an argument that is an input of the head it is called through is bound
     // there (the grounder reports a call that leaves it unbound, E0407).
-    let head_atoms: Vec<&Term> = match (&clause.body, &clause.head) {
-        (Some(_), ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. }) => {
-            vec![atom]
-        }
-        (Some(_), ast::Head::Disjunction(choices)) => {
-            choices.iter().map(|choice| &choice.atom).collect()
-        }
-        (None, _) => Vec::new(),
+    // Facts too: ProbLog grounds `eq(X, X).` and `0.5::b(X).` per call, so a fact's variable that every
+    // caller passes ground is bound.
+    let head_atoms: Vec<&Term> = match &clause.head {
+        ast::Head::Atom { atom, .. } | ast::Head::Distribution { atom, .. } => vec![atom],
+        ast::Head::Disjunction(choices) => choices.iter().map(|choice| &choice.atom).collect(),
     };
     for atom in head_atoms {
         let inputs = PredicateKey::of(atom).and_then(|key| modes.get(&key));
@@ -390,8 +388,8 @@ fn check_head<'a>(
                     span,
                     format!("variable `{name}` in a fact"),
                 )
-                .with_label("a fact must be ground")
-                .with_help("write `_` if any value is meant, or add a body goal that binds it")
+                .with_label("some call leaves it unbound, so the fact would not be ground")
+                .with_help("pass it a value at every call, write `_` if any value is meant, or add a body goal that binds it")
             } else {
                 Diagnostic::new(
                     Code::UnsafeHeadVariable,

@@ -10,7 +10,7 @@
 //! batch evaluation equals single-point evaluation bit for bit. The tape is pure data; threading is the
 //! runtime's business.
 
-use super::{Circuit, Node};
+use super::{Circuit, Node, Scaled};
 use crate::logic::Weight;
 
 /// Sum or product of the `args[start..end]` slots.
@@ -179,6 +179,44 @@ impl Tape {
                 None => out.resize(out.len() + n_cells, f64::NAN),
             }
         }
+    }
+}
+
+impl Tape {
+    /// Evaluates one point in scaled arithmetic ([`Scaled`]): the roots' values, unclamped, without the
+    /// underflow of floats, so that a query can be conditioned on evidence of probability 1e-330.
+    pub fn evaluate_point_scaled(&self, inputs: &[f64]) -> Vec<Scaled> {
+        let columns: Vec<&[f64]> = inputs.iter().map(std::slice::from_ref).collect();
+        let mut slots: Vec<Scaled> = Vec::with_capacity(self.n_slots());
+        for leaf in &self.leaves {
+            let mut value = [f64::NAN];
+            leaf.fill(&columns, &mut value);
+            slots.push(Scaled::new(value[0]));
+        }
+        for op in &self.ops {
+            let args = self
+                .args
+                .get(op.start as usize..op.end as usize)
+                .unwrap_or(&[]);
+            let values = args
+                .iter()
+                .filter_map(|arg| slots.get(*arg as usize).copied());
+            let value = if op.is_product {
+                values.fold(Scaled::ONE, Scaled::mul)
+            } else {
+                values.fold(Scaled::ZERO, Scaled::add)
+            };
+            slots.push(value);
+        }
+        self.roots
+            .iter()
+            .map(|root| {
+                slots
+                    .get(*root as usize)
+                    .copied()
+                    .unwrap_or(Scaled::new(f64::NAN))
+            })
+            .collect()
     }
 }
 

@@ -1,11 +1,12 @@
-//! Deterministic builtins of the grounder: arithmetic evaluation for `is` and comparisons, and the logical
-//! builtins `between/3`, `succ/2`, `plus/3`, `member/2`, `append/3`, `length/2`, `true/0`, `fail/0`,
+//! Deterministic builtins of the grounder (arithmetic itself is `arithmetic.rs`): the logical builtins `between/3`, `succ/2`, `plus/3`, `member/2`, `append/3`, `length/2`, `true/0`, `fail/0`,
 //! `false/0`.
 //!
 //! A builtin call gets the resolved argument terms and the current substitution and returns every solution
 //! as a substitution of its own (the solver continues from each). Modes follow Prolog; a mode that would
 //! enumerate infinitely many solutions (`length(L, N)` with both unbound) is an error, not a hang.
 
+use super::arithmetic::apply;
+pub use super::arithmetic::{eval, EvalError, Num};
 use super::term::{Interner, Subst, T};
 use std::rc::Rc;
 
@@ -35,181 +36,6 @@ pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
 /// Largest number of solutions one builtin call may enumerate (`between(1, 1000000000, X)` is refused).
 const MAX_SOLUTIONS: i64 = 1_000_000;
 
-#[derive(Clone, Debug, PartialEq)]
-pub enum EvalError {
-    /// A variable without a value.
-    Unbound,
-    /// A term that is not a number or an arithmetic function.
-    NotNumeric(T),
-    /// A random variable occurs: the caller treats the expression symbolically.
-    Random,
-    /// Division by zero, a log of a negative number, an integer overflow.
-    Undefined(&'static str),
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Num {
-    Int(i64),
-    Float(f64),
-}
-
-impl Num {
-    pub fn as_f64(self) -> f64 {
-        match self {
-            Num::Int(value) => value as f64,
-            Num::Float(value) => value,
-        }
-    }
-
-    pub fn to_term(self) -> T {
-        match self {
-            Num::Int(value) => T::Int(value),
-            Num::Float(value) => T::float(value),
-        }
-    }
-}
-
-/// Evaluates an arithmetic term; `is_random` says whether a callable term denotes a random variable.
-pub fn eval(
-    interner: &Interner,
-    term: &T,
-    is_random: &dyn Fn(&T) -> bool,
-) -> Result<Num, EvalError> {
-    match term {
-        T::Var(_) => Err(EvalError::Unbound),
-        T::Int(value) => Ok(Num::Int(*value)),
-        T::Float(bits) => Ok(Num::Float(f64::from_bits(*bits))),
-        T::Str(_) => Err(EvalError::NotNumeric(term.clone())),
-        T::Atom(sym) => match interner.name(*sym) {
-            "pi" => Ok(Num::Float(std::f64::consts::PI)),
-            "e" => Ok(Num::Float(std::f64::consts::E)),
-            "inf" | "infinite" => Ok(Num::Float(f64::INFINITY)),
-            _ if is_random(term) => Err(EvalError::Random),
-            _ => Err(EvalError::NotNumeric(term.clone())),
-        },
-        T::Compound(functor, args) => {
-            if is_random(term) {
-                return Err(EvalError::Random);
-            }
-            let name = interner.name(*functor);
-            let mut values = Vec::with_capacity(args.len());
-            let mut random = false;
-            for arg in args.iter() {
-                match eval(interner, arg, is_random) {
-                    Ok(value) => values.push(value),
-                    Err(EvalError::Random) => random = true,
-                    Err(error) => return Err(error),
-                }
-            }
-            if random {
-                return Err(EvalError::Random);
-            }
-            apply(name, &values).ok_or_else(|| EvalError::NotNumeric(term.clone()))?
-        }
-    }
-}
-
-fn apply(name: &str, args: &[Num]) -> Option<Result<Num, EvalError>> {
-    use Num::{Float, Int};
-    let float = |f: fn(f64) -> f64, x: Num| Ok(Float(f(x.as_f64())));
-    Some(match (name, args) {
-        ("+", [a, b]) => match (a, b) {
-            (Int(x), Int(y)) => x
-                .checked_add(*y)
-                .map(Int)
-                .ok_or(EvalError::Undefined("integer overflow")),
-            _ => Ok(Float(a.as_f64() + b.as_f64())),
-        },
-        ("-", [a, b]) => match (a, b) {
-            (Int(x), Int(y)) => x
-                .checked_sub(*y)
-                .map(Int)
-                .ok_or(EvalError::Undefined("integer overflow")),
-            _ => Ok(Float(a.as_f64() - b.as_f64())),
-        },
-        ("*", [a, b]) => match (a, b) {
-            (Int(x), Int(y)) => x
-                .checked_mul(*y)
-                .map(Int)
-                .ok_or(EvalError::Undefined("integer overflow")),
-            _ => Ok(Float(a.as_f64() * b.as_f64())),
-        },
-        ("/", [a, b]) => match (a, b) {
-            (_, Int(0)) => Err(EvalError::Undefined("division by zero")),
-            (Int(x), Int(y)) if x % y == 0 => Ok(Int(x / y)),
-            _ if b.as_f64() == 0.0 => Err(EvalError::Undefined("division by zero")),
-            _ => Ok(Float(a.as_f64() / b.as_f64())),
-        },
-        ("//", [Int(x), Int(y)]) => {
-            if *y == 0 {
-                Err(EvalError::Undefined("division by zero"))
-            } else {
-                x.checked_div(*y)
-                    .map(Int)
-                    .ok_or(EvalError::Undefined("integer overflow"))
-            }
-        }
-        ("mod", [Int(x), Int(y)]) => {
-            if *y == 0 {
-                Err(EvalError::Undefined("division by zero"))
-            } else {
-                x.checked_rem_euclid(*y)
-                    .map(|r| Int(if *y < 0 && r != 0 { r + y } else { r }))
-                    .ok_or(EvalError::Undefined("integer overflow"))
-            }
-        }
-        ("**" | "^", [Int(x), Int(y)]) if *y >= 0 && name == "^" => u32::try_from(*y)
-            .ok()
-            .and_then(|y| x.checked_pow(y))
-            .map(Int)
-            .ok_or(EvalError::Undefined("integer overflow")),
-        ("**" | "^", [a, b]) => Ok(Float(a.as_f64().powf(b.as_f64()))),
-        ("-", [a]) => match a {
-            Int(x) => x
-                .checked_neg()
-                .map(Int)
-                .ok_or(EvalError::Undefined("integer overflow")),
-            Float(x) => Ok(Float(-x)),
-        },
-        ("+", [a]) => Ok(*a),
-        ("abs", [a]) => match a {
-            Int(x) => x
-                .checked_abs()
-                .map(Int)
-                .ok_or(EvalError::Undefined("integer overflow")),
-            Float(x) => Ok(Float(x.abs())),
-        },
-        ("sqrt", [a]) if a.as_f64() < 0.0 => {
-            Err(EvalError::Undefined("square root of a negative number"))
-        }
-        ("sqrt", [a]) => float(f64::sqrt, *a),
-        ("exp", [a]) => float(f64::exp, *a),
-        ("log", [a]) if a.as_f64() <= 0.0 => {
-            Err(EvalError::Undefined("logarithm of a number <= 0"))
-        }
-        ("log", [a]) => float(f64::ln, *a),
-        ("log", [base, a]) if a.as_f64() <= 0.0 || base.as_f64() <= 0.0 => {
-            Err(EvalError::Undefined("logarithm of a number <= 0"))
-        }
-        ("log", [base, a]) => Ok(Float(a.as_f64().ln() / base.as_f64().ln())),
-        ("sin", [a]) => float(f64::sin, *a),
-        ("cos", [a]) => float(f64::cos, *a),
-        ("tan", [a]) => float(f64::tan, *a),
-        ("asin", [a]) => float(f64::asin, *a),
-        ("acos", [a]) => float(f64::acos, *a),
-        ("atan", [a]) => float(f64::atan, *a),
-        ("atan2" | "atan", [a, b]) => Ok(Float(a.as_f64().atan2(b.as_f64()))),
-        ("min", [a, b]) => Ok(if a.as_f64() <= b.as_f64() { *a } else { *b }),
-        ("max", [a, b]) => Ok(if a.as_f64() >= b.as_f64() { *a } else { *b }),
-        ("floor", [a]) => Ok(Int(a.as_f64().floor() as i64)),
-        ("ceiling", [a]) => Ok(Int(a.as_f64().ceil() as i64)),
-        ("round", [a]) => Ok(Int(a.as_f64().round() as i64)),
-        ("truncate" | "integer", [a]) => Ok(Int(a.as_f64().trunc() as i64)),
-        ("float", [a]) => Ok(Float(a.as_f64())),
-        _ => return None,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::DETERMINISTIC;
@@ -231,6 +57,7 @@ mod tests {
             .collect();
         let mut implemented: Vec<(String, usize)> = DETERMINISTIC
             .iter()
+            .chain(crate::ground::inspect::INSPECTION)
             .map(|(n, a)| (n.to_string(), *a))
             .collect();
         declared.sort();
@@ -280,6 +107,9 @@ pub fn call(
     args: &[T],
     subst: &Subst,
 ) -> Option<Result<Vec<Subst>, BuiltinError>> {
+    if let Some(result) = super::inspect::call(interner, name, args, subst) {
+        return Some(result);
+    }
     // `'.'` and `[]` must exist for list construction.
     interner.intern(".");
     let nil = T::Atom(interner.intern("[]"));

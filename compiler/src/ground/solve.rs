@@ -60,7 +60,7 @@ impl Grounder<'_> {
                     let value = state.subst.resolve(rhs);
                     let result =
                         match builtins::eval(&self.interner, &value, &|t| self.is_random(t)) {
-                            Ok(number) => number.to_term(),
+                            Ok(number) => number.stored().to_term(),
                             Err(EvalError::Random) => {
                                 self.register_random(&value);
                                 value
@@ -85,7 +85,7 @@ impl Grounder<'_> {
                     let eb = builtins::eval(&self.interner, &b, &|t| self.is_random(t));
                     match (ea, eb) {
                         (Ok(x), Ok(y)) => {
-                            if compare(*op, x.as_f64(), y.as_f64()) {
+                            if compare_numbers(*op, x, y) {
                                 out.push(state);
                             }
                         }

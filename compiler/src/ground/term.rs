@@ -221,7 +221,7 @@ pub fn term_text(interner: &Interner, term: &T) -> String {
         T::Var(var) => format!("_G{var}"),
         T::Atom(sym) => coco_grammar::print::atom_text(interner.name(*sym)),
         T::Int(value) => value.to_string(),
-        T::Float(bits) => coco_grammar::print::float_text(f64::from_bits(*bits)),
+        T::Float(bits) => python_float_text(f64::from_bits(*bits)),
         T::Str(sym) => format!("{:?}", interner.name(*sym)),
         T::Compound(functor, args) => {
             let name = interner.name(*functor);
@@ -235,6 +235,33 @@ pub fn term_text(interner: &Interner, term: &T) -> String {
                 args.join(",")
             )
         }
+    }
+}
+
+/// A float as ProbLog prints it (Python's `repr`): the shortest digits that read back, in positional form
+/// from 1e-4 up to 1e16 (`0.0001`, `2.0`), in exponent form outside it with a signed two-digit exponent
+/// (`1e-05`, `1.5e+16`).
+pub fn python_float_text(value: f64) -> String {
+    if value.is_nan() {
+        return "nan".to_string();
+    }
+    if value.is_infinite() {
+        return if value > 0.0 { "inf" } else { "-inf" }.to_string();
+    }
+    // `{:e}` gives the shortest round-tripping digits: `d.ddde-x`.
+    let scientific = format!("{value:e}");
+    let (mantissa, exponent) = scientific.split_once('e').unwrap_or((&scientific, "0"));
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    if value == 0.0 || (-4..16).contains(&exponent) {
+        let text = format!("{value}");
+        if text.contains('.') {
+            text
+        } else {
+            format!("{text}.0")
+        }
+    } else {
+        let sign = if exponent < 0 { '-' } else { '+' };
+        format!("{mantissa}e{sign}{:02}", exponent.abs())
     }
 }
 

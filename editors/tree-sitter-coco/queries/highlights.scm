@@ -42,6 +42,14 @@
   "^"
 ] @operator
 
+; ProbLog's further operators, matched by text so that this file also compiles against a parser generated
+; before they were added to grammar.js (regenerate src/ with the tree-sitter CLI to parse them).
+((_ operator: _ @operator)
+  (#any-of? @operator "/\\" "\\/" "\\" "<<" ">>" "@<" "@>" "@=<" "@>=" "=.."))
+
+((_ operator: _ @keyword.operator)
+  (#any-of? @keyword.operator "rem" "div" "xor" "<-"))
+
 [
   "::"
   "~"
@@ -101,7 +109,9 @@
   (#any-of? @function.builtin
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
-    "sum_list" "max_list" "min_list"))
+    "sum_list" "max_list" "min_list"
+    "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
+    "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
 
 ; The distribution of a distributional clause; any other name is not a distribution.
 

@@ -22,9 +22,10 @@ setlocal iskeyword=a-z,A-Z,48-57,_
 
 " Operators and punctuation. Within one pattern the first alternative that matches is taken, so the longer
 " symbols are listed first.
-syn match   cocoOperator  "\*\*\|//\|[-+*/^]"
+syn match   cocoOperator  "\*\*\|//\|<<\|>>\|/\\\|\\/\|[-+*/^\\]"
+syn match   cocoNeck      "<-"
 syn match   cocoOperator  "=:=\|=\\=\|=<\|>=\|==\|\\==\|\\=\|[<>=]"
-syn keyword cocoOperator  is mod
+syn keyword cocoOperator  is mod rem div xor
 syn match   cocoNeck      ":-"
 syn match   cocoProbability "::"
 syn match   cocoTilde     "\~"
@@ -51,10 +52,13 @@ syn match   cocoHead      "\%(::\s*\)\@<=[a-z][A-Za-z0-9_]*\ze\((\|\s*\(:-\|[.;]
 
 " Language constants, negation, the stdlib builtins and the distributions.
 syn keyword cocoConstant  true fail false
-syn match   cocoNegation  "\<not\ze("
+syn match   cocoNegation  "\<not\>"
 " The stdlib builtins: stdlib/spatial.coco, then stdlib/prelude.coco.
 syn match   cocoBuiltin   "\<\(over\|distance\|depth\)\ze\s*("
 syn match   cocoBuiltin   "\<\(between\|succ\|plus\|member\|memberchk\|append\|length\|nth0\|nth1\|reverse\|sum_list\|max_list\|min_list\)\ze\s*("
+syn match   cocoBuiltin   "\<\(compare\|sort\|var\|nonvar\|atom\|atomic\|compound\|callable\|number\|integer\|float\|simple\|ground\|is_list\|functor\|arg\)\ze\s*("
+" The term-order and univ builtins are operators: @< @> @=< @>= =.. (== is above).
+syn match   cocoBuiltin   "@=<\|@>=\|@<\|@>\|=\.\."
 syn match   cocoBadDistribution "\%(\~\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
 syn match   cocoDistribution "\%(\~\s*\)\@<=\(normal\|uniform\|beta\|exponential\)\ze("
 

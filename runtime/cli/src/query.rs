@@ -1,7 +1,9 @@
 //! `coco query FILE [--query ATOM]... [--evidence ATOM=true|false]...`: exact probabilities at one point.
 //!
-//! Prints one line `ATOM: PROBABILITY` (12 decimals) per query instance, in the order the queries appear
-//! (the instances of a non-ground query sorted by their text). Diagnostics go to stderr as for `coco check`;
+//! Prints one line `ATOM: PROBABILITY` (12 decimals; 12 significant digits below 1e-6) per query instance,
+//! in the order the queries appear (the instances of a non-ground query sorted by their text); with
+//! `--format json`, one JSON array of `{"atom", "probability", "estimate_draws"}` objects with every digit
+//! of each probability (Rust's shortest round-tripping form). Diagnostics go to stderr as for `coco check`;
 //! warnings do not stop the answer, errors do (exit 1). `.pl` files are read the same way: a ProbLog program
 //! in the supported fragment runs unchanged.
 
@@ -32,6 +34,30 @@ pub struct QueryArgs {
     /// Most circuit nodes exact compilation may build before giving up with E0411.
     #[arg(long, value_name = "N")]
     node_budget: Option<usize>,
+    /// How to print the answers: text lines, or a JSON array with full precision.
+    #[arg(long, value_enum, default_value_t = AnswerFormat::Text)]
+    format: AnswerFormat,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum AnswerFormat {
+    Text,
+    Json,
+}
+
+/// The answers as a JSON array; a probability is a JSON number with all its digits (NaN is `null`).
+fn answers_json(answers: &[query::Answer]) -> String {
+    let values: Vec<serde_json::Value> = answers
+        .iter()
+        .map(|answer| {
+            serde_json::json!({
+                "atom": answer.atom,
+                "probability": answer.probability,
+                "estimate_draws": answer.estimate_samples,
+            })
+        })
+        .collect();
+    format!("{}\n", serde_json::Value::Array(values))
 }
 
 pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
@@ -59,10 +85,10 @@ pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
     }
     match query::answer(&compiled) {
         Ok(answers) => {
-            let mut out = String::new();
-            for answer in answers {
-                out.push_str(&format!("{answer}\n"));
-            }
+            let out = match args.format {
+                AnswerFormat::Json => answers_json(&answers),
+                AnswerFormat::Text => answers.iter().map(|answer| format!("{answer}\n")).collect(),
+            };
             write(Stream::Stdout, &out);
             Ok(Outcome::Success)
         }

@@ -8,9 +8,9 @@
 
 use crate::batch;
 use coco_compiler::sort_diagnostics;
-use coco_compiler::Tape;
 use coco_compiler::{Checked, FrontConfig};
 use coco_compiler::{CompileConfig, CompiledProgram};
+use coco_compiler::{Scaled, Tape};
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Code, Diagnostic, SourceMap, Span};
 
@@ -32,11 +32,28 @@ pub struct Answer {
     pub estimate_samples: Option<usize>,
 }
 
+/// A probability as `coco query` and the REPL print it: 12 decimals from 1e-6 up (`0.500000000000`), and
+/// below that 12 significant digits in exponent form without trailing zeros (`1.18e-24`), so that a tiny
+/// probability is never shown as 0.
+pub fn format_probability(probability: f64) -> String {
+    if probability == 0.0 || probability.abs() >= 1e-6 || !probability.is_finite() {
+        return format!("{probability:.12}");
+    }
+    let text = format!("{probability:.11e}");
+    match text.split_once('e') {
+        Some((mantissa, exponent)) => {
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            format!("{mantissa}e{exponent}")
+        }
+        None => text,
+    }
+}
+
 impl std::fmt::Display for Answer {
-    /// `atom: probability` at 12 decimals, with `(Monte Carlo estimate, N draws)` for an estimate: the line
-    /// `coco query` and the REPL print.
+    /// `atom: probability` ([`format_probability`]), with `(Monte Carlo estimate, N draws)` for an
+    /// estimate: the line `coco query` and the REPL print.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {:.12}", self.atom, self.probability)?;
+        write!(f, "{}: {}", self.atom, format_probability(self.probability))?;
         if let Some(n) = self.estimate_samples {
             write!(f, " (Monte Carlo estimate, {n} draws)")?;
         }
@@ -115,30 +132,51 @@ pub fn answer(compiled: &CompiledProgram) -> Result<Vec<Answer>, Box<Diagnostic>
         let message = format!("internal error: {error}, please report");
         Box::new(Diagnostic::new(Code::Internal, Span::default(), message))
     };
-    let values = match &compiled.samples {
-        None => batch::eval_one(&tape, &[]).map_err(internal)?,
-        // The draws of the sampled comparisons are evaluated like cells; the estimate is their mean.
-        Some(samples) => {
-            let table = batch::InputTable::new(samples.n_samples, samples.columns.clone())
-                .map_err(internal)?;
-            let per_draw = batch::evaluate_batch(&tape, &table).map_err(internal)?;
-            per_draw
-                .iter()
-                .map(|root| root.iter().sum::<f64>() / samples.n_samples.max(1) as f64)
-                .collect()
-        }
-    };
-    let estimate_samples = compiled.samples.as_ref().map(|samples| samples.n_samples);
-    if compiled.evidence_root.is_some() && compiled.evidence_probability(&values) <= 0.0 {
-        let diagnostic = Diagnostic::new(
-            Code::ImpossibleEvidence,
-            Span::default(),
-            "the evidence has probability 0",
+    let impossible = || {
+        Box::new(
+            Diagnostic::new(
+                Code::ImpossibleEvidence,
+                Span::default(),
+                "the evidence has probability 0",
+            )
+            .with_help(
+                "no possible world agrees with all evidence; check the evidence atoms and their values",
+            ),
         )
-        .with_help(
-            "no possible world agrees with all evidence; check the evidence atoms and their values",
-        );
-        return Err(Box::new(diagnostic));
+    };
+    let Some(samples) = &compiled.samples else {
+        // Exact answers: scaled arithmetic, so that evidence of probability 1e-330 still conditions exactly.
+        let roots = tape.evaluate_point_scaled(&[]);
+        let evidence = compiled.evidence_root.map_or(Scaled::ONE, |root| {
+            roots.get(root).copied().unwrap_or(Scaled::ZERO)
+        });
+        if evidence.is_zero() || evidence.to_f64() < 0.0 {
+            return Err(impossible());
+        }
+        return Ok(compiled
+            .queries
+            .iter()
+            .map(|query| {
+                let joint = roots.get(query.root).copied().unwrap_or(Scaled::ZERO);
+                Answer {
+                    atom: query.text.clone(),
+                    probability: joint.ratio(evidence).clamp(0.0, 1.0),
+                    estimate_samples: None,
+                }
+            })
+            .collect());
+    };
+    // The draws of the sampled comparisons are evaluated like cells; the estimate is their mean.
+    let table =
+        batch::InputTable::new(samples.n_samples, samples.columns.clone()).map_err(internal)?;
+    let per_draw = batch::evaluate_batch(&tape, &table).map_err(internal)?;
+    let values: Vec<f64> = per_draw
+        .iter()
+        .map(|root| root.iter().sum::<f64>() / samples.n_samples.max(1) as f64)
+        .collect();
+    let estimate_samples = Some(samples.n_samples);
+    if compiled.evidence_root.is_some() && compiled.evidence_probability(&values) <= 0.0 {
+        return Err(impossible());
     }
     let probabilities = compiled.probabilities(&values);
     Ok(compiled
