@@ -56,8 +56,6 @@ const UNSUPPORTED: &[(&str, &str)] = &[
         "abolish",
         "changing the program while it runs is outside the supported fragment",
     ),
-    ("call", "meta-calls are outside the supported fragment"),
-    ("once", "meta-calls are outside the supported fragment"),
     ("ignore", "meta-calls are outside the supported fragment"),
     ("apply", "meta-calls are outside the supported fragment"),
     ("!", "the cut is outside the supported fragment"),

@@ -52,7 +52,7 @@ impl Scaled {
         self.mantissa == 0.0
     }
 
-    pub fn mul(self, other: Scaled) -> Scaled {
+    pub fn times(self, other: Scaled) -> Scaled {
         Scaled {
             mantissa: self.mantissa * other.mantissa,
             exponent: self.exponent.saturating_add(other.exponent),
@@ -60,7 +60,7 @@ impl Scaled {
         .normalised()
     }
 
-    pub fn add(self, other: Scaled) -> Scaled {
+    pub fn plus(self, other: Scaled) -> Scaled {
         if other.is_zero() {
             return self;
         }
@@ -115,13 +115,13 @@ mod tests {
     fn products_below_the_float_range_keep_their_precision() {
         let mut tiny = Scaled::ONE;
         for _ in 0..400 {
-            tiny = tiny.mul(Scaled::new(0.1));
+            tiny = tiny.times(Scaled::new(0.1));
         }
         assert_eq!(tiny.to_f64(), 0.0);
-        let half = tiny.mul(Scaled::new(0.5));
+        let half = tiny.times(Scaled::new(0.5));
         let ratio = half.ratio(tiny);
         assert!((ratio - 0.5).abs() < 1e-15, "{ratio}");
-        let sum = tiny.add(half);
+        let sum = tiny.plus(half);
         assert!((half.ratio(sum) - 1.0 / 3.0).abs() < 1e-15);
         assert!(tiny.ratio(Scaled::ZERO).is_nan());
     }
@@ -132,8 +132,8 @@ mod tests {
         for a in values {
             for b in values {
                 let (sa, sb) = (Scaled::new(a), Scaled::new(b));
-                assert_eq!(sa.mul(sb).to_f64(), a * b);
-                let sum = sa.add(sb).to_f64();
+                assert_eq!(sa.times(sb).to_f64(), a * b);
+                let sum = sa.plus(sb).to_f64();
                 assert!(
                     (sum - (a + b)).abs() <= 1e-15 * (a + b),
                     "{a} + {b} = {sum}"

@@ -202,9 +202,9 @@ impl Tape {
                 .iter()
                 .filter_map(|arg| slots.get(*arg as usize).copied());
             let value = if op.is_product {
-                values.fold(Scaled::ONE, Scaled::mul)
+                values.fold(Scaled::ONE, Scaled::times)
             } else {
-                values.fold(Scaled::ZERO, Scaled::add)
+                values.fold(Scaled::ZERO, Scaled::plus)
             };
             slots.push(value);
         }

@@ -150,7 +150,7 @@ fn checked_float(result: f64, nan_in: bool, finite_in: bool) -> Result<Num, Eval
 fn to_int(value: f64) -> Result<Num, EvalError> {
     if value.is_nan() {
         Err(DOMAIN)
-    } else if value.abs() >= 9.223_372_036_854_775_807e18 {
+    } else if value.abs() >= 9.223_372_036_854_776e18 {
         Err(OVERFLOW)
     } else {
         Ok(Num::Int(value as i64))

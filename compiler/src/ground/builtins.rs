@@ -31,6 +31,16 @@ pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
     ("sum_list", 2),
     ("max_list", 2),
     ("min_list", 2),
+    // Meta-calls: the solver reads `call(G, A...)` and `once(G)` as the goal they build (solve.rs).
+    ("call", 1),
+    ("call", 2),
+    ("call", 3),
+    ("call", 4),
+    ("call", 5),
+    ("call", 6),
+    ("call", 7),
+    ("call", 8),
+    ("once", 1),
 ];
 
 /// Largest number of solutions one builtin call may enumerate (`between(1, 1000000000, X)` is refused).

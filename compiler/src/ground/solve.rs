@@ -126,6 +126,61 @@ impl Grounder<'_> {
         }
     }
 
+    /// `call(G, A1, ..., An)` and `once(G)` as the goal they call: `G` with the extra arguments appended,
+    /// read as a body (so `call((a, \+ b))` is a conjunction with a negation). `None`: not a meta-call.
+    fn meta_call(&mut self, goal: &T, span: Span) -> Option<Goal> {
+        let (sym, arity) = goal.functor()?;
+        let name = self.interner.name(sym);
+        if !((name == "call" && (1..=8).contains(&arity)) || (name == "once" && arity == 1)) {
+            return None;
+        }
+        let (target, extra) = goal.args().split_first()?;
+        let called = match (target, extra) {
+            (_, []) => target.clone(),
+            (T::Atom(functor), _) => T::Compound(*functor, extra.iter().cloned().collect()),
+            (T::Compound(functor, args), _) => {
+                T::Compound(*functor, args.iter().chain(extra).cloned().collect())
+            }
+            _ => target.clone(),
+        };
+        Some(self.goal_of_term(&called, span))
+    }
+
+    /// A term called as a goal, read as a clause body would be.
+    fn goal_of_term(&mut self, term: &T, span: Span) -> Goal {
+        let Some((sym, arity)) = term.functor() else {
+            return Goal::Call(term.clone(), span);
+        };
+        let name = self.interner.name(sym).to_string();
+        let args = term.args();
+        match (name.as_str(), args) {
+            ("," | ";", [a, b]) => {
+                let parts = vec![self.goal_of_term(a, span), self.goal_of_term(b, span)];
+                if name == "," {
+                    Goal::And(parts)
+                } else {
+                    Goal::Or(parts)
+                }
+            }
+            ("\\+" | "not", [inner]) => Goal::Not(Box::new(self.goal_of_term(inner, span)), span),
+            ("is", [a, b]) => Goal::Is(a.clone(), b.clone(), span),
+            ("=", [a, b]) => Goal::Unify(a.clone(), b.clone()),
+            ("\\=", [a, b]) => Goal::NotUnify(a.clone(), b.clone()),
+            ("\\==", [a, b]) => {
+                let same = T::Compound(
+                    self.interner.intern("=="),
+                    std::rc::Rc::from(vec![a.clone(), b.clone()]),
+                );
+                Goal::Not(Box::new(Goal::Call(same, span)), span)
+            }
+            (op, [a, b]) if CompareOp::parse(op).is_some() && arity == 2 => match CompareOp::parse(op) {
+                Some(op) => Goal::Compare(op, a.clone(), b.clone(), span),
+                None => Goal::Call(term.clone(), span),
+            },
+            _ => Goal::Call(term.clone(), span),
+        }
+    }
+
     pub(super) fn eval_error(&mut self, error: &EvalError, span: Span) {
         let (code, message) = match error {
             EvalError::Unbound => (
@@ -168,6 +223,9 @@ impl Grounder<'_> {
             return Vec::new();
         }
         if !self.by_predicate.contains_key(&(sym, arity)) {
+            if let Some(called) = self.meta_call(&goal, span) {
+                return self.solve(&called, vec![state]);
+            }
             if self.builtin_kinds.get(&(sym, arity)) == Some(&BuiltinKind::Probability) {
                 if !goal.is_ground() {
                     let text = self.text(&goal);

@@ -110,7 +110,7 @@
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
     "sum_list" "max_list" "min_list"
-    "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
+    "call" "once" "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
     "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
 
 ; The distribution of a distributional clause; any other name is not a distribution.
