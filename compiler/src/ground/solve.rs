@@ -173,10 +173,12 @@ impl Grounder<'_> {
                 );
                 Goal::Not(Box::new(Goal::Call(same, span)), span)
             }
-            (op, [a, b]) if CompareOp::parse(op).is_some() && arity == 2 => match CompareOp::parse(op) {
-                Some(op) => Goal::Compare(op, a.clone(), b.clone(), span),
-                None => Goal::Call(term.clone(), span),
-            },
+            (op, [a, b]) if CompareOp::parse(op).is_some() && arity == 2 => {
+                match CompareOp::parse(op) {
+                    Some(op) => Goal::Compare(op, a.clone(), b.clone(), span),
+                    None => Goal::Call(term.clone(), span),
+                }
+            }
             _ => Goal::Call(term.clone(), span),
         }
     }
