@@ -58,7 +58,7 @@ codes! {
     // Resolution: E01xx.
     UnknownPredicate = "E0101", Error, "a goal calls a predicate that no clause, builtin or declaration defines";
     ArityMismatch = "E0102", Error, "a predicate is used with a number of arguments that no definition has";
-    Unsupported = "E0103", Error, "a Prolog construct outside the supported fragment (`findall`, `assert`, cut, `call/N`, ...)";
+    Unsupported = "E0103", Error, "a Prolog construct outside the supported fragment (`findall`, `assert`, cut, if-then-else, ...)";
     BuiltinRedefined = "E0104", Error, "a clause defines a predicate that is a builtin of the runtime";
 
     // Typing and safety: E02xx.
