@@ -71,6 +71,20 @@ fn classify_clause(
         if let Some(item) = classify_fact_directive(&head_term, span, diagnostics) {
             return item;
         }
+    } else if let Some((name @ ("query" | "evidence"), _)) = head_term.functor() {
+        // ProbLog's `query(p(X)) :- a(X).`: one query per solution of the body. Not supported yet.
+        diagnostics.push(
+            Diagnostic::new(
+                Code::Unsupported,
+                head_term.span,
+                format!("`{name}` with a body is not supported"),
+            )
+            .with_label(format!("a `{name}` directive given by a rule"))
+            .with_help(format!(
+                "define the atoms with a rule and give `{name}` a non-ground atom: `{name}(p(_)).`"
+            )),
+        );
+        return None;
     }
     let head = classify_head(&head_term, diagnostics)?;
     Some(Item::Clause(Clause {
@@ -90,6 +104,20 @@ fn classify_fact_directive(
     let (name, arity) = term.functor()?;
     let args = term.args();
     match (name, arity) {
+        ("query", 1) if negated(&args[0]).is_some() => {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::Unsupported,
+                    args[0].span,
+                    "a query of a negation (`query(\\+ G)`) is not supported",
+                )
+                .with_label("a negated query")
+                .with_help(
+                    "query an atom defined by the negation: `not_g :- \\+ g. query(not_g).`",
+                ),
+            );
+            Some(None)
+        }
         ("query", 1) => Some(
             callable(&args[0], "query", diagnostics).map(|atom| Item::Query(Query { atom, span })),
         ),
