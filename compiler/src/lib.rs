@@ -19,7 +19,7 @@ pub use check::{
     BuiltinSymbol, CheckConfig, DoubtFeatureSymbol, PredicateKey, PredicateKind, PredicateSymbol,
     SymbolAt, Symbols, Use, UseSite,
 };
-pub use circuit::{Circuit, Node, NodeId, Tape};
+pub use circuit::{Circuit, Node, NodeId, Scaled, Tape};
 // The vocabulary of a circuit's leaves, so that evaluators outside the compiler can read its weights.
 pub use compile::{
     CompileConfig, CompiledProgram, CompiledQuery, DrawTerm, SampleSpec, SampleTable,

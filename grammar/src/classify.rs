@@ -71,6 +71,20 @@ fn classify_clause(
         if let Some(item) = classify_fact_directive(&head_term, span, diagnostics) {
             return item;
         }
+    } else if let Some((name @ ("query" | "evidence"), _)) = head_term.functor() {
+        // ProbLog's `query(p(X)) :- a(X).`: one query per solution of the body. Not supported yet.
+        diagnostics.push(
+            Diagnostic::new(
+                Code::Unsupported,
+                head_term.span,
+                format!("`{name}` with a body is not supported"),
+            )
+            .with_label(format!("a `{name}` directive given by a rule"))
+            .with_help(format!(
+                "define the atoms with a rule and give `{name}` a non-ground atom: `{name}(p(_)).`"
+            )),
+        );
+        return None;
     }
     let head = classify_head(&head_term, diagnostics)?;
     Some(Item::Clause(Clause {
@@ -90,16 +104,34 @@ fn classify_fact_directive(
     let (name, arity) = term.functor()?;
     let args = term.args();
     match (name, arity) {
+        ("query", 1) if negated(&args[0]).is_some() => {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::Unsupported,
+                    args[0].span,
+                    "a query of a negation (`query(\\+ G)`) is not supported",
+                )
+                .with_label("a negated query")
+                .with_help(
+                    "query an atom defined by the negation: `not_g :- \\+ g. query(not_g).`",
+                ),
+            );
+            Some(None)
+        }
         ("query", 1) => Some(
             callable(&args[0], "query", diagnostics).map(|atom| Item::Query(Query { atom, span })),
         ),
-        ("evidence", 1) => Some(callable(&args[0], "evidence", diagnostics).map(|atom| {
-            Item::Evidence(Evidence {
-                atom,
-                value: true,
-                span,
-            })
-        })),
+        // ProbLog's `evidence(\+ a)` is `evidence(a, false)`.
+        ("evidence", 1) => {
+            let (atom, value) = match negated(&args[0]) {
+                Some(inner) => (inner, false),
+                None => (&args[0], true),
+            };
+            Some(
+                callable(atom, "evidence", diagnostics)
+                    .map(|atom| Item::Evidence(Evidence { atom, value, span })),
+            )
+        }
         ("evidence", 2) => {
             let value = match &args[1].kind {
                 TermKind::Atom(value) if value == "true" => true,
@@ -116,8 +148,12 @@ fn classify_fact_directive(
                     return Some(None);
                 }
             };
+            let (atom, value) = match negated(&args[0]) {
+                Some(inner) => (inner, !value),
+                None => (&args[0], value),
+            };
             Some(
-                callable(&args[0], "evidence", diagnostics)
+                callable(atom, "evidence", diagnostics)
                     .map(|atom| Item::Evidence(Evidence { atom, value, span })),
             )
         }
@@ -150,6 +186,14 @@ fn classify_fact_directive(
             );
             Some(None)
         }
+        _ => None,
+    }
+}
+
+/// The goal under `\+ G` or `not G`.
+fn negated(term: &Term) -> Option<&Term> {
+    match term.functor() {
+        Some(("\\+" | "not", 1)) => term.args().first(),
         _ => None,
     }
 }
@@ -432,6 +476,14 @@ pub(crate) fn classify_body(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> O
             ("is", [lhs, rhs]) => BodyKind::Is(lhs.clone(), rhs.clone()),
             ("=", [lhs, rhs]) => BodyKind::Unify(lhs.clone(), rhs.clone()),
             ("\\=", [lhs, rhs]) => BodyKind::NotUnify(lhs.clone(), rhs.clone()),
+            // `A \== B` is `\+ A == B` (`==/2` is a prelude builtin).
+            ("\\==", [lhs, rhs]) => BodyKind::Not(Box::new(Body {
+                kind: BodyKind::Goal(Term::new(
+                    TermKind::Compound("==".to_string(), vec![lhs.clone(), rhs.clone()]),
+                    span,
+                )),
+                span,
+            })),
             ("::" | "~" | ":-", [_, _]) => {
                 diagnostics.push(
                     Diagnostic::new(
