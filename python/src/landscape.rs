@@ -104,6 +104,8 @@ fn config_of(options: &MapOptions) -> Result<MapConfig, Failure> {
     let flags = MapConfig {
         tag_property: options.tag_property.clone(),
         frame: options.frame.clone(),
+        origin: None,
+        osm_tags: None,
         depth_property: None,
         pixel_scale: options.pixel_scale,
         image_height: options.image_height,

@@ -9,7 +9,6 @@ use coco_doubt::commands::{self, FitOptions, ShowOptions};
 use coco_doubt::flow::FlowShape;
 use coco_doubt::train::TrainConfig;
 use coco_doubt::{DoubtError, ModelKind, OutOfDomain, Theta};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -97,10 +96,15 @@ struct FitArgs {
     /// Output model file (safetensors); the loss curve goes beside it as NAME.loss.png.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
+    /// No progress bar of the training epochs on stderr.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 #[derive(Debug, clap::Args)]
 struct ShowArgs {
+    /// The doubt model file (safetensors, from `coco doubt fit`).
+    #[arg(value_name = "MODEL")]
     model: PathBuf,
     /// Feature values, e.g. controller=tuning_0 (speed and heading vary over the panels).
     #[arg(long, default_value = "")]
@@ -271,7 +275,7 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
             patience: args.patience,
             seed: args.seed,
         },
-        progress: std::io::stderr().is_terminal(),
+        progress: crate::progress::bar(args.epochs as u64, "training", "epochs", args.quiet),
     })
 }
 

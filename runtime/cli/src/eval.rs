@@ -15,8 +15,11 @@ use crate::starmap::{build_starmap_rows, grid_for, load_map, MapArgs};
 use crate::tile;
 use coco_compiler::Flags;
 use coco_eval::landscape::{self, Prepared};
-use coco_eval::landscape_output::{self, LandscapeMeta, Overlay};
+use coco_eval::landscape_output::{
+    self, ColourMap, Frame, LandscapeMeta, OutputOptions, Overlay, PictureStyle,
+};
 use coco_eval::map::Map;
+use coco_eval::starmap::file::StarExtras;
 use coco_eval::starmap::{self, Relation, StarMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -26,7 +29,8 @@ pub struct EvalArgs {
     /// The constitution (`.coco`).
     #[arg(value_name = "FILE")]
     file: PathBuf,
-    /// The map: `.geojson`/`.json`, a `.csv` of detected boxes, or a `.star` StaR Map from `coco starmap`.
+    /// The map: `.geojson`/`.json`, a `.csv` of detected boxes, an OpenStreetMap `.osm`/`.osm.pbf`, or
+    /// a `.star` StaR Map from `coco starmap`.
     #[arg(long, value_name = "MAP")]
     map: PathBuf,
     /// The query, its first argument the location (default: the file's query, else `constitution(X, z)`).
@@ -52,6 +56,44 @@ pub struct EvalArgs {
     /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
+    /// No progress bar and no summary line on stderr (warnings and errors still print).
+    #[arg(short, long)]
+    quiet: bool,
+    /// Colour map of a `.png`: viridis (default), greys or heat.
+    #[arg(long, value_name = "NAME", default_value = "viridis")]
+    colormap: String,
+    /// The values at the two ends of a `.png`'s colour map, `LO,HI` (default 0,1), to compare
+    /// landscapes on one scale.
+    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
+    range: Option<String>,
+}
+
+/// `--colormap` and `--range` as a picture style.
+fn picture_style(args: &EvalArgs) -> Result<PictureStyle, Failure> {
+    let colour_map = ColourMap::from_name(&args.colormap).ok_or_else(|| {
+        let names: Vec<&str> = ColourMap::ALL.iter().map(|(_, name)| *name).collect();
+        Failure::usage(format!(
+            "--colormap `{}` is not one of {}",
+            args.colormap,
+            names.join(", ")
+        ))
+    })?;
+    let range = match &args.range {
+        None => [0.0, 1.0],
+        Some(text) => {
+            let numbers: Vec<f64> = text
+                .split(',')
+                .map(|number| number.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| Failure::usage(format!("--range `{text}` is not LO,HI")))?;
+            match numbers.as_slice() {
+                [low, high] => [*low, *high],
+                _ => return Err(Failure::usage(format!("--range `{text}` is not LO,HI"))),
+            }
+        }
+    };
+    PictureStyle::new(colour_map, range)
+        .map_err(|reason| Failure::usage(format!("--range: {reason}")))
 }
 
 /// Reads and compiles a program for a landscape, showing its diagnostics; `None` when it has errors.
@@ -88,6 +130,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             args.output.display()
         )));
     }
+    let picture = picture_style(args)?;
     let tile = args.tile.as_deref().map(tile::parse_tile).transpose()?;
     if tile.is_some() {
         tile::check_output(&args.output)?;
@@ -115,8 +158,8 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         .extension()
         .is_some_and(|extension| extension.eq_ignore_ascii_case("star"));
     // The full grid, and the band of it this run evaluates (all of it without --tile).
-    let (star_map, overlay, full_grid, rows) = if is_star {
-        let star_map = read_star(&args.map, &args.map_args)?;
+    let (star_map, overlay, frame, full_grid, rows) = if is_star {
+        let (star_map, extras) = read_star(&args.map, &args.map_args)?;
         let full_grid = star_map.grid.clone();
         let rows = match tile {
             Some(tile) => tile::rows_of(tile, &full_grid)?,
@@ -125,7 +168,9 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         let band = star_map.row_band(rows.clone()).ok_or_else(|| {
             Failure::input("internal error: a tile outside its StaR Map, please report")
         })?;
-        (band, Overlay::default(), full_grid, rows)
+        let frame =
+            Frame::from_origin(extras.origin).map_err(|error| Failure::input(error.message))?;
+        (band, extras.overlay, frame, full_grid, rows)
     } else {
         let (map, config) = load_map(&args.map, &args.map_args)?;
         warn_missing_tags(&prepared, &map);
@@ -141,15 +186,20 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             rows.clone(),
             &prepared.keys,
             &args.map_args,
+            args.quiet,
         )?;
-        (star_map, Overlay::from_map(&map), grid, rows)
+        let frame =
+            Frame::from_origin(config.origin).map_err(|error| Failure::input(error.message))?;
+        (star_map, Overlay::from_map(&map), frame, grid, rows)
     };
     let sampled_at = Instant::now();
     let values =
         landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
     let values = match calibrate(args, &star_map, &values)? {
         Some((calibrated, message)) => {
-            write_line(Stream::Stderr, &message);
+            if !args.quiet {
+                write_line(Stream::Stderr, &message);
+            }
             calibrated
         }
         None => values,
@@ -178,8 +228,15 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             .unwrap_or_default(),
         query: format!("P({})", prepared.query),
     };
-    landscape_output::write_landscape(&args.output, &star_map.grid, &values, &overlay, &meta)
-        .map_err(|error| Failure::usage(error.to_string()))?;
+    landscape_output::write_landscape_in(
+        &args.output,
+        &star_map.grid,
+        &values,
+        &overlay,
+        &meta,
+        &OutputOptions { frame, picture },
+    )
+    .map_err(|error| Failure::usage(error.to_string()))?;
     if let Some(tile) = tile {
         let info = tile::TileInfo {
             format: tile::TILE_FORMAT.to_string(),
@@ -199,6 +256,9 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             (lo.min(v), hi.max(v))
         });
     let seconds = |from: Instant, to: Instant| (to - from).as_secs_f64();
+    if args.quiet {
+        return Ok(Outcome::Success);
+    }
     write_line(
         Stream::Stderr,
         &format!(
@@ -243,10 +303,10 @@ fn calibrate(
 
 /// Reads a `.star` file; `--grid` and `--bbox` cannot change a saved StaR Map (and `--samples`,
 /// `--seed` and the uncertainty flags have no effect on it).
-fn read_star(path: &Path, args: &MapArgs) -> Result<StarMap, Failure> {
+fn read_star(path: &Path, args: &MapArgs) -> Result<(StarMap, StarExtras), Failure> {
     let bytes = std::fs::read(path)
         .map_err(|error| Failure::usage(format!("cannot read '{}': {error}", path.display())))?;
-    let star_map = starmap::file::from_bytes(&bytes)
+    let star_map = starmap::file::from_bytes_with(&bytes)
         .map_err(|reason| Failure::input(format!("'{}': {reason}", path.display())))?;
     if args.bbox.is_some() || args.grid.is_some() {
         return Err(Failure::usage(

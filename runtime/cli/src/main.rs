@@ -17,6 +17,7 @@ mod lsp;
 mod merge;
 mod output;
 mod plan;
+mod progress;
 mod query;
 mod repl;
 mod starmap;

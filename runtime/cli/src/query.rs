@@ -1,13 +1,17 @@
 //! `coco query FILE [--query ATOM]... [--evidence ATOM=true|false]...`: exact probabilities at one point.
 //!
 //! Prints one line `ATOM: PROBABILITY` (12 decimals) per query instance, in the order the queries appear
-//! (the instances of a non-ground query sorted by their text). Diagnostics go to stderr as for `coco check`;
+//! (the instances of a non-ground query sorted by their text). `--format json` prints one JSON array of
+//! `{"query", "probability", "monte_carlo_draws"}` objects instead, the probability at full precision
+//! (the shortest decimal that reads back as the same f64). `-o FILE` writes the answers to FILE (through
+//! the atomic writer, so a failed run leaves no half-written file) instead of stdout. Diagnostics go to stderr as for `coco check`;
 //! warnings do not stop the answer, errors do (exit 1). `.pl` files are read the same way: a ProbLog program
 //! in the supported fragment runs unchanged.
 
 use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
 use crate::output::{write, Outcome, Stream};
 use coco_compiler::Flags;
+use coco_eval::atomic::write_file_atomically;
 use coco_eval::query::{self, QueryRequest};
 use coco_grammar::FileId;
 use std::path::PathBuf;
@@ -32,6 +36,42 @@ pub struct QueryArgs {
     /// Most circuit nodes exact compilation may build before giving up with E0411.
     #[arg(long, value_name = "N")]
     node_budget: Option<usize>,
+    /// `text`: `ATOM: PROBABILITY` lines at 12 decimals; `json`: one array, full precision.
+    #[arg(long, value_enum, default_value_t = AnswerFormat::Text)]
+    format: AnswerFormat,
+    /// Write the answers to this file (atomically) instead of stdout.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum AnswerFormat {
+    Text,
+    Json,
+}
+
+/// The answers as the chosen format's text.
+fn format_answers(answers: &[query::Answer], format: AnswerFormat) -> String {
+    match format {
+        AnswerFormat::Text => answers.iter().map(|answer| format!("{answer}\n")).collect(),
+        AnswerFormat::Json => {
+            let records: Vec<serde_json::Value> = answers
+                .iter()
+                .map(|answer| {
+                    serde_json::json!({
+                        "query": answer.atom,
+                        // serde_json writes an f64 as the shortest text that reads back exactly;
+                        // a NaN (impossible evidence is an error before this) would become null.
+                        "probability": answer.probability,
+                        "monte_carlo_draws": answer.estimate_samples,
+                    })
+                })
+                .collect();
+            let mut text = serde_json::to_string_pretty(&records).unwrap_or_default();
+            text.push('\n');
+            text
+        }
+    }
 }
 
 pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
@@ -59,11 +99,13 @@ pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
     }
     match query::answer(&compiled) {
         Ok(answers) => {
-            let mut out = String::new();
-            for answer in answers {
-                out.push_str(&format!("{answer}\n"));
+            let text = format_answers(&answers, args.format);
+            match &args.output {
+                None => write(Stream::Stdout, &text),
+                Some(path) => write_file_atomically(path, text.as_bytes()).map_err(|reason| {
+                    Failure::usage(format!("cannot write '{}': {reason}", path.display()))
+                })?,
             }
-            write(Stream::Stdout, &out);
             Ok(Outcome::Success)
         }
         Err(diagnostic) => {

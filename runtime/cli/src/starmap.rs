@@ -8,7 +8,7 @@
 //! With `--program`, only the relations the program reads are computed; without, `over` and `distance` of
 //! every tag of the map (and `depth` of the tags that have the depth property). The StaR Map is written
 //! atomically, so a failed run leaves no half-written `.star` file. A progress bar appears on stderr for
-//! long work when stderr is a terminal.
+//! long work when stderr is a terminal (`progress.rs`); `--quiet` hides it and the summary line.
 
 use crate::common::Failure;
 use crate::output::{write_line, Outcome, Stream};
@@ -16,7 +16,6 @@ use coco_eval::atomic::write_file_atomically;
 use coco_eval::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
 use coco_eval::map::{self, Map, MapConfig, TagUncertainty};
 use coco_eval::starmap::{self, RelationKey, SampleConfig, StarMap};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// The grid when `--grid` is not given.
@@ -30,7 +29,8 @@ const PROGRESS_WORK: usize = 20_000_000;
 
 #[derive(Debug, clap::Args)]
 pub struct MapArgs {
-    /// Map config (TOML or JSON): tag property, frame, pixel scale, per-tag uncertainty.
+    /// Map config (TOML or JSON): tag property, frame, projection origin, OpenStreetMap tag rules
+    /// (`osm_tags`), pixel scale, per-tag uncertainty.
     #[arg(long, value_name = "FILE")]
     pub map_config: Option<PathBuf>,
     /// The feature property holding the tag (default `tag`; `color` for a box CSV).
@@ -68,7 +68,7 @@ pub struct MapArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct StarmapArgs {
-    /// The map (`.geojson`, `.json`, or a `.csv` of detected boxes).
+    /// The map: `.geojson`/`.json`, a `.csv` of detected boxes, or an OpenStreetMap `.osm`/`.osm.pbf`.
     #[arg(value_name = "MAP")]
     map: PathBuf,
     /// Compute only the relations this program reads.
@@ -82,6 +82,9 @@ pub struct StarmapArgs {
     /// Output StaR Map file.
     #[arg(short, long, value_name = "OUT.star")]
     output: PathBuf,
+    /// No progress bar and no summary line on stderr (warnings and errors still print).
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 /// The config from `--map-config` and the flags.
@@ -136,6 +139,8 @@ pub fn flag_config_of(args: &MapArgs) -> Result<MapConfig, Failure> {
     let flags = MapConfig {
         tag_property: args.tag_property.clone(),
         frame: args.frame.clone(),
+        origin: None,
+        osm_tags: None,
         depth_property: None,
         pixel_scale,
         image_height: args.image_height,
@@ -189,8 +194,9 @@ pub fn build_starmap(
     grid: &Grid,
     keys: &[RelationKey],
     args: &MapArgs,
+    quiet: bool,
 ) -> Result<StarMap, Failure> {
-    build_starmap_rows(map, config, grid, 0..grid.n_y, keys, args)
+    build_starmap_rows(map, config, grid, 0..grid.n_y, keys, args, quiet)
 }
 
 /// [`build_starmap`] for the rows `rows` of the grid only (a tile of `coco eval --tile`).
@@ -201,6 +207,7 @@ pub fn build_starmap_rows(
     rows: std::ops::Range<usize>,
     keys: &[RelationKey],
     args: &MapArgs,
+    quiet: bool,
 ) -> Result<StarMap, Failure> {
     if args.samples == 0 {
         return Err(Failure::usage("--samples must be at least 1"));
@@ -220,14 +227,13 @@ pub fn build_starmap_rows(
         n_samples: args.samples,
         seed: args.seed,
     };
-    let show =
-        work.saturating_mul(keys.len().max(1)) >= PROGRESS_WORK && std::io::stderr().is_terminal();
-    let bar = if show {
-        indicatif::ProgressBar::new(rows.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_message("sampling StaR Map rows");
+    let long = work.saturating_mul(keys.len().max(1)) >= PROGRESS_WORK;
+    let bar = crate::progress::bar(
+        rows.len() as u64,
+        "sampling the StaR Map",
+        "rows",
+        quiet || !long,
+    );
     let result = starmap::build_rows(map, config, grid, rows, keys, &sample_config, &|| {
         bar.inc(1)
     });
@@ -252,14 +258,24 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
         None => starmap::all_keys(&map, &config),
     };
     let grid = grid_for(&map, &args.map_args)?;
-    let star_map = build_starmap(&map, &config, &grid, &keys, &args.map_args)?;
-    write_file_atomically(&args.output, &starmap::file::to_bytes(&star_map)).map_err(|reason| {
+    let star_map = build_starmap(&map, &config, &grid, &keys, &args.map_args, args.quiet)?;
+    // The outlines and the frame go into the file, so a landscape evaluated from it draws the map and
+    // places its GeoTIFF as one evaluated from the map itself.
+    let extras = starmap::file::StarExtras {
+        overlay: coco_eval::landscape_output::Overlay::from_map(&map),
+        origin: config.origin,
+    };
+    let bytes = starmap::file::to_bytes_with(&star_map, &extras);
+    write_file_atomically(&args.output, &bytes).map_err(|reason| {
         Failure::usage(format!(
             "cannot write '{}': {reason}",
             args.output.display()
         ))
     })?;
     let names: Vec<String> = keys.iter().map(ToString::to_string).collect();
+    if args.quiet {
+        return Ok(Outcome::Success);
+    }
     write_line(
         Stream::Stderr,
         &format!(

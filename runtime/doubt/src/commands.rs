@@ -47,7 +47,9 @@ pub struct FitOptions {
     pub skip_bad_rows: bool,
     pub output: PathBuf,
     pub config: TrainConfig,
-    pub progress: bool,
+    /// The bar that shows the epochs (the caller's style; `ProgressBar::hidden()` for none); its
+    /// length is set to the epoch limit here.
+    pub progress: indicatif::ProgressBar,
 }
 
 /// Where the loss curve of a model file goes: `doubt.safetensors` -> `doubt.loss.png`.
@@ -76,15 +78,12 @@ pub fn run_fit(options: &FitOptions) -> Result<String, DoubtError> {
         dataset.skipped_rows,
         dataset.clamped_values
     );
-    let bar = if options.progress {
-        indicatif::ProgressBar::new(options.config.max_epochs as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = &options.progress;
+    bar.set_length(options.config.max_epochs as u64);
     let mut on_epoch = |epoch: &EpochReport| {
         bar.set_position(epoch.epoch as u64);
         bar.set_message(format!(
-            "train {:.3} validation {:.3}",
+            "training: log-likelihood {:.3} (validation {:.3})",
             epoch.train_log_likelihood, epoch.validation_log_likelihood
         ));
     };

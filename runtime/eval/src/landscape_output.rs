@@ -3,8 +3,9 @@
 //!
 //! Every format keeps the grid's metric frame: npy stores the array in the grid's own order (shape
 //! `(n_y, n_x)`, row 0 = south) so `values[iy * n_x + ix]` is `array[iy, ix]`; the GeoTIFF is north-up
-//! (image row 0 is the northern row) with its transform in a local engineering frame; the CSV lists cell
-//! centres; the PNG draws north up with the map's features on top. Cells without a value are NaN: NaN in
+//! (image row 0 is the northern row) with its transform in the map's [`Frame`] (a transverse Mercator
+//! on WGS84 for a lon/lat map, else a local engineering frame); the CSV lists cell centres (and their
+//! longitude and latitude for a lon/lat map); the PNG draws north up with the map's features on top. Cells without a value are NaN: NaN in
 //! npy and GeoTIFF (the GeoTIFF also declares `nan` as its no-data value), an empty `p` field in CSV (the
 //! usual spelling of a missing value, read as NaN by pandas and numpy), and a grey "no data" colour in the
 //! PNG.
@@ -14,6 +15,7 @@
 //! the previous file (if any) untouched. The folder must exist; the writer does not create folders, so a
 //! typo in a path is an error naming the folder rather than a new directory tree.
 
+mod axes;
 pub mod canvas;
 mod colour_map;
 mod csv;
@@ -24,10 +26,13 @@ mod legend;
 mod npy;
 mod terminal;
 
+pub use colour_map::{ColourMap, PictureStyle};
 pub use terminal::{render_terminal, TerminalStyle};
 
 use crate::atomic::AtomicError;
 use crate::grid::Grid;
+use crate::map::projection::LocalTransverseMercator;
+use crate::map::MapError;
 use std::fmt;
 
 use std::io::{self, Write};
@@ -68,6 +73,41 @@ pub struct OverlayShape {
     pub tag: String,
     pub rings: Vec<Vec<[f64; 2]>>,
     pub closed: bool,
+}
+
+/// Where the grid's metric frame sits on Earth.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Frame {
+    /// Metres in a local frame with no known place on Earth (a metric GeoJSON, a box CSV).
+    #[default]
+    LocalMetric,
+    /// A longitude/latitude map, projected with this transverse Mercator.
+    LonLat(LocalTransverseMercator),
+}
+
+impl Frame {
+    /// The frame of a map whose effective config has this projection origin (`None`: a metric map).
+    pub fn from_origin(origin: Option<[f64; 2]>) -> Result<Frame, MapError> {
+        match origin {
+            None => Ok(Frame::LocalMetric),
+            Some([lon0, lat0]) => Ok(Frame::LonLat(LocalTransverseMercator::new(lon0, lat0)?)),
+        }
+    }
+
+    /// The projection origin, for files that store the frame.
+    pub fn origin(&self) -> Option<[f64; 2]> {
+        match self {
+            Frame::LocalMetric => None,
+            Frame::LonLat(projection) => Some([projection.lon0, projection.lat0]),
+        }
+    }
+}
+
+/// How `write_landscape_in` writes: the map's frame (GeoTIFF CRS, CSV lon/lat) and the PNG's colours.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OutputOptions {
+    pub frame: Frame,
+    pub picture: PictureStyle,
 }
 
 /// Text that describes the landscape: `title` (e.g. the program name) heads the PNG and goes into the
@@ -167,7 +207,8 @@ impl std::error::Error for OutputError {
 }
 
 /// Writes `values` (one per cell of `grid`, in the grid's order) to `path` in the format its extension
-/// names. `overlay` and `meta` are drawn in the PNG; `meta.title` also labels the GeoTIFF.
+/// names, in a local metric frame. `overlay` and `meta` are drawn in the PNG; `meta.title` also labels
+/// the GeoTIFF.
 pub fn write_landscape(
     path: &Path,
     grid: &Grid,
@@ -175,6 +216,20 @@ pub fn write_landscape(
     overlay: &Overlay,
     meta: &LandscapeMeta,
 ) -> Result<(), OutputError> {
+    write_landscape_in(path, grid, values, overlay, meta, &OutputOptions::default())
+}
+
+/// [`write_landscape`] with options: the GeoTIFF gets the frame's CRS and the CSV the longitude and
+/// latitude of every cell centre when the frame is a lon/lat map's; the PNG uses the picture style.
+pub fn write_landscape_in(
+    path: &Path,
+    grid: &Grid,
+    values: &[f64],
+    overlay: &Overlay,
+    meta: &LandscapeMeta,
+    options: &OutputOptions,
+) -> Result<(), OutputError> {
+    let frame = &options.frame;
     let Some(format) = LandscapeFormat::from_path(path) else {
         return Err(OutputError::UnknownExtension {
             path: path.to_path_buf(),
@@ -193,9 +248,11 @@ pub fn write_landscape(
     }
     match format {
         LandscapeFormat::Npy => write_atomically(path, |out| npy::write_npy(out, grid, values)),
-        LandscapeFormat::Csv => write_atomically(path, |out| csv::write_csv(out, grid, values)),
+        LandscapeFormat::Csv => {
+            write_atomically(path, |out| csv::write_csv(out, grid, values, frame))
+        }
         LandscapeFormat::GeoTiff => {
-            let layout = geotiff::TiffLayout::new(grid, &meta.title).ok_or_else(|| {
+            let layout = geotiff::TiffLayout::new(grid, &meta.title, frame).ok_or_else(|| {
                 OutputError::TooLarge {
                     path: path.to_path_buf(),
                     what: format!(
@@ -210,7 +267,7 @@ pub fn write_landscape(
             })
         }
         LandscapeFormat::Png => {
-            let image = heatmap::render_heatmap(grid, values, overlay, meta);
+            let image = heatmap::render_heatmap(grid, values, overlay, meta, &options.picture);
             let encoded = heatmap::encode_png(&image).map_err(|error| OutputError::Encode {
                 path: path.to_path_buf(),
                 message: error.to_string(),
@@ -238,7 +295,7 @@ pub fn render_heatmap_picture(
 ) -> HeatmapPicture {
     let any_no_data = values.iter().any(|value| value.is_nan());
     HeatmapPicture {
-        image: heatmap::render_heatmap(grid, values, overlay, meta),
+        image: heatmap::render_heatmap(grid, values, overlay, meta, &PictureStyle::default()),
         map: heatmap::layout(grid, overlay, any_no_data).map,
     }
 }

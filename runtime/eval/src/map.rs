@@ -13,6 +13,8 @@
 mod boxes;
 mod config;
 mod geojson;
+mod osm;
+pub mod projection;
 
 pub use config::{MapConfig, TagUncertainty, Uncertainty};
 
@@ -124,24 +126,29 @@ pub fn bbox_of<'a>(points: impl Iterator<Item = &'a [f64; 2]>) -> Option<[f64; 4
     })
 }
 
-/// Reads a map file, by extension: `.geojson`/`.json` as GeoJSON, `.csv` as a CSV of detected boxes. The
+/// Reads a map file, by extension: `.geojson`/`.json` as GeoJSON, `.csv` as a CSV of detected boxes,
+/// `.osm` and `.osm.pbf` as an OpenStreetMap extract (with the config's `osm_tags` rules). The
 /// `config` is already merged from the config file and the flags; a GeoJSON's embedded `coco` member
 /// fills what the config leaves unset. Returns the map and the effective config.
 pub fn load(path: &Path, config: &MapConfig) -> Result<(Map, MapConfig), MapError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path)
         .map_err(|error| MapError::new(format!("cannot read map '{name}': {error}")))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| MapError::new(format!("map '{name}' is not UTF-8 text")))?;
     let extension = path
         .extension()
         .map(|extension| extension.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
+    let text = || {
+        std::str::from_utf8(&bytes)
+            .map_err(|_| MapError::new(format!("map '{name}' is not UTF-8 text")))
+    };
     let (map, config) = match extension.as_str() {
-        "geojson" | "json" => geojson::read(&text, config),
-        "csv" => boxes::read(&text, config).map(|map| (map, config.clone())),
+        "geojson" | "json" => geojson::read(text()?, config),
+        "csv" => boxes::read(text()?, config).map(|map| (map, config.clone())),
+        "osm" => osm::read_xml(text()?, config),
+        "pbf" => osm::read_pbf(&bytes, config),
         _ => Err(MapError::new(
-            "unknown map format (expected .geojson, .json or .csv)",
+            "unknown map format (expected .geojson, .json, .csv, .osm or .osm.pbf)",
         )),
     }
     .map_err(|error| MapError::new(format!("map '{name}': {}", error.message)))?;

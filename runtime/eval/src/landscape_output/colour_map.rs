@@ -1,8 +1,11 @@
-//! The heat map's colours: a perceptual, colour-blind-friendly map from dark blue-violet (0) through
-//! teal to yellow (1) in the manner of viridis, given as eleven anchor colours at 0, 0.1, ..., 1 and
-//! interpolated linearly in sRGB between them. Lightness rises monotonically with the value, so the map
-//! also reads in grey-scale print. Values outside `[0, 1]` are clamped; NaN (no data) is a neutral grey
-//! that is not on the map, and the overlay colours for map features are chosen to stand out against it.
+//! The heat map's colours. The default map runs from dark blue-violet (0) through teal to yellow (1) in
+//! the manner of viridis (perceptual and colour-blind-friendly); `greys` runs from black to white (for
+//! print) and `heat` from black through red and orange to white. Each is eleven anchor colours at 0, 0.1,
+//! ..., 1, interpolated linearly in sRGB between them, and in each the lightness rises monotonically with
+//! the value, so every map also reads in grey-scale print. A [`PictureStyle`] maps values to `[0, 1]` by
+//! its range (`--range LO,HI`, default 0 to 1, so landscapes drawn on one range compare by colour);
+//! values outside are clamped. NaN (no data) gets a colour that is on none of the maps' ramps (neutral
+//! grey, or light blue on the grey map), and the overlay colours for map features stand out on viridis.
 
 use image::Rgb;
 
@@ -21,8 +24,134 @@ const ANCHORS: [[u8; 3]; 11] = [
     [253, 231, 37],
 ];
 
-/// The colour of cells without a value.
+/// The colour of cells without a value (on the grey map: [`NO_DATA_ON_GREYS`]).
 pub(super) const NO_DATA: Rgb<u8> = Rgb([150, 150, 150]);
+const NO_DATA_ON_GREYS: Rgb<u8> = Rgb([150, 190, 255]);
+
+const GREYS: [[u8; 3]; 11] = [
+    [0, 0, 0],
+    [26, 26, 26],
+    [51, 51, 51],
+    [77, 77, 77],
+    [102, 102, 102],
+    [128, 128, 128],
+    [153, 153, 153],
+    [179, 179, 179],
+    [204, 204, 204],
+    [230, 230, 230],
+    [255, 255, 255],
+];
+
+const HEAT: [[u8; 3]; 11] = [
+    [0, 0, 0],
+    [45, 0, 0],
+    [95, 0, 0],
+    [145, 10, 0],
+    [190, 30, 0],
+    [230, 60, 0],
+    [250, 110, 0],
+    [255, 160, 20],
+    [255, 205, 60],
+    [255, 235, 140],
+    [255, 255, 255],
+];
+
+/// The colour maps `--colormap` names.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColourMap {
+    #[default]
+    Viridis,
+    Greys,
+    Heat,
+}
+
+impl ColourMap {
+    /// Every map with its name, in the order they are listed to users.
+    pub const ALL: [(ColourMap, &'static str); 3] = [
+        (ColourMap::Viridis, "viridis"),
+        (ColourMap::Greys, "greys"),
+        (ColourMap::Heat, "heat"),
+    ];
+
+    pub fn from_name(name: &str) -> Option<ColourMap> {
+        let name = name.trim().to_ascii_lowercase();
+        Self::ALL
+            .iter()
+            .find(|(_, known)| *known == name)
+            .map(|(map, _)| *map)
+    }
+
+    fn anchors(self) -> &'static [[u8; 3]; 11] {
+        match self {
+            ColourMap::Viridis => &ANCHORS,
+            ColourMap::Greys => &GREYS,
+            ColourMap::Heat => &HEAT,
+        }
+    }
+
+    pub(super) fn no_data(self) -> Rgb<u8> {
+        match self {
+            ColourMap::Greys => NO_DATA_ON_GREYS,
+            ColourMap::Viridis | ColourMap::Heat => NO_DATA,
+        }
+    }
+
+    /// The colour at `position` in `[0, 1]` (clamped); NaN is the map's no-data colour.
+    pub(super) fn at(self, position: f64) -> Rgb<u8> {
+        if position.is_nan() {
+            return self.no_data();
+        }
+        let anchors = self.anchors();
+        let position = position.clamp(0.0, 1.0) * 10.0;
+        let lower = (position.floor() as usize).min(9);
+        let fraction = position - lower as f64;
+        let (Some(from), Some(to)) = (anchors.get(lower), anchors.get(lower + 1)) else {
+            return self.no_data();
+        };
+        let mix = |channel: usize| {
+            let a = f64::from(from[channel]);
+            let b = f64::from(to[channel]);
+            (a + (b - a) * fraction).round().clamp(0.0, 255.0) as u8
+        };
+        Rgb([mix(0), mix(1), mix(2)])
+    }
+}
+
+/// How values become colours in a picture: the colour map and the value range it spans.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PictureStyle {
+    pub colour_map: ColourMap,
+    /// The values drawn at the two ends of the colour map; `low < high`, both finite.
+    pub range: [f64; 2],
+}
+
+impl Default for PictureStyle {
+    fn default() -> PictureStyle {
+        PictureStyle {
+            colour_map: ColourMap::Viridis,
+            range: [0.0, 1.0],
+        }
+    }
+}
+
+impl PictureStyle {
+    /// A style, or why the range is not one (`low < high`, both finite).
+    pub fn new(colour_map: ColourMap, range: [f64; 2]) -> Result<PictureStyle, String> {
+        let [low, high] = range;
+        if !(low.is_finite() && high.is_finite() && low < high) {
+            return Err(format!(
+                "the range {low},{high} needs two finite numbers LO,HI with LO < HI"
+            ));
+        }
+        Ok(PictureStyle { colour_map, range })
+    }
+
+    /// The colour of a cell's value.
+    pub(super) fn colour(&self, value: f64) -> Rgb<u8> {
+        let [low, high] = self.range;
+        self.colour_map.at((value - low) / (high - low))
+    }
+}
 
 /// Outline colours of map features, given to the tags in sorted order; chosen to differ from every
 /// colour of the map and from each other.
@@ -58,23 +187,9 @@ pub(super) fn named(tag: &str) -> Option<Rgb<u8>> {
     }))
 }
 
-/// The colour of `value` (a probability); NaN is `NO_DATA`.
+/// The default colour of `value` (a probability, on viridis from 0 to 1); NaN is `NO_DATA`.
 pub(crate) fn colour(value: f64) -> Rgb<u8> {
-    if value.is_nan() {
-        return NO_DATA;
-    }
-    let position = value.clamp(0.0, 1.0) * 10.0;
-    let lower = (position.floor() as usize).min(9);
-    let fraction = position - lower as f64;
-    let (Some(from), Some(to)) = (ANCHORS.get(lower), ANCHORS.get(lower + 1)) else {
-        return NO_DATA;
-    };
-    let mix = |channel: usize| {
-        let a = f64::from(from[channel]);
-        let b = f64::from(to[channel]);
-        (a + (b - a) * fraction).round().clamp(0.0, 255.0) as u8
-    };
-    Rgb([mix(0), mix(1), mix(2)])
+    ColourMap::Viridis.at(value)
 }
 
 #[cfg(test)]
@@ -106,13 +221,29 @@ mod tests {
     }
 
     #[test]
-    fn lightness_rises_monotonically() {
-        let mut previous = -1.0;
-        for step in 0..=200 {
-            let current = luminance(colour(f64::from(step) / 200.0));
-            assert!(current >= previous, "luminance falls at {step}/200");
-            previous = current;
+    fn lightness_rises_monotonically_on_every_map() {
+        for (map, name) in ColourMap::ALL {
+            let mut previous = -1.0;
+            for step in 0..=200 {
+                let current = luminance(map.at(f64::from(step) / 200.0));
+                assert!(current >= previous, "{name}: luminance falls at {step}/200");
+                previous = current;
+            }
+            assert_eq!(ColourMap::from_name(name), Some(map));
         }
+        assert_eq!(ColourMap::from_name("jet"), None);
+    }
+
+    #[test]
+    fn a_range_stretches_the_map() -> Result<(), String> {
+        let style = PictureStyle::new(ColourMap::Viridis, [0.9, 1.0])?;
+        assert_eq!(style.colour(0.9), colour(0.0));
+        assert_eq!(style.colour(0.95), colour(0.5));
+        assert_eq!(style.colour(0.5), colour(0.0));
+        assert_eq!(style.colour(f64::NAN), NO_DATA);
+        assert!(PictureStyle::new(ColourMap::Greys, [1.0, 1.0]).is_err());
+        assert!(PictureStyle::new(ColourMap::Greys, [0.0, f64::NAN]).is_err());
+        Ok(())
     }
 
     #[test]
@@ -129,6 +260,13 @@ mod tests {
                     distance(*special, on_map) > 60,
                     "{special:?} is close to {on_map:?}"
                 );
+            }
+        }
+        // Every map's no-data colour is off its own ramp.
+        for (map, name) in ColourMap::ALL {
+            for step in 0..=100 {
+                let on_map = map.at(f64::from(step) / 100.0);
+                assert!(distance(map.no_data(), on_map) > 60, "{name}: {on_map:?}");
             }
         }
     }

@@ -1,9 +1,13 @@
 //! The CSV writer: a header line `x,y,p`, then one line per cell centre in the grid's order (the southern
 //! row first, west to east within a row), every number with exactly 10 decimals so that the file is the
-//! same on every machine. A cell without a value (NaN) has an empty `p` field, the usual spelling of a
+//! same on every machine. For a lon/lat map the header is `x,y,p,lon,lat` and every line also has the
+//! centre's longitude and latitude in degrees (WGS84; 1e-10 degrees is about 10 micrometres), computed
+//! with the inverse of the projection the map was read with; the new columns come last so that a
+//! reader of `x,y,p` by position still works. A cell without a value (NaN) has an empty `p` field, the usual spelling of a
 //! missing value that spreadsheets, pandas and numpy read as empty/NaN. Infinities are written as `inf`
 //! and `-inf` (they should not occur in a probability landscape, but the writer does not hide them).
 
+use super::Frame;
 use crate::grid::Grid;
 use std::io::{self, Write};
 
@@ -13,7 +17,15 @@ const DECIMALS: usize = 10;
 /// Writes one `x,y,p` line per cell. The coordinates repeat along rows and columns, so they are
 /// formatted once per column and once per row; only the values are formatted per cell (formatting a
 /// float at fixed precision is the cost that dominates).
-pub(super) fn write_csv(out: &mut dyn Write, grid: &Grid, values: &[f64]) -> io::Result<()> {
+pub(super) fn write_csv(
+    out: &mut dyn Write,
+    grid: &Grid,
+    values: &[f64],
+    frame: &Frame,
+) -> io::Result<()> {
+    if let Frame::LonLat(projection) = frame {
+        return write_csv_lonlat(out, grid, values, projection);
+    }
     out.write_all(b"x,y,p\n")?;
     let cell_width = grid.cell_width();
     let cell_height = grid.cell_height();
@@ -40,6 +52,33 @@ pub(super) fn write_csv(out: &mut dyn Write, grid: &Grid, values: &[f64]) -> io:
             } else {
                 writeln!(out, "{value:.DECIMALS$}")?;
             }
+        }
+    }
+    Ok(())
+}
+
+/// `x,y,p,lon,lat`: every cell's centre has its own longitude and latitude (a transverse Mercator's
+/// meridians and parallels are curves on the grid), so everything is formatted per cell.
+fn write_csv_lonlat(
+    out: &mut dyn Write,
+    grid: &Grid,
+    values: &[f64],
+    projection: &crate::map::projection::LocalTransverseMercator,
+) -> io::Result<()> {
+    out.write_all(b"x,y,p,lon,lat\n")?;
+    for (cell_idx, value) in values.iter().enumerate().take(grid.n_cells()) {
+        let [x, y] = grid.centre(cell_idx);
+        let [lon, lat] = projection.inverse([x, y]);
+        if value.is_nan() {
+            writeln!(
+                out,
+                "{x:.DECIMALS$},{y:.DECIMALS$},,{lon:.DECIMALS$},{lat:.DECIMALS$}"
+            )?;
+        } else {
+            writeln!(
+                out,
+                "{x:.DECIMALS$},{y:.DECIMALS$},{value:.DECIMALS$},{lon:.DECIMALS$},{lat:.DECIMALS$}"
+            )?;
         }
     }
     Ok(())
@@ -73,7 +112,7 @@ mod tests {
         let grid = Grid::new([-10.0, 5.0, 20.0, 25.0], 3, 2)?;
         let values = [0.0, 0.125, 1.0 / 3.0, 0.5, f64::NAN, 1.0];
         let mut bytes = Vec::new();
-        write_csv(&mut bytes, &grid, &values)?;
+        write_csv(&mut bytes, &grid, &values, &Frame::LocalMetric)?;
         let text = String::from_utf8(bytes)?;
         let rows = read_csv(&text)?;
         assert_eq!(rows.len(), 6);
@@ -91,11 +130,57 @@ mod tests {
     fn fixed_precision_text() -> Result<(), Box<dyn std::error::Error>> {
         let grid = Grid::new([0.0, 0.0, 2.0, 1.0], 2, 1)?;
         let mut bytes = Vec::new();
-        write_csv(&mut bytes, &grid, &[1.0 / 3.0, f64::NAN])?;
+        write_csv(
+            &mut bytes,
+            &grid,
+            &[1.0 / 3.0, f64::NAN],
+            &Frame::LocalMetric,
+        )?;
         assert_eq!(
             String::from_utf8(bytes)?,
             "x,y,p\n0.5000000000,0.5000000000,0.3333333333\n1.5000000000,0.5000000000,\n"
         );
+        Ok(())
+    }
+
+    /// A lon/lat map's CSV: the centre of the grid's middle cell is the projection's origin, and every
+    /// line's lon/lat projects forward to its x, y.
+    #[test]
+    fn lonlat_columns_for_a_lonlat_map() -> Result<(), Box<dyn std::error::Error>> {
+        use crate::map::projection::LocalTransverseMercator;
+        let projection = LocalTransverseMercator::new(2.35, 48.85)?;
+        let grid = Grid::new([-15.0, -10.0, 15.0, 10.0], 3, 1)?;
+        let mut bytes = Vec::new();
+        write_csv(
+            &mut bytes,
+            &grid,
+            &[0.25, f64::NAN, 1.0],
+            &Frame::LonLat(projection),
+        )?;
+        let text = String::from_utf8(bytes)?;
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("x,y,p,lon,lat"));
+        let rows: Vec<Vec<&str>> = lines.map(|line| line.split(',').collect()).collect();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(
+            rows[1],
+            [
+                "0.0000000000",
+                "0.0000000000",
+                "",
+                "2.3500000000",
+                "48.8500000000"
+            ]
+        );
+        for row in &rows {
+            let number = |idx: usize| row[idx].parse::<f64>();
+            let [x, y] = projection.forward([number(3)?, number(4)?]);
+            assert!(
+                (x - number(0)?).abs() < 1e-4 && (y - number(1)?).abs() < 1e-4,
+                "{row:?}"
+            );
+        }
+        assert_eq!(rows[0][2], "0.2500000000");
         Ok(())
     }
 }

@@ -1,10 +1,13 @@
 //! The PNG heat map: a picture of a landscape that a person can read without the manual.
 //!
-//! Layout (north up), from the top: the title (from `LandscapeMeta::title`, double size) and the query;
-//! below them the map, and to its right a legend column with the label "P(compliant)", a vertical colour
-//! bar with ticks at 0, 0.25, 0.5, 0.75 and 1, a "no data" swatch when some cell has no value, one line
-//! per overlay tag in its outline colour, and a north arrow; right under the map a caption with the
-//! extent in metres and the cell count.
+//! Layout (north up), from the top: the title (from `LandscapeMeta::title`, triple size) and the query;
+//! below them the map with axis ticks in metres on its western and southern edges (`axes.rs`), and to
+//! its right a legend column with the label "P(compliant)", a vertical colour bar with five ticks over the
+//! style's range (0, 0.25, 0.5, 0.75 and 1 by default), a "no data" swatch when some cell has no value,
+//! one line per overlay tag in its outline colour, and a north arrow; under the map's x labels a scale
+//! bar, then a caption with the extent in metres, the cell count and the cell size (three significant
+//! digits). Text is the 5x7 font at double size, readable on a screen and in print. The colours come
+//! from a [`PictureStyle`]: the colour map and the value range it spans.
 //!
 //! The map keeps the metric aspect ratio of the grid's rectangle; its longer side has as many pixels as
 //! the grid has cells along it, clamped to 512..=1024, so small grids are enlarged and huge grids
@@ -13,8 +16,9 @@
 //! in its own colour (tags get the colours in sorted order, so the same map draws the same way every
 //! time); a ring of a single point becomes a square marker.
 
+use super::axes;
 use super::canvas::{self, Rect};
-use super::colour_map::{self, TAG_COLOURS};
+use super::colour_map::{self, PictureStyle, TAG_COLOURS};
 use super::font;
 use super::legend;
 use super::{LandscapeMeta, Overlay};
@@ -29,12 +33,15 @@ pub(super) const FRAME: Rgb<u8> = Rgb([90, 90, 90]);
 pub(super) const MARGIN: u32 = 16;
 const MAP_MIN_LONG_SIDE: u32 = 512;
 const MAP_MAX_LONG_SIDE: u32 = 1024;
-const LEGEND_GAP: u32 = 24;
-const LEGEND_MIN_WIDTH: u32 = 110;
-pub(super) const BAR_WIDTH: u32 = 20;
-const BAR_HEIGHT: u32 = 200;
-pub(super) const LINE_HEIGHT: u32 = 14;
-const TITLE_SCALE: u32 = 2;
+const LEGEND_GAP: u32 = 32;
+const LEGEND_MIN_WIDTH: u32 = 190;
+const LEGEND_MAX_WIDTH: u32 = 360;
+pub(super) const BAR_WIDTH: u32 = 24;
+const BAR_HEIGHT: u32 = 240;
+/// The scale of all text but the title (font pixels to image pixels), and of the title.
+pub(super) const TEXT_SCALE: u32 = 2;
+const TITLE_SCALE: u32 = 3;
+pub(super) const LINE_HEIGHT: u32 = font::GLYPH_HEIGHT * TEXT_SCALE + 8;
 const CAPTION_GAP: u32 = 10;
 const OUTLINE_THICKNESS: i64 = 2;
 const MARKER_SIZE: i64 = 5;
@@ -51,6 +58,9 @@ pub(super) struct Layout {
     pub bar: Rect,
     /// Top-left corner of the "P(compliant)" label.
     pub label: (u32, u32),
+    /// Top-left corners of the scale bar and of the caption line.
+    pub scale_bar: (u32, u32),
+    pub caption: (u32, u32),
     /// Tags in legend order with their colours.
     pub tags: Vec<(String, Rgb<u8>)>,
 }
@@ -93,14 +103,18 @@ pub(super) fn layout(grid: &Grid, overlay: &Overlay, any_no_data: bool) -> Layou
     let tags: Vec<(String, Rgb<u8>)> = tag_colours(overlay).into_iter().collect();
     let longest_tag = tags
         .iter()
-        .map(|(tag, _)| font::text_width(tag, 1) + 24)
+        .map(|(tag, _)| font::text_width(tag, TEXT_SCALE) + BAR_WIDTH + 8)
         .max()
         .unwrap_or(0);
-    let legend_width = LEGEND_MIN_WIDTH.max(longest_tag).min(240);
+    let legend_width = LEGEND_MIN_WIDTH.max(longest_tag).min(LEGEND_MAX_WIDTH);
     // Title, gap, query line, gap.
-    let content_top = MARGIN + font::GLYPH_HEIGHT * TITLE_SCALE + 8 + font::GLYPH_HEIGHT + 12;
+    let content_top =
+        MARGIN + font::GLYPH_HEIGHT * TITLE_SCALE + 8 + font::GLYPH_HEIGHT * TEXT_SCALE + 16;
+    // The y tick labels and ticks go left of the map.
+    let axis_width =
+        axes::y_label_width(grid.y_min, grid.y_max) + axes::TICK_GAP + axes::TICK_LENGTH;
     let map = Rect {
-        x: MARGIN,
+        x: MARGIN + axis_width,
         y: content_top,
         width: map_width,
         height: map_height,
@@ -115,15 +129,20 @@ pub(super) fn layout(grid: &Grid, overlay: &Overlay, any_no_data: bool) -> Layou
     };
     let n_legend_lines = u32::from(any_no_data) + tags.len() as u32;
     // Bar, gap, swatch and tag lines, north arrow.
-    let legend_height = LINE_HEIGHT + BAR_HEIGHT + 16 + n_legend_lines * LINE_HEIGHT + 48;
-    // The caption line goes right under the map.
-    let content_height = (map_height + CAPTION_GAP + font::GLYPH_HEIGHT).max(legend_height);
+    let legend_height = LINE_HEIGHT + BAR_HEIGHT + 16 + n_legend_lines * LINE_HEIGHT + 60;
+    // Under the map: the x tick labels, the scale bar, the caption.
+    let scale_bar = (map.x, map.bottom() + axes::x_axis_height() + CAPTION_GAP);
+    let caption = (MARGIN, scale_bar.1 + axes::scale_bar_height() + CAPTION_GAP);
+    let below_map = caption.1 + font::GLYPH_HEIGHT * TEXT_SCALE - content_top;
+    let content_height = below_map.max(legend_height);
     Layout {
         width: legend_x + legend_width + MARGIN,
         height: content_top + content_height + MARGIN,
         map,
         bar,
         label,
+        scale_bar,
+        caption,
         tags,
     }
 }
@@ -134,15 +153,25 @@ pub(super) fn render_heatmap(
     values: &[f64],
     overlay: &Overlay,
     meta: &LandscapeMeta,
+    style: &PictureStyle,
 ) -> RgbImage {
     let any_no_data = values.iter().any(|value| value.is_nan());
     let layout = layout(grid, overlay, any_no_data);
     let mut image = RgbImage::from_pixel(layout.width, layout.height, BACKGROUND);
     draw_header(&mut image, &layout, meta);
-    draw_cells(&mut image, &layout.map, grid, values);
+    draw_cells(&mut image, &layout.map, grid, values, style);
     draw_overlay(&mut image, &layout, grid, overlay);
     canvas::frame_rect(&mut image, &layout.map, FRAME);
-    legend::draw_legend(&mut image, &layout, any_no_data);
+    axes::draw_axes(&mut image, &layout.map, grid.bbox());
+    let (bar_x, bar_y) = layout.scale_bar;
+    axes::draw_scale_bar(
+        &mut image,
+        bar_x,
+        bar_y,
+        grid.x_max - grid.x_min,
+        layout.map.width,
+    );
+    legend::draw_legend(&mut image, &layout, any_no_data, style);
     draw_caption(&mut image, &layout, grid);
     image
 }
@@ -171,14 +200,14 @@ fn draw_header(image: &mut RgbImage, layout: &Layout, meta: &LandscapeMeta) {
     let title = canvas::fit_text(title, TITLE_SCALE, text_width);
     canvas::text(image, MARGIN, MARGIN, &title, TITLE_SCALE, INK);
     if !meta.query.is_empty() {
-        let query = canvas::fit_text(&format!("query: {}", meta.query), 1, text_width);
+        let query = canvas::fit_text(&format!("query: {}", meta.query), TEXT_SCALE, text_width);
         let y = MARGIN + font::GLYPH_HEIGHT * TITLE_SCALE + 8;
-        canvas::text(image, MARGIN, y, &query, 1, INK);
+        canvas::text(image, MARGIN, y, &query, TEXT_SCALE, INK);
     }
 }
 
 /// Fills the map: each pixel takes the colour of the cell under its centre; image row 0 is north.
-fn draw_cells(image: &mut RgbImage, map: &Rect, grid: &Grid, values: &[f64]) {
+fn draw_cells(image: &mut RgbImage, map: &Rect, grid: &Grid, values: &[f64], style: &PictureStyle) {
     let clip = canvas::full(image);
     let columns: Vec<usize> = (0..map.width)
         .map(|px| sample_index(px, map.width, grid.n_x))
@@ -193,7 +222,7 @@ fn draw_cells(image: &mut RgbImage, map: &Rect, grid: &Grid, values: &[f64]) {
                 &clip,
                 i64::from(map.x) + px as i64,
                 i64::from(map.y + py),
-                colour_map::colour(value),
+                style.colour(value),
             );
         }
     }
@@ -249,6 +278,8 @@ fn draw_overlay(image: &mut RgbImage, layout: &Layout, grid: &Grid, overlay: &Ov
 }
 
 fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
+    // The extent to two decimals (it is the axes' range); the cell size to three significant digits,
+    // so fine grids do not read "0 x 0 m".
     let caption = format!(
         "x {} to {} m, y {} to {} m, {}x{} cells of {} x {} m",
         short_number(grid.x_min),
@@ -257,18 +288,28 @@ fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
         short_number(grid.y_max),
         grid.n_x,
         grid.n_y,
-        short_number(grid.cell_width()),
-        short_number(grid.cell_height()),
+        axes::significant(grid.cell_width(), 3),
+        axes::significant(grid.cell_height(), 3),
     );
-    let caption = canvas::fit_text(&caption, 1, layout.width.saturating_sub(2 * MARGIN));
-    canvas::text(
-        image,
-        MARGIN,
-        layout.map.bottom() + CAPTION_GAP,
+    let caption = canvas::fit_text(
         &caption,
-        1,
-        INK,
+        TEXT_SCALE,
+        layout.width.saturating_sub(2 * MARGIN),
     );
+    let (x, y) = layout.caption;
+    canvas::text(image, x, y, &caption, TEXT_SCALE, INK);
+}
+
+/// The caption's text, for tests.
+#[cfg(test)]
+fn caption_text(grid: &Grid) -> String {
+    format!(
+        "{}x{} cells of {} x {} m",
+        grid.n_x,
+        grid.n_y,
+        axes::significant(grid.cell_width(), 3),
+        axes::significant(grid.cell_height(), 3)
+    )
 }
 
 /// A number with at most two decimals and no trailing zeros ("12.5", "3", "-0.25").
@@ -302,7 +343,13 @@ mod tests {
         values: &[f64],
         overlay: &Overlay,
     ) -> Result<RgbImage, Box<dyn std::error::Error>> {
-        let bytes = encode_png(&render_heatmap(grid, values, overlay, &meta()))?;
+        let bytes = encode_png(&render_heatmap(
+            grid,
+            values,
+            overlay,
+            &meta(),
+            &PictureStyle::default(),
+        ))?;
         let decoded = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)?;
         Ok(decoded.to_rgb8())
     }
@@ -375,26 +422,26 @@ mod tests {
         let label_area = Rect {
             x: label_x,
             y: label_y,
-            width: font::text_width(LEGEND_LABEL, 1),
-            height: font::GLYPH_HEIGHT,
+            width: font::text_width(LEGEND_LABEL, TEXT_SCALE),
+            height: font::GLYPH_HEIGHT * TEXT_SCALE,
         };
         assert!(has_ink(&image, &label_area), "no label text");
         // Tick labels sit right of the bar at the top (1) and bottom (0).
         for tick_y in [bar.y, bar.bottom() - 1] {
             let area = Rect {
                 x: bar.right() + 8,
-                y: tick_y.saturating_sub(4),
-                width: 30,
-                height: 9,
+                y: tick_y.saturating_sub(8),
+                width: 60,
+                height: 18,
             };
             assert!(has_ink(&image, &area), "no tick label near y = {tick_y}");
         }
         // The caption under the map.
         let caption_area = Rect {
-            x: MARGIN,
-            y: layout.map.bottom() + CAPTION_GAP,
+            x: layout.caption.0,
+            y: layout.caption.1,
             width: 100,
-            height: font::GLYPH_HEIGHT,
+            height: font::GLYPH_HEIGHT * TEXT_SCALE,
         };
         assert!(has_ink(&image, &caption_area), "no caption");
         assert!(caption_area.bottom() <= layout.height);
@@ -507,21 +554,95 @@ mod tests {
     fn rendering_is_deterministic_and_sizes_follow_the_grid() -> TestResult {
         let grid = Grid::new([0.0, 0.0, 3000.0, 1000.0], 2000, 3)?;
         let values: Vec<f64> = (0..6000).map(|idx| f64::from(idx % 7) / 6.0).collect();
+        let style = PictureStyle::default();
         let first = encode_png(&render_heatmap(
             &grid,
             &values,
             &Overlay::default(),
             &meta(),
+            &style,
         ))?;
         let second = encode_png(&render_heatmap(
             &grid,
             &values,
             &Overlay::default(),
             &meta(),
+            &style,
         ))?;
         assert_eq!(first, second);
         let map = layout(&grid, &Overlay::default(), false).map;
         assert_eq!((map.width, map.height), (1024, 341));
+        Ok(())
+    }
+
+    /// A fine grid's caption gives its cell size with significant digits, and the map has metre
+    /// ticks on both axes and a scale bar under it.
+    #[test]
+    fn fine_grids_read_their_cell_size_and_the_axes_are_drawn() -> TestResult {
+        let grid = Grid::new([0.0, 0.0, 3.67, 2.94], 300, 240)?;
+        assert_eq!(caption_text(&grid), "300x240 cells of 0.0122 x 0.0123 m");
+        let values = vec![0.5; grid.n_cells()];
+        let image = render_decoded(&grid, &values, &Overlay::default())?;
+        let layout = layout(&grid, &Overlay::default(), false);
+        let map = layout.map;
+        // A tick mark under the western edge (x = 0) and left of the southern edge (y = 0).
+        assert_eq!(*image.get_pixel(map.x, map.bottom() + 2), INK);
+        assert_eq!(*image.get_pixel(map.x - 3, map.bottom() - 1), INK);
+        // Tick labels under the map and left of it.
+        let x_labels = Rect {
+            x: map.x,
+            y: map.bottom() + axes::TICK_LENGTH,
+            width: map.width,
+            height: axes::x_axis_height() - axes::TICK_LENGTH,
+        };
+        assert!(has_ink(&image, &x_labels), "no x tick labels");
+        let y_labels = Rect {
+            x: MARGIN,
+            y: map.y,
+            width: map.x - MARGIN - axes::TICK_LENGTH,
+            height: map.height,
+        };
+        assert!(has_ink(&image, &y_labels), "no y tick labels");
+        // The scale bar: 0.5 m of a 3.67 m wide map.
+        let (metres, pixels) = axes::scale_bar(3.67, map.width).ok_or("no scale bar")?;
+        assert_eq!(metres, 0.5);
+        let (bar_x, bar_y) = layout.scale_bar;
+        let middle = bar_y + font::GLYPH_HEIGHT * TEXT_SCALE / 2;
+        assert_eq!(*image.get_pixel(bar_x + pixels / 2, middle), INK);
+        assert_eq!(*image.get_pixel(bar_x + pixels + 4, middle), BACKGROUND);
+        Ok(())
+    }
+
+    #[test]
+    fn a_style_changes_the_colours_and_the_legend_follows() -> TestResult {
+        let grid = Grid::new([0.0, 0.0, 20.0, 10.0], 2, 1)?;
+        let style = PictureStyle::new(colour_map::ColourMap::Greys, [0.5, 1.0])?;
+        let image = render_heatmap(&grid, &[0.75, 1.0], &Overlay::default(), &meta(), &style);
+        let layout = layout(&grid, &Overlay::default(), false);
+        let map = layout.map;
+        let middle_y = map.y + map.height / 2;
+        assert_eq!(
+            *image.get_pixel(map.x + map.width / 4, middle_y),
+            style.colour(0.75)
+        );
+        assert_eq!(
+            *image.get_pixel(map.x + map.width / 4, middle_y),
+            image::Rgb([128, 128, 128])
+        );
+        assert_eq!(
+            *image.get_pixel(map.x + 3 * map.width / 4, middle_y),
+            image::Rgb([255, 255, 255])
+        );
+        // The bar's top is the range's high end and its bottom the low end.
+        let bar = layout.bar;
+        assert_eq!(
+            *image.get_pixel(bar.x + 5, bar.y),
+            image::Rgb([255, 255, 255])
+        );
+        assert_eq!(
+            *image.get_pixel(bar.x + 5, bar.bottom() - 1),
+            image::Rgb([0, 0, 0])
+        );
         Ok(())
     }
 

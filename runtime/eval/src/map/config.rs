@@ -3,7 +3,9 @@
 //! ```toml
 //! tag_property = "color"        # the feature property that holds the tag (default "tag")
 //! frame = "metric"              # "metric" (local metres) or "lonlat" (WGS84, projected; GeoJSON default)
+//! origin = [11.575, 48.137]     # lonlat only: the projection's centre (lon, lat); default the map's centre
 //! depth_property = "depth"      # the numeric property read by depth/2 (default "depth")
+//! osm_tags = ["building=* -> building", "leisure=park -> park"]   # OpenStreetMap only (see osm.rs)
 //! pixel_scale = [0.002989, 0.002941]   # box CSV only: metres per pixel in x and y
 //! image_height = 1000           # box CSV only: image height in pixels (image y grows downwards)
 //! [uncertainty.yellow]          # per tag; the key "*" applies to every tag not listed
@@ -31,7 +33,13 @@ pub const ANY_TAG: &str = "*";
 pub struct MapConfig {
     pub tag_property: Option<String>,
     pub frame: Option<String>,
+    /// The longitude and latitude (degrees) of the transverse Mercator's origin for a lon/lat map. The
+    /// readers fill it in with the centre of the map's bounding box when it is not given, so the
+    /// effective config says where the local frame sits on Earth (for the GeoTIFF's CRS and lon/lat CSV).
+    pub origin: Option<[f64; 2]>,
     pub depth_property: Option<String>,
+    /// OpenStreetMap extracts: the rules `KEY=VALUE -> TAG` that turn OSM tags into map tags (`osm.rs`).
+    pub osm_tags: Option<Vec<String>>,
     pub pixel_scale: Option<[f64; 2]>,
     pub image_height: Option<f64>,
     #[serde(default)]
@@ -99,7 +107,9 @@ impl MapConfig {
         MapConfig {
             tag_property: upper.tag_property.clone().or(self.tag_property.clone()),
             frame: upper.frame.clone().or(self.frame.clone()),
+            origin: upper.origin.or(self.origin),
             depth_property: upper.depth_property.clone().or(self.depth_property.clone()),
+            osm_tags: upper.osm_tags.clone().or(self.osm_tags.clone()),
             pixel_scale: upper.pixel_scale.or(self.pixel_scale),
             image_height: upper.image_height.or(self.image_height),
             uncertainty,
@@ -122,6 +132,12 @@ impl MapConfig {
                     "frame `{frame}` must be `metric` or `lonlat`"
                 )));
             }
+        }
+        if let Some(rules) = &self.osm_tags {
+            super::osm::validate_rules(rules)?;
+        }
+        if let Some([lon, lat]) = self.origin {
+            super::projection::LocalTransverseMercator::new(lon, lat)?;
         }
         if let Some(scale) = self.pixel_scale {
             if scale.iter().any(|s| !s.is_finite() || *s <= 0.0) {

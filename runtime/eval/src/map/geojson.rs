@@ -6,19 +6,15 @@
 //! given by the caller wins over it field by field.
 //!
 //! Frames: `metric` coordinates are used as they are (metres in a local frame). `lonlat` coordinates
-//! (RFC 7946, the default when nothing says otherwise) are projected to a local east-north frame around the
-//! centre of the map's bounding box: `x = N(φ0) cos(φ0) (λ - λ0)`, `y = M(φ0) (φ - φ0)`, with `M` and `N`
-//! the WGS84 meridional and prime-vertical radii of curvature at the centre latitude, angles in radians.
-//! This tangent-plane approximation is within centimetres over a few kilometres, which is the scale of a
-//! StaR Map; coordinates outside the longitude/latitude range are refused with a hint to say `metric`.
+//! (RFC 7946, the default when nothing says otherwise) are projected with the local transverse Mercator of
+//! `projection.rs`, centred on the config's `origin` or else on the centre of the map's bounding box; the
+//! effective config returned carries that origin. Coordinates outside the longitude/latitude range are
+//! refused with a hint to say `metric`.
 
+use super::projection::LocalTransverseMercator;
 use super::{bbox_of, check_finite, clean_ring, Feature, Map, MapConfig, MapError, Part};
 use geojson::{GeoJson, GeometryValue, JsonObject, JsonValue, Position};
 use std::collections::BTreeMap;
-
-/// WGS84 semi-major axis (m) and first eccentricity squared.
-const WGS84_A: f64 = 6_378_137.0;
-const WGS84_E2: f64 = 6.694_379_990_141_316e-3;
 
 pub(super) fn read(text: &str, given: &MapConfig) -> Result<(Map, MapConfig), MapError> {
     let geojson: GeoJson = text
@@ -45,7 +41,7 @@ pub(super) fn read(text: &str, given: &MapConfig) -> Result<(Map, MapConfig), Ma
             ))
         }
     };
-    let config = embedded.overlay(given);
+    let mut config = embedded.overlay(given);
     config.validate()?;
     let tag_property = config.tag_property().to_string();
     let mut map = Map::default();
@@ -72,7 +68,7 @@ pub(super) fn read(text: &str, given: &MapConfig) -> Result<(Map, MapConfig), Ma
     }
     let frame = config.frame.as_deref().unwrap_or("lonlat");
     if frame == "lonlat" {
-        project_lonlat(&mut map, config.frame.is_some())?;
+        config.origin = Some(project_lonlat(&mut map, &config)?);
     } else {
         map.frame_note = "local metric frame".to_string();
     }
@@ -170,17 +166,18 @@ fn push_parts(value: &GeometryValue, what: &str, parts: &mut Vec<Part>) -> Resul
     Ok(())
 }
 
-/// Projects longitude/latitude degrees in place to the local east-north frame around the bbox centre.
-fn project_lonlat(map: &mut Map, frame_was_given: bool) -> Result<(), MapError> {
+/// Projects longitude/latitude degrees in place to the local transverse Mercator around the config's
+/// origin, else the bbox centre; returns the origin used. Shared with the OpenStreetMap reader.
+pub(super) fn project_lonlat(map: &mut Map, config: &MapConfig) -> Result<[f64; 2], MapError> {
     let Some([lon_min, lat_min, lon_max, lat_max]) = bbox_of(
         map.features
             .iter()
             .flat_map(|feature| feature.parts.iter().flat_map(Part::points)),
     ) else {
-        return Ok(());
+        return Ok(config.origin.unwrap_or_default());
     };
     if lon_min < -180.0 || lon_max > 180.0 || lat_min < -90.0 || lat_max > 90.0 {
-        let hint = if frame_was_given {
+        let hint = if config.frame.is_some() {
             ""
         } else {
             " (GeoJSON is read as longitude/latitude unless it says otherwise: for local metres pass --frame metric or add \"coco\": {\"frame\": \"metric\"} to the FeatureCollection)"
@@ -189,18 +186,11 @@ fn project_lonlat(map: &mut Map, frame_was_given: bool) -> Result<(), MapError> 
             "coordinates outside the longitude/latitude range{hint}"
         )));
     }
-    let lon0 = 0.5 * (lon_min + lon_max);
-    let lat0 = 0.5 * (lat_min + lat_max);
-    let phi0 = lat0.to_radians();
-    let w = (1.0 - WGS84_E2 * phi0.sin().powi(2)).sqrt();
-    let prime_vertical = WGS84_A / w;
-    let meridional = WGS84_A * (1.0 - WGS84_E2) / (w * w * w);
-    let project = |p: &mut [f64; 2]| {
-        *p = [
-            prime_vertical * phi0.cos() * (p[0] - lon0).to_radians(),
-            meridional * (p[1] - lat0).to_radians(),
-        ];
-    };
+    let [lon0, lat0] = config
+        .origin
+        .unwrap_or([0.5 * (lon_min + lon_max), 0.5 * (lat_min + lat_max)]);
+    let projection = LocalTransverseMercator::new(lon0, lat0)?;
+    let project = |p: &mut [f64; 2]| *p = projection.forward(*p);
     for feature in &mut map.features {
         for part in &mut feature.parts {
             match part {
@@ -211,9 +201,9 @@ fn project_lonlat(map: &mut Map, frame_was_given: bool) -> Result<(), MapError> 
         }
     }
     map.frame_note = format!(
-        "longitude/latitude projected to a local east-north frame (metres) around ({lon0:.6}, {lat0:.6})"
+        "longitude/latitude projected to a local transverse Mercator (metres, x east, y north) centred on ({lon0:.6}, {lat0:.6})"
     );
-    Ok(())
+    Ok([lon0, lat0])
 }
 
 #[cfg(test)]
@@ -254,10 +244,19 @@ mod tests {
         let text = r#"{"type": "FeatureCollection", "features": [
           {"type": "Feature", "properties": {"tag": "a"}, "geometry": {"type": "Point", "coordinates": [10.0, -0.005]}},
           {"type": "Feature", "properties": {"tag": "a"}, "geometry": {"type": "Point", "coordinates": [10.0, 0.005]}}]}"#;
-        let (map, _) = read(text, &MapConfig::default())?;
+        let (map, config) = read(text, &MapConfig::default())?;
         let [_, y0, _, y1] = map.bbox().unwrap_or_default();
         assert!((y1 - y0 - 1105.74).abs() < 0.05, "{}", y1 - y0);
-        assert!((y0 + y1).abs() < 1e-9);
+        assert!((y0 + y1).abs() < 1e-6);
+        assert_eq!(config.origin, Some([10.0, 0.0]));
+        // A given origin moves the frame: the same points, now north of the origin.
+        let moved = MapConfig {
+            origin: Some([10.0, -0.005]),
+            ..MapConfig::default()
+        };
+        let (map, _) = read(text, &moved)?;
+        let [_, y0, _, y1] = map.bbox().unwrap_or_default();
+        assert!(y0.abs() < 1e-6 && (y1 - 1105.74).abs() < 0.05, "{y0} {y1}");
         Ok(())
     }
 

@@ -1,21 +1,45 @@
 //! The `.star` file: a StaR Map saved so that repeated evaluations skip the sampling.
 //!
-//! Layout: the line `coco-starmap 2`, one line of JSON header (`grid`, `n_samples`, `seed`, the `layers`
-//! as `{"relation": "over", "tag": "red"}` in order, and a `checksum`), then for every layer its `n_cells`
-//! means followed by its `n_cells` variances as little-endian f64, cells in grid order (`iy * n_x + ix`).
+//! Layout: the line `coco-starmap 3`, one line of JSON header (`grid`, `n_samples`, `seed`, the `layers`
+//! as `{"relation": "over", "tag": "red"}` in order, the map's `outlines` and its projection `origin` when
+//! it has them, and a `checksum`), then for every layer its `n_cells` means followed by its `n_cells`
+//! variances as little-endian f64, cells in grid order (`iy * n_x + ix`). The outlines (`{"tag", "closed",
+//! "rings"}` per feature part, in the grid's metric frame) and the origin (the lon/lat of a lon/lat map's
+//! transverse Mercator) are [`StarExtras`]: what `coco eval` needs from the map besides the layers, so a
+//! landscape evaluated from a `.star` file draws the map's outlines and legend in its PNG and places its
+//! GeoTIFF on Earth, as one evaluated from the map does.
 //!
 //! Reading refuses, with a reason, anything that is not exactly what was written: a foreign or truncated
 //! file, a header whose layers were reordered or data that was changed (the checksum, FNV-1a over the
 //! layer list and the data bytes, no longer matches), and values no StaR Map can hold (NaN or infinite
-//! numbers, an over-probability outside [0, 1], a negative variance or distance). Files of version 1
-//! (no checksum) are still read, with the value checks.
+//! numbers, an over-probability outside [0, 1], a negative variance or distance). Files of version 2 (no
+//! outlines or origin: they read with empty extras) and version 1 (no checksum either) are still read.
 
 use super::{Layer, Relation, RelationKey, StarMap};
 use crate::grid::Grid;
+use crate::landscape_output::{Overlay, OverlayShape};
 use serde::{Deserialize, Serialize};
 
-const MAGIC: &[u8] = b"coco-starmap 2\n";
+const MAGIC: &[u8] = b"coco-starmap 3\n";
+const MAGIC_V2: &[u8] = b"coco-starmap 2\n";
 const MAGIC_V1: &[u8] = b"coco-starmap 1\n";
+
+/// What a `.star` file keeps of its map beside the layers (version 3 on).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StarExtras {
+    /// The map's features as outlines, for the PNG.
+    pub overlay: Overlay,
+    /// The lon/lat origin of a lon/lat map's projection (`MapConfig::origin`), `None` for a metric map.
+    pub origin: Option<[f64; 2]>,
+}
+
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutlineHeader {
+    tag: String,
+    closed: bool,
+    rings: Vec<Vec<[f64; 2]>>,
+}
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -24,13 +48,19 @@ struct Header {
     n_samples: usize,
     seed: u64,
     layers: Vec<LayerHeader>,
+    /// Absent when empty, so a version-3 header without extras is a version-2 header.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    outlines: Vec<OutlineHeader>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    origin: Option<[f64; 2]>,
     /// FNV-1a 64 of the layer list and the data, as 16 hex digits (absent in version 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
 }
 
-/// FNV-1a 64 over the header without its checksum (as JSON: the grid, samples, seed and the layers in
-/// order) and the data bytes: any changed number or byte, or a reordered layer, changes it.
+/// FNV-1a 64 over the header without its checksum (as JSON: the grid, samples, seed, the layers in
+/// order, the outlines and the origin) and the data bytes: any changed number or byte, or a reordered
+/// layer, changes it.
 fn checksum(header: &Header, data: &[u8]) -> String {
     let unsigned = Header {
         grid: header.grid.clone(),
@@ -44,9 +74,12 @@ fn checksum(header: &Header, data: &[u8]) -> String {
                 tag: layer.tag.clone(),
             })
             .collect(),
+        outlines: header.outlines.clone(),
+        origin: header.origin,
         checksum: None,
     };
-    // Serialising plain structs of numbers and strings cannot fail.
+    // Serialising plain structs of numbers and strings cannot fail (a non-finite outline coordinate
+    // becomes null, which reading refuses).
     let header_bytes = serde_json::to_vec(&unsigned).unwrap_or_default();
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
     let mut feed = |bytes: &[u8]| {
@@ -67,8 +100,13 @@ struct LayerHeader {
     tag: String,
 }
 
-/// The bytes of a `.star` file.
+/// The bytes of a `.star` file without outlines or origin.
 pub fn to_bytes(star_map: &StarMap) -> Vec<u8> {
+    to_bytes_with(star_map, &StarExtras::default())
+}
+
+/// The bytes of a `.star` file that also keeps the map's outlines and origin.
+pub fn to_bytes_with(star_map: &StarMap, extras: &StarExtras) -> Vec<u8> {
     let mut data = Vec::new();
     for layer in &star_map.layers {
         for value in layer.mean.iter().chain(&layer.variance) {
@@ -87,6 +125,17 @@ pub fn to_bytes(star_map: &StarMap) -> Vec<u8> {
                 tag: layer.key.tag.clone(),
             })
             .collect(),
+        outlines: extras
+            .overlay
+            .shapes
+            .iter()
+            .map(|shape| OutlineHeader {
+                tag: shape.tag.clone(),
+                closed: shape.closed,
+                rings: shape.rings.clone(),
+            })
+            .collect(),
+        origin: extras.origin,
         checksum: None,
     };
     header.checksum = Some(checksum(&header, &data));
@@ -100,12 +149,19 @@ pub fn to_bytes(star_map: &StarMap) -> Vec<u8> {
 
 /// Reads the bytes of a `.star` file; the reason when they are not one.
 pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
-    let (rest, version) = match (bytes.strip_prefix(MAGIC), bytes.strip_prefix(MAGIC_V1)) {
-        (Some(rest), _) => (rest, 2),
-        (None, Some(rest)) => (rest, 1),
-        (None, None) => {
-            return Err("not a StaR Map file (it does not start with `coco-starmap 2`)".to_string())
-        }
+    from_bytes_with(bytes).map(|(star_map, _)| star_map)
+}
+
+/// Reads the bytes of a `.star` file with its outlines and origin (empty for versions 1 and 2).
+pub fn from_bytes_with(bytes: &[u8]) -> Result<(StarMap, StarExtras), String> {
+    let (rest, version) = if let Some(rest) = bytes.strip_prefix(MAGIC) {
+        (rest, 3)
+    } else if let Some(rest) = bytes.strip_prefix(MAGIC_V2) {
+        (rest, 2)
+    } else if let Some(rest) = bytes.strip_prefix(MAGIC_V1) {
+        (rest, 1)
+    } else {
+        return Err("not a StaR Map file (it does not start with `coco-starmap 3`)".to_string());
     };
     let header_len = rest
         .iter()
@@ -137,7 +193,7 @@ pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
                     .to_string(),
             )
         }
-        (None, 2) => return Err("the StaR Map header has no checksum".to_string()),
+        (None, 2 | 3) => return Err("the StaR Map header has no checksum".to_string()),
         _ => {}
     }
     let mut values = data
@@ -161,12 +217,57 @@ pub fn from_bytes(bytes: &[u8]) -> Result<StarMap, String> {
         });
     }
     layers.sort_by(|a, b| a.key.cmp(&b.key));
-    Ok(StarMap {
+    if version < 3 && (!header.outlines.is_empty() || header.origin.is_some()) {
+        return Err(format!(
+            "the StaR Map header of version {version} has outlines or an origin, which only version 3 has"
+        ));
+    }
+    let extras = StarExtras {
+        overlay: Overlay {
+            shapes: header
+                .outlines
+                .into_iter()
+                .map(OutlineHeader::into_shape)
+                .collect::<Result<_, _>>()?,
+        },
+        origin: match header.origin {
+            Some([lon, lat]) => Some(
+                crate::map::projection::LocalTransverseMercator::new(lon, lat)
+                    .map(|projection| [projection.lon0, projection.lat0])
+                    .map_err(|error| format!("the StaR Map's origin: {error}"))?,
+            ),
+            None => None,
+        },
+    };
+    let star_map = StarMap {
         grid,
         n_samples: header.n_samples,
         seed: header.seed,
         layers,
-    })
+    };
+    Ok((star_map, extras))
+}
+
+impl OutlineHeader {
+    fn into_shape(self) -> Result<OverlayShape, String> {
+        let finite = self
+            .rings
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|value| value.is_finite());
+        if !finite || self.rings.iter().any(Vec::is_empty) {
+            return Err(format!(
+                "the StaR Map has an outline of `{}` with an empty ring or a coordinate that is not a finite number",
+                self.tag
+            ));
+        }
+        Ok(OverlayShape {
+            tag: self.tag,
+            rings: self.rings,
+            closed: self.closed,
+        })
+    }
 }
 
 /// The values a StaR Map layer can hold; the first that is not, named by layer and cell.
@@ -267,6 +368,103 @@ mod tests {
             reason.contains("`over(X, red)`") && reason.contains("cell 1"),
             "{reason}"
         );
+        Ok(())
+    }
+
+    fn small_star_map() -> Result<StarMap, String> {
+        Ok(StarMap {
+            grid: Grid::new([0.0, 0.0, 2.0, 1.0], 2, 1).map_err(|e| e.to_string())?,
+            n_samples: 3,
+            seed: 1,
+            layers: vec![Layer {
+                key: RelationKey {
+                    relation: Relation::Over,
+                    tag: "park".into(),
+                },
+                mean: vec![0.5, 1.0],
+                variance: vec![0.25, 0.0],
+            }],
+        })
+    }
+
+    #[test]
+    fn outlines_and_origin_round_trip_and_are_checksummed() -> Result<(), String> {
+        let star_map = small_star_map()?;
+        let extras = StarExtras {
+            overlay: Overlay {
+                shapes: vec![
+                    OverlayShape {
+                        tag: "park".into(),
+                        rings: vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], vec![[0.2, 0.2]]],
+                        closed: true,
+                    },
+                    OverlayShape {
+                        tag: "road".into(),
+                        rings: vec![vec![[0.0, 0.5], [2.0, 0.5]]],
+                        closed: false,
+                    },
+                ],
+            },
+            origin: Some([8.65, 49.87]),
+        };
+        let bytes = to_bytes_with(&star_map, &extras);
+        assert!(bytes.starts_with(b"coco-starmap 3\n"));
+        assert_eq!(from_bytes_with(&bytes)?, (star_map.clone(), extras));
+        // A changed outline coordinate no longer matches the checksum.
+        let header_end = bytes.iter().skip(MAGIC.len()).position(|&b| b == b'\n');
+        let header_end = MAGIC.len() + header_end.ok_or("no header line")?;
+        let header =
+            String::from_utf8_lossy(&bytes[..header_end]).replace("[1.0,1.0]", "[1.0,1.5]");
+        let mut changed = header.into_bytes();
+        changed.extend_from_slice(&bytes[header_end..]);
+        assert_ne!(changed, bytes);
+        assert!(from_bytes(&changed).is_err_and(|reason| reason.contains("checksum")));
+        // Without extras, the file reads back with none.
+        let plain = to_bytes(&star_map);
+        assert_eq!(from_bytes_with(&plain)?, (star_map, StarExtras::default()));
+        Ok(())
+    }
+
+    /// A version-2 file, written here as the previous release wrote it (its own header struct, so the
+    /// test does not lean on the current writer), still reads, with empty extras.
+    #[test]
+    fn version_2_files_are_read() -> Result<(), String> {
+        #[derive(Serialize)]
+        struct V2Header {
+            grid: Grid,
+            n_samples: usize,
+            seed: u64,
+            layers: Vec<LayerHeader>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            checksum: Option<String>,
+        }
+        let star_map = small_star_map()?;
+        let data: Vec<u8> = [0.5f64, 1.0, 0.25, 0.0]
+            .iter()
+            .flat_map(|value| value.to_le_bytes())
+            .collect();
+        let mut header = V2Header {
+            grid: star_map.grid.clone(),
+            n_samples: 3,
+            seed: 1,
+            layers: vec![LayerHeader {
+                relation: "over".into(),
+                tag: "park".into(),
+            }],
+            checksum: None,
+        };
+        let unsigned = serde_json::to_vec(&header).map_err(|e| e.to_string())?;
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        for &byte in unsigned.iter().chain(&data) {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        header.checksum = Some(format!("{hash:016x}"));
+        let mut bytes = b"coco-starmap 2\n".to_vec();
+        bytes.extend(serde_json::to_vec(&header).map_err(|e| e.to_string())?);
+        bytes.push(b'\n');
+        bytes.extend(&data);
+        assert_eq!(from_bytes_with(&bytes)?, (star_map, StarExtras::default()));
         Ok(())
     }
 }

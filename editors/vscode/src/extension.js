@@ -21,16 +21,28 @@ async function start(context) {
   const clientOptions = {
     documentSelector: [{ scheme: 'file', language: 'coco' }, { scheme: 'untitled', language: 'coco' }],
   };
-  client = new LanguageClient('coco', 'CoCo language server', serverOptions, clientOptions);
+  const starting = new LanguageClient('coco', 'CoCo language server', serverOptions, clientOptions);
   try {
-    await client.start();
+    await starting.start();
   } catch (error) {
+    const reason = error instanceof Error ? error.message : String(error);
+    // A client whose start failed cannot be stopped (vscode-languageclient throws), so it is not kept.
     vscode.window.showErrorMessage(
-      `CoCo: cannot start the language server \`${command} lsp\` (${error.message}). ` +
+      `CoCo: cannot start the language server \`${command} lsp\` (${reason}). ` +
         'Set `coco.server.path` to the coco binary.',
     );
+    client = undefined;
+    return;
   }
+  client = starting;
   context.subscriptions.push(client);
+}
+
+async function stop() {
+  if (client && client.isRunning()) {
+    await client.stop();
+  }
+  client = undefined;
 }
 
 async function activate(context) {
@@ -38,9 +50,7 @@ async function activate(context) {
   context.subscriptions.push(
     vscode.workspace.onDidChangeConfiguration(async (event) => {
       if (event.affectsConfiguration('coco.server.path')) {
-        if (client) {
-          await client.stop();
-        }
+        await stop();
         await start(context);
       }
     }),
@@ -48,9 +58,7 @@ async function activate(context) {
 }
 
 async function deactivate() {
-  if (client) {
-    await client.stop();
-  }
+  await stop();
 }
 
 module.exports = { activate, deactivate };
