@@ -12,6 +12,7 @@ use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct CompileArgs {
+    /// The program to compile (`.coco` or ProbLog `.pl`).
     #[arg(value_name = "FILE")]
     file: PathBuf,
     /// Where to write the compiled program.
@@ -30,6 +31,7 @@ pub struct EmitArgs {
     /// Which stage to print.
     #[arg(long, value_enum)]
     stage: Stage,
+    /// The program (`.coco` or ProbLog `.pl`).
     #[arg(value_name = "FILE")]
     file: PathBuf,
     /// A query atom; replaces the file's `query/1` directives. Repeatable.

@@ -128,6 +128,8 @@ struct ShowArgs {
 
 #[derive(Debug, clap::Args)]
 struct SampleArgs {
+    /// The doubt model file (safetensors, from `coco doubt fit`).
+    #[arg(value_name = "MODEL")]
     model: PathBuf,
     #[arg(long)]
     theta: String,
@@ -143,7 +145,10 @@ struct SampleArgs {
 
 #[derive(Debug, clap::Args)]
 struct ScoreArgs {
+    /// The doubt model file (safetensors, from `coco doubt fit`).
+    #[arg(value_name = "MODEL")]
     model: PathBuf,
+    /// Flight logs to score: CSV files or folders (read recursively).
     #[arg(value_name = "LOGS", required = true)]
     logs: Vec<PathBuf>,
     #[command(flatten)]

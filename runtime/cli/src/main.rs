@@ -138,3 +138,29 @@ fn main() -> ExitCode {
         Err(failure) => failure.report().exit_code(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every positional argument of every (sub)subcommand says in `--help` what it is.
+    #[test]
+    fn every_positional_argument_is_described() {
+        fn walk(command: &clap::Command, path: &str, missing: &mut Vec<String>) {
+            for argument in command.get_positionals() {
+                if argument.get_help().is_none() {
+                    missing.push(format!("{path} <{}>", argument.get_id()));
+                }
+            }
+            for sub in command.get_subcommands() {
+                walk(sub, &format!("{path} {}", sub.get_name()), missing);
+            }
+        }
+        let mut missing = Vec::new();
+        walk(&Cli::command(), "coco", &mut missing);
+        assert!(
+            missing.is_empty(),
+            "positional arguments without help: {missing:?}"
+        );
+    }
+}

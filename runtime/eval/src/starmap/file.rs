@@ -403,6 +403,20 @@ mod tests {
                         rings: vec![vec![[0.0, 0.5], [2.0, 0.5]]],
                         closed: false,
                     },
+                    // Coordinates as projection makes them: every digit of an f64 must survive JSON.
+                    OverlayShape {
+                        tag: "projected".into(),
+                        rings: vec![(0..200)
+                            .map(|k| {
+                                let k = f64::from(k);
+                                [
+                                    (k * 0.37).sin() * 317.123_456_789,
+                                    (k * 0.11).cos() * 1e-3 / 3.0,
+                                ]
+                            })
+                            .collect()],
+                        closed: true,
+                    },
                 ],
             },
             origin: Some([8.65, 49.87]),
