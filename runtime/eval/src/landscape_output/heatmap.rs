@@ -5,8 +5,8 @@
 //! its right a legend column with the label "P(compliant)", a vertical colour bar with five ticks over the
 //! style's range (0, 0.25, 0.5, 0.75 and 1 by default), a "no data" swatch when some cell has no value,
 //! one line per overlay tag in its outline colour, and a north arrow; under the map's x labels a scale
-//! bar, then a caption with the extent in metres, the cell count and the cell size (three significant
-//! digits). Text is the 5x7 font at double size, readable on a screen and in print. The colours come
+//! bar, then (below the legend column too) a caption with the cell count, the cell size (three
+//! significant digits) and the extent in metres. Text is the 5x7 font at double size, readable on a screen and in print. The colours come
 //! from a [`PictureStyle`]: the colour map and the value range it spans.
 //!
 //! The map keeps the metric aspect ratio of the grid's rectangle; its longer side has as many pixels as
@@ -132,9 +132,10 @@ pub(super) fn layout(grid: &Grid, overlay: &Overlay, any_no_data: bool) -> Layou
     let legend_height = LINE_HEIGHT + BAR_HEIGHT + 16 + n_legend_lines * LINE_HEIGHT + 60;
     // Under the map: the x tick labels, the scale bar, the caption.
     let scale_bar = (map.x, map.bottom() + axes::x_axis_height() + CAPTION_GAP);
-    let caption = (MARGIN, scale_bar.1 + axes::scale_bar_height() + CAPTION_GAP);
-    let below_map = caption.1 + font::GLYPH_HEIGHT * TEXT_SCALE - content_top;
-    let content_height = below_map.max(legend_height);
+    // The caption spans the image's width, so it goes below the legend column too.
+    let caption_y = (scale_bar.1 + axes::scale_bar_height()).max(content_top + legend_height);
+    let caption = (MARGIN, caption_y + CAPTION_GAP);
+    let content_height = caption.1 + font::GLYPH_HEIGHT * TEXT_SCALE - content_top;
     Layout {
         width: legend_x + legend_width + MARGIN,
         height: content_top + content_height + MARGIN,
@@ -280,16 +281,14 @@ fn draw_overlay(image: &mut RgbImage, layout: &Layout, grid: &Grid, overlay: &Ov
 fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
     // The extent to two decimals (it is the axes' range); the cell size to three significant digits,
     // so fine grids do not read "0 x 0 m".
+    // The cells first: when the line is too long for the image, the extent (also on the axes) is cut.
     let caption = format!(
-        "x {} to {} m, y {} to {} m, {}x{} cells of {} x {} m",
+        "{}, x {} to {} m, y {} to {} m",
+        caption_text(grid),
         short_number(grid.x_min),
         short_number(grid.x_max),
         short_number(grid.y_min),
         short_number(grid.y_max),
-        grid.n_x,
-        grid.n_y,
-        axes::significant(grid.cell_width(), 3),
-        axes::significant(grid.cell_height(), 3),
     );
     let caption = canvas::fit_text(
         &caption,
@@ -300,8 +299,7 @@ fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
     canvas::text(image, x, y, &caption, TEXT_SCALE, INK);
 }
 
-/// The caption's text, for tests.
-#[cfg(test)]
+/// The caption's cells part: count and size.
 fn caption_text(grid: &Grid) -> String {
     format!(
         "{}x{} cells of {} x {} m",
