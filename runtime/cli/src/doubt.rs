@@ -9,7 +9,6 @@ use coco_doubt::commands::{self, FitOptions, ShowOptions};
 use coco_doubt::flow::FlowShape;
 use coco_doubt::train::TrainConfig;
 use coco_doubt::{DoubtError, ModelKind, OutOfDomain, Theta};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -113,10 +112,15 @@ struct FitArgs {
     /// Output model file (safetensors); the loss curve goes beside it as NAME.loss.png.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
+    /// No progress bar of the training epochs on stderr.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 #[derive(Debug, clap::Args)]
 struct ShowArgs {
+    /// The doubt model file (safetensors, from `coco doubt fit`).
+    #[arg(value_name = "MODEL")]
     model: PathBuf,
     /// Feature values, e.g. controller=tuning_0 (speed and heading vary over the panels).
     #[arg(long, default_value = "")]
@@ -140,6 +144,8 @@ struct ShowArgs {
 
 #[derive(Debug, clap::Args)]
 struct SampleArgs {
+    /// The doubt model file (safetensors, from `coco doubt fit`).
+    #[arg(value_name = "MODEL")]
     model: PathBuf,
     #[arg(long)]
     theta: String,
@@ -155,7 +161,10 @@ struct SampleArgs {
 
 #[derive(Debug, clap::Args)]
 struct ScoreArgs {
+    /// The doubt model file (safetensors, from `coco doubt fit`).
+    #[arg(value_name = "MODEL")]
     model: PathBuf,
+    /// Flight logs to score: CSV files or folders (read recursively).
     #[arg(value_name = "LOGS", required = true)]
     logs: Vec<PathBuf>,
     #[command(flatten)]
@@ -294,7 +303,7 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
             .as_deref()
             .map(coco_doubt::frame::ErrorFrame::parse)
             .transpose()?,
-        progress: std::io::stderr().is_terminal(),
+        progress: crate::progress::bar(args.epochs as u64, "training", "epochs", args.quiet),
     })
 }
 

@@ -52,7 +52,9 @@ pub struct FitOptions {
     /// when the program declares a heading).
     pub config: TrainConfig,
     pub frame: Option<ErrorFrame>,
-    pub progress: bool,
+    /// The bar that shows the epochs (the caller's style; `ProgressBar::hidden()` for none); its
+    /// length is set to the epoch limit here.
+    pub progress: indicatif::ProgressBar,
 }
 
 /// Where the loss curve of a model file goes: `doubt.safetensors` -> `doubt.loss.png`.
@@ -84,15 +86,12 @@ pub fn run_fit(options: &FitOptions) -> Result<String, DoubtError> {
         dataset.lost_rows,
         dataset.clamped_values
     );
-    let bar = if options.progress {
-        indicatif::ProgressBar::new(options.config.max_epochs as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = &options.progress;
+    bar.set_length(options.config.max_epochs as u64);
     let mut on_epoch = |epoch: &EpochReport| {
         bar.set_position(epoch.epoch as u64);
         bar.set_message(format!(
-            "train {:.3} validation {:.3}",
+            "training: log-likelihood {:.3} (validation {:.3})",
             epoch.train_log_likelihood, epoch.validation_log_likelihood
         ));
     };
