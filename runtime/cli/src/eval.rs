@@ -194,8 +194,10 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             rows.clone(),
             &prepared.keys,
             &args.map_args,
-            args.budget.limits()?.max_bytes,
-            args.quiet,
+            crate::starmap::Sampling {
+                memory_budget: args.budget.limits()?.max_bytes,
+                quiet: args.quiet,
+            },
         )?;
         let frame =
             Frame::from_origin(config.origin).map_err(|error| Failure::input(error.message))?;

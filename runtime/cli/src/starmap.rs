@@ -189,6 +189,13 @@ pub fn grid_for(map: &Map, args: &MapArgs) -> Result<Grid, Failure> {
     Ok(grid)
 }
 
+/// How a StaR Map may be sampled: the bytes it may take, and whether a progress bar may show.
+#[derive(Clone, Copy, Debug)]
+pub struct Sampling {
+    pub memory_budget: usize,
+    pub quiet: bool,
+}
+
 /// Builds the StaR Map of `keys`, with a progress bar on long work.
 pub fn build_starmap(
     map: &Map,
@@ -196,19 +203,9 @@ pub fn build_starmap(
     grid: &Grid,
     keys: &[RelationKey],
     args: &MapArgs,
-    memory_budget: usize,
-    quiet: bool,
+    sampling: Sampling,
 ) -> Result<StarMap, Failure> {
-    build_starmap_rows(
-        map,
-        config,
-        grid,
-        0..grid.n_y,
-        keys,
-        args,
-        memory_budget,
-        quiet,
-    )
+    build_starmap_rows(map, config, grid, 0..grid.n_y, keys, args, sampling)
 }
 
 /// [`build_starmap`] for the rows `rows` of the grid only (a tile of `coco eval --tile`).
@@ -219,9 +216,12 @@ pub fn build_starmap_rows(
     rows: std::ops::Range<usize>,
     keys: &[RelationKey],
     args: &MapArgs,
-    memory_budget: usize,
-    quiet: bool,
+    sampling: Sampling,
 ) -> Result<StarMap, Failure> {
+    let Sampling {
+        memory_budget,
+        quiet,
+    } = sampling;
     if args.samples == 0 {
         return Err(Failure::usage("--samples must be at least 1"));
     }
@@ -292,8 +292,10 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
         &grid,
         &keys,
         &args.map_args,
-        memory_budget,
-        args.quiet,
+        Sampling {
+            memory_budget,
+            quiet: args.quiet,
+        },
     )?;
     // The outlines and the frame go into the file, so a landscape evaluated from it draws the map and
     // places its GeoTIFF as one evaluated from the map itself.
