@@ -149,6 +149,9 @@ fn the_experiment_runs_end_to_end_on_synthetic_logs() {
         report.n_recorded_errors,
         vec![(0.2, 240), (0.5, 240), (1.0, 240)]
     );
+    for folder in [logs, output] {
+        std::fs::remove_dir_all(folder).unwrap();
+    }
 
     // A steady 0.12 m cross-track error at 1 m/s pushes the footprint into a yellow obstacle in the
     // gap on every flight; at the slower speeds the errors stay zero.
