@@ -19,7 +19,7 @@
 //! feature.
 
 use crate::error::PlanError;
-use crate::flight_log::ErrorLibrary;
+use crate::flight_log::{ErrorLibrary, SpeedErrors};
 use crate::graph::{heading_of_class, N_HEADINGS};
 use coco_eval::grid::Grid;
 use rand::seq::SliceRandom;
@@ -55,18 +55,15 @@ impl EmpiricalErrorBlur<'_> {
     /// The `n_offsets` errors used for `speed`: a seeded sample without replacement (all when fewer),
     /// with the mean along-track error removed.
     pub fn offsets(&self, speed: f64) -> Result<Vec<[f64; 2]>, PlanError> {
-        let errors = self
-            .library
-            .at_speed(speed)
-            .map(|errors| errors.all_errors())
-            .unwrap_or_default();
+        let recorded = self.library.at_speed(speed);
+        let errors = recorded.map(SpeedErrors::all_errors).unwrap_or_default();
         if errors.is_empty() {
             return Err(PlanError::Input(format!(
                 "the flight logs have no cruising errors at {speed} m/s to calibrate with"
             )));
         }
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ (speed * 1000.0).round() as u64);
-        let mean_along = errors.iter().map(|error| error[0]).sum::<f64>() / errors.len() as f64;
+        let mean_along = recorded.and_then(SpeedErrors::mean_along).unwrap_or(0.0);
         let chosen: Vec<[f64; 2]> = errors
             .choose_multiple(&mut rng, self.n_offsets.min(errors.len()))
             .map(|[along, cross]| [along - mean_along, *cross])
@@ -154,11 +151,6 @@ impl Calibrator for EmpiricalErrorBlur<'_> {
     }
 
     fn time_constant(&self, speed: f64) -> Option<f64> {
-        let errors = self.library.at_speed(speed)?.all_errors();
-        if errors.is_empty() || speed <= 0.0 {
-            return None;
-        }
-        let mean_along = errors.iter().map(|error| error[0]).sum::<f64>() / errors.len() as f64;
-        Some(mean_along.max(0.0) / speed)
+        self.library.at_speed(speed)?.time_constant()
     }
 }

@@ -40,6 +40,26 @@ impl SpeedErrors {
             .collect()
     }
 
+    /// The mean along-track error: the controller's mean lag behind its set point (None without errors).
+    pub fn mean_along(&self) -> Option<f64> {
+        let n = self.n_errors();
+        (n > 0).then(|| {
+            self.sequences
+                .iter()
+                .flat_map(|sequence| sequence.errors.iter())
+                .map(|error| error[0])
+                .sum::<f64>()
+                / n as f64
+        })
+    }
+
+    /// The time constant of first-order tracking with that lag: the mean lag (at least 0) divided by
+    /// the speed, in seconds (None without errors or speed).
+    pub fn time_constant(&self) -> Option<f64> {
+        let lag = self.mean_along()?;
+        (self.speed > 0.0).then(|| lag.max(0.0) / self.speed)
+    }
+
     pub fn n_errors(&self) -> usize {
         self.sequences
             .iter()

@@ -205,6 +205,7 @@ struct Cursor<'a> {
     row: usize,
     /// The mean along-track error of the speed: the lag the tracking dynamics produce themselves.
     mean_along: f64,
+    time_constant: f64,
 }
 
 impl Cursor<'_> {
@@ -223,13 +224,9 @@ impl Cursor<'_> {
         [0.0, 0.0]
     }
 
-    /// The time constant of the first-order tracking: the mean lag divided by the speed.
+    /// The time constant of the first-order tracking (`SpeedErrors::time_constant`, read once).
     fn time_constant(&self) -> f64 {
-        if self.errors.speed > 0.0 {
-            self.mean_along.max(0.0) / self.errors.speed
-        } else {
-            0.0
-        }
+        self.time_constant
     }
 }
 
@@ -346,8 +343,6 @@ pub fn fly(
                     "the flight logs have no cruising errors at {speed} m/s"
                 ))
             })?;
-        let all = errors.all_errors();
-        let mean_along = all.iter().map(|error| error[0]).sum::<f64>() / all.len() as f64;
         let sequence = rng.gen_range(0..errors.sequences.len());
         let row = rng.gen_range(0..errors.sequences[sequence].errors.len().max(1));
         cursors.push((
@@ -356,7 +351,8 @@ pub fn fly(
                 errors,
                 sequence,
                 row,
-                mean_along,
+                mean_along: errors.mean_along().unwrap_or(0.0),
+                time_constant: errors.time_constant().unwrap_or(0.0),
             },
         ));
     }
