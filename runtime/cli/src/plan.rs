@@ -2,7 +2,9 @@
 //! [--perception CLAUSE] [--alpha A] [--beta B] [--min-compliance P] -o path.csv [--geojson F] [--png F]`:
 //! one landscape per speed (the perception template filled with each speed), A* over (x, y, v)
 //! (`coco_plan`), the path as CSV, GeoJSON and PNG. Without a doubt model the landscapes are used as
-//! they are; the summary on stderr gives cost, length, time, the lowest compliance and the timings.
+//! they are; with one (`--doubt`) they are calibrated per speed and heading class and the plan is
+//! repaired around the corners the model's tracking lag cuts (`coco_plan::repair`). The summary on
+//! stderr gives cost, length, time, the lowest compliance and the timings.
 
 use crate::common::Failure;
 use crate::output::{write_line, Outcome, Stream};
@@ -10,10 +12,14 @@ use crate::starmap::{grid_for, load_map, MapArgs};
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use coco_plan::astar::astar;
+use coco_plan::calibrate::Calibrator;
 use coco_plan::graph::{Landscapes, PlanConfig, PlanGraph};
 use coco_plan::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT_PERCEPTION};
 use coco_plan::path::Path;
 use coco_plan::picture::{overlay_of, path_picture};
+use coco_plan::repair::{
+    plan_clear_of_cut_corners, RepairOutcome, TrackingCheck, DEFAULT_TRACK_COMPLIANCE,
+};
 use coco_plan::PlanError;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -65,6 +71,13 @@ pub struct PlanArgs {
     /// per speed layer and move).
     #[arg(long, value_name = "THETA", requires = "doubt")]
     theta: Option<String>,
+    /// With --doubt: re-plan until the drone's nominal track (the model's tracking lag, which cuts
+    /// corners) keeps this share of its set-point path's compliance.
+    #[arg(long, value_name = "SHARE", default_value_t = DEFAULT_TRACK_COMPLIANCE, requires = "doubt")]
+    track_compliance: f64,
+    /// With --doubt: how many plans the corner repair may make (1: plan once).
+    #[arg(long, value_name = "N", default_value_t = 30, requires = "doubt")]
+    repair_rounds: usize,
     /// The path as CSV: x,y,v,heading,p,cost,time.
     #[arg(short, long, value_name = "path.csv")]
     output: PathBuf,
@@ -75,6 +88,9 @@ pub struct PlanArgs {
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
 }
+
+/// The time step of the nominal track the corner repair checks, seconds (the experiment's default).
+const REPAIR_TIME_STEP: f64 = 0.1;
 
 /// A planner error as a failure: the input's fault (exit 1) or an IO problem (exit 2).
 pub fn plan_failure(error: PlanError) -> Failure {
@@ -168,28 +184,57 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
     )
     .map_err(plan_failure)?;
     let evaluated = Instant::now();
-    let layers = match &args.doubt {
-        None => Landscapes::per_speed(landscapes.values.clone()),
+    let (graph, plan, repair) = match &args.doubt {
+        None => {
+            let layers = Landscapes::per_speed(landscapes.values.clone());
+            let graph = PlanGraph::new(grid.clone(), speeds.clone(), layers, config)
+                .map_err(plan_failure)?;
+            let plan = astar(&graph, start, goal).map_err(plan_failure)?;
+            (graph, plan, None)
+        }
         Some(model_path) => {
+            if !(args.track_compliance > 0.0 && args.track_compliance <= 1.0) {
+                return Err(Failure::usage(format!(
+                    "--track-compliance {} is not a share in (0, 1]",
+                    args.track_compliance
+                )));
+            }
             let doubt = coco_plan::learned::LoadedDoubt::load(
                 model_path,
                 &constitution.text,
                 args.theta.as_deref().unwrap_or(""),
             )
             .map_err(plan_failure)?;
+            let calibrator = doubt.calibrator();
             let per_speed = coco_plan::learned::calibrate_speeds(
-                &doubt.calibrator(),
+                &calibrator,
                 &grid,
                 &speeds,
                 &landscapes.values,
             )
             .map_err(plan_failure)?;
-            Landscapes::per_speed_and_heading(per_speed).map_err(plan_failure)?
+            let time_constants: Vec<(f64, Option<f64>)> = speeds
+                .iter()
+                .map(|&speed| (speed, calibrator.time_constant(speed)))
+                .collect();
+            let time_constant_of = |speed: f64| {
+                time_constants
+                    .iter()
+                    .find(|(known, _)| (known - speed).abs() < 1e-9)
+                    .and_then(|(_, time_constant)| *time_constant)
+            };
+            let check = TrackingCheck {
+                time_constant_of: &time_constant_of,
+                time_step: REPAIR_TIME_STEP,
+                max_rounds: args.repair_rounds,
+                threshold: args.track_compliance,
+            };
+            let repaired =
+                plan_clear_of_cut_corners(&grid, &speeds, per_speed, &config, start, goal, &check)
+                    .map_err(plan_failure)?;
+            (repaired.graph, repaired.plan, Some(repaired.report))
         }
     };
-    let graph =
-        PlanGraph::new(grid.clone(), speeds.clone(), layers, config).map_err(plan_failure)?;
-    let plan = astar(&graph, start, goal).map_err(plan_failure)?;
     let planned = Instant::now();
     let path = Path::from_plan(&graph, &plan);
     path.write_csv(&args.output).map_err(plan_failure)?;
@@ -243,5 +288,22 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
             started.elapsed().as_secs_f64()
         ),
     );
+    if let Some(report) = repair {
+        write_line(
+            Stream::Stderr,
+            &format!(
+                "corner repair: {} plan(s), {} states penalised around cut corners, {}",
+                report.rounds,
+                report.penalised_states,
+                match report.outcome {
+                    RepairOutcome::Clear => "the nominal track keeps the compliance",
+                    RepairOutcome::Stuck =>
+                        "stuck: the nominal track still drops below the compliance",
+                    RepairOutcome::OutOfRounds =>
+                        "out of rounds: the nominal track still drops below the compliance",
+                }
+            ),
+        );
+    }
     Ok(Outcome::Success)
 }

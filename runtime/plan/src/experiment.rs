@@ -24,7 +24,7 @@ use crate::learned::{calibrate_speeds, LoadedDoubt};
 use crate::output::write_atomically;
 use crate::path::Path;
 use crate::picture::{overlay_of, path_picture};
-use crate::repair::{plan_clear_of_cut_corners, TrackingCheck};
+use crate::repair::{plan_clear_of_cut_corners, TrackingCheck, DEFAULT_TRACK_COMPLIANCE};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
 use coco_eval::grid::Grid;
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
@@ -112,6 +112,10 @@ pub struct ExperimentConfig {
     /// How many times CoCo may re-plan around corners its tracking lag would cut (1: never).
     #[serde(default = "default_repair_rounds")]
     pub repair_rounds: usize,
+    /// The share of its set-point path's compliance CoCo's nominal track must keep in the repair loop
+    /// (`repair::TrackingCheck::threshold`).
+    #[serde(default = "default_track_compliance")]
+    pub track_compliance: f64,
     /// The table reports where each path crosses this x (which route it took).
     pub route_probe_x: Option<f64>,
     /// A learned doubt model (`coco doubt fit`) that calibrates CoCo's landscapes per speed and move
@@ -143,6 +147,10 @@ fn default_offsets() -> usize {
 
 fn default_repair_rounds() -> usize {
     30
+}
+
+fn default_track_compliance() -> f64 {
+    DEFAULT_TRACK_COMPLIANCE
 }
 
 fn default_min_height() -> f64 {
@@ -185,6 +193,12 @@ impl ExperimentConfig {
                     [x_min, y_min, x_max, y_max]
                 ));
             }
+        }
+        if !(self.track_compliance > 0.0 && self.track_compliance <= 1.0) {
+            return problem(format!(
+                "`track_compliance` must be a share in (0, 1], got {}",
+                self.track_compliance
+            ));
         }
         if self.grid[0] == 0
             || self.grid[1] == 0
@@ -479,6 +493,7 @@ pub fn run(
         time_constant_of: &time_constant_of,
         time_step: config.time_step,
         max_rounds: config.repair_rounds,
+        threshold: config.track_compliance,
     };
     let mut repairs = Vec::new();
     for (speed_idx, (&speed, per_heading)) in config.speeds.iter().zip(&calibrated).enumerate() {
@@ -533,10 +548,10 @@ pub fn run(
     )?;
     for (speed, report) in &repairs {
         progress(&format!(
-            "coco {}: {} plan(s), {} states forbidden around cut corners, {:?}",
+            "coco {}: {} plan(s), {} states penalised around cut corners, {:?}",
             speed.map_or("dynamic".to_string(), |v| format!("{v}")),
             report.rounds,
-            report.forbidden_states,
+            report.penalised_states,
             report.outcome
         ));
     }

@@ -221,6 +221,44 @@ fn the_experiment_runs_on_the_real_testbed_logs_when_present() {
     std::fs::remove_dir_all(output).unwrap();
 }
 
+#[test]
+fn on_the_real_map_and_flights_coco_avoids_the_crashes_of_the_baseline() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/coco-testbed");
+    if !shared.join("flights").is_dir() {
+        eprintln!("skipped: no real testbed data at {}", shared.display());
+        return;
+    }
+    // examples/testbed/experiment-real.toml as it is, with the recorded errors as the calibration (the
+    // learned flow takes a minute to train; the README's table uses it).
+    let text = std::fs::read_to_string(testbed().join("experiment-real.toml")).unwrap();
+    let mut config = ExperimentConfig::from_toml(&text, "experiment-real.toml").unwrap();
+    config.resolve(&testbed());
+    config.output = temporary_folder("out-real-map");
+    let report = run(&config, None, &mut |_| {}).unwrap();
+    eprintln!("{}", report.table());
+    let crashes = |planner: &str, speed: Option<f64>| {
+        report
+            .rows
+            .iter()
+            .find(|row| row.planner == planner && row.speed == speed)
+            .map(|row| row.crashes)
+            .unwrap()
+    };
+    let fixed = |planner: &str| -> usize {
+        [0.2, 0.5, 1.0]
+            .iter()
+            .map(|&speed| crashes(planner, Some(speed)))
+            .sum()
+    };
+    // The baseline takes the middle gap and crashes at speed, as the real promis flights did; CoCo
+    // takes the routes round (the real coco-fixed flights) and keeps clear of the blocks it cuts.
+    assert_eq!(crashes("baseline", Some(1.0)), 15);
+    assert!(fixed("baseline") >= 30, "{}", report.table());
+    assert!(fixed("coco") <= 2, "{}", report.table());
+    assert!(crashes("coco", Some(1.0)) <= 1, "{}", report.table());
+    std::fs::remove_dir_all(&config.output).unwrap();
+}
+
 /// The set-point path of a real flight log (airborne rows; times from the first of them), shifted from
 /// the flights' frame into the box map's, and the real drone's positions likewise.
 fn real_flight(file: &Path, speed: f64) -> (coco_plan::path::Path, Vec<[f64; 2]>) {
