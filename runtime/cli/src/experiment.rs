@@ -63,12 +63,18 @@ pub fn run(args: &ExperimentArgs) -> Result<Outcome, Failure> {
     write_line(
         Stream::Stderr,
         &format!(
-            "calibration: {}; recorded cruising errors: {}; wrote {}",
+            "calibration: {}; recorded cruising errors: {}; simulated tracking: {}; wrote {}",
             report.calibrator,
             report
                 .n_recorded_errors
                 .iter()
                 .map(|(speed, count)| format!("{count} at {speed} m/s"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            report
+                .tracking
+                .iter()
+                .map(|(speed, tracking)| format!("{speed} m/s {tracking}"))
                 .collect::<Vec<_>>()
                 .join(", "),
             config.output.join("table.txt").display()

@@ -20,6 +20,7 @@ use coco_plan::picture::{overlay_of, path_picture};
 use coco_plan::repair::{
     plan_clear_of_cut_corners, RepairOutcome, TrackingCheck, DEFAULT_TRACK_COMPLIANCE,
 };
+use coco_plan::tracking::TrackingDynamics;
 use coco_plan::PlanError;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -217,14 +218,15 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
                 .iter()
                 .map(|&speed| (speed, calibrator.time_constant(speed)))
                 .collect();
-            let time_constant_of = |speed: f64| {
+            let dynamics_of = |speed: f64| {
                 time_constants
                     .iter()
                     .find(|(known, _)| (known - speed).abs() < 1e-9)
                     .and_then(|(_, time_constant)| *time_constant)
+                    .map(|time_constant| TrackingDynamics::FirstOrder { time_constant })
             };
             let check = TrackingCheck {
-                time_constant_of: &time_constant_of,
+                dynamics_of: &dynamics_of,
                 time_step: REPAIR_TIME_STEP,
                 max_rounds: args.repair_rounds,
                 threshold: args.track_compliance,

@@ -57,7 +57,10 @@ fn synthetic_library() -> ErrorLibrary {
                         })
                         .collect(),
                     time_step: 0.1,
+                    recorded: None,
+                    residuals: None,
                 }],
+                fitted: None,
             })
             .collect(),
     }

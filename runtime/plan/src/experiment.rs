@@ -26,6 +26,7 @@ use crate::path::Path;
 use crate::picture::{overlay_of, path_picture};
 use crate::repair::{plan_clear_of_cut_corners, TrackingCheck, DEFAULT_TRACK_COMPLIANCE};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
+use crate::tracking::TrackingDynamics;
 use coco_eval::grid::Grid;
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
 use coco_eval::map::{self, MapConfig};
@@ -253,6 +254,8 @@ pub struct ExperimentReport {
     pub rows: Vec<ExperimentRow>,
     pub calibrator: String,
     pub n_recorded_errors: Vec<(f64, usize)>,
+    /// The simulated drone's tracking per speed (`SpeedErrors::dynamics`), described.
+    pub tracking: Vec<(f64, String)>,
 }
 
 /// Where a path crosses `x` first (the y of the route taken).
@@ -355,6 +358,20 @@ pub fn run(
         .speeds
         .iter()
         .map(|errors| (errors.speed, errors.n_errors()))
+        .collect();
+    let tracking: Vec<(f64, String)> = library
+        .speeds
+        .iter()
+        .map(|errors| {
+            let described = errors.dynamics().map_or("none".to_string(), |dynamics| {
+                format!(
+                    "{} (lag {:.2} m)",
+                    dynamics.describe(),
+                    dynamics.steady_lag(errors.speed)
+                )
+            });
+            (errors.speed, described)
+        })
         .collect();
     let empirical = EmpiricalErrorBlur {
         library: &library,
@@ -483,14 +500,15 @@ pub fn run(
         .iter()
         .map(|&speed| (speed, calibrator.time_constant(speed)))
         .collect();
-    let time_constant_of = |speed: f64| {
+    let dynamics_of = |speed: f64| {
         time_constants
             .iter()
             .find(|(known, _)| (known - speed).abs() < 1e-9)
             .and_then(|(_, time_constant)| *time_constant)
+            .map(|time_constant| TrackingDynamics::FirstOrder { time_constant })
     };
     let check = TrackingCheck {
-        time_constant_of: &time_constant_of,
+        dynamics_of: &dynamics_of,
         time_step: config.time_step,
         max_rounds: config.repair_rounds,
         threshold: config.track_compliance,
@@ -559,6 +577,7 @@ pub fn run(
         rows,
         calibrator: calibrator.describe(),
         n_recorded_errors,
+        tracking,
     };
     write_atomically(&config.output.join("table.txt"), report.table().as_bytes())?;
     write_atomically(&config.output.join("table.csv"), report.to_csv().as_bytes())?;

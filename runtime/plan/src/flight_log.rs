@@ -10,8 +10,12 @@
 //! `flights/`: one sub-folder per planner and speed named `<anything>-<speed>` (`promis-1.0`,
 //! `coco-fixed-0.2`), every `*.csv` in it; the errors of all folders with the same speed are pooled (the
 //! controller is the same, only the planner differs). Folders and files are read in sorted order.
+//! Where a log also has the world-frame set points and estimates (`posCtltarget{X,Y}`,
+//! `stateEstimate{X,Y,VX,VY}`), each sequence keeps them, and the folder reader fits the second-order
+//! tracking model of each speed on them (`tracking::fit_second_order`) and its residuals per sequence.
 
 use crate::error::PlanError;
+use crate::tracking::{fit_second_order, residuals, RecordedStretch, TrackingDynamics};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -22,6 +26,12 @@ pub struct ErrorSequence {
     pub errors: Vec<[f64; 2]>,
     /// Seconds between the rows.
     pub time_step: f64,
+    /// The same rows' set points, velocities and positions in the world frame, when the log has the
+    /// columns (`posCtltarget{X,Y}`, `stateEstimate{X,Y,VX,VY}`): what the tracking model is fitted on.
+    pub recorded: Option<RecordedStretch>,
+    /// What the fitted tracking model leaves unexplained on these rows (`tracking::residuals`), set
+    /// when the library fits one; the simulation replays these instead of `errors` minus the mean lag.
+    pub residuals: Option<Vec<[f64; 2]>>,
 }
 
 /// All sequences recorded at one commanded speed.
@@ -29,6 +39,9 @@ pub struct ErrorSequence {
 pub struct SpeedErrors {
     pub speed: f64,
     pub sequences: Vec<ErrorSequence>,
+    /// The second-order tracking model fitted on the recorded stretches (`tracking::fit_second_order`),
+    /// when the logs have the columns.
+    pub fitted: Option<TrackingDynamics>,
 }
 
 impl SpeedErrors {
@@ -58,6 +71,23 @@ impl SpeedErrors {
     pub fn time_constant(&self) -> Option<f64> {
         let lag = self.mean_along()?;
         (self.speed > 0.0).then(|| lag.max(0.0) / self.speed)
+    }
+
+    /// The tracking dynamics at this speed: the fitted second-order model, else first-order tracking
+    /// with the mean lag's time constant.
+    pub fn dynamics(&self) -> Option<TrackingDynamics> {
+        self.fitted.or_else(|| {
+            self.time_constant()
+                .map(|time_constant| TrackingDynamics::FirstOrder { time_constant })
+        })
+    }
+
+    /// The recorded stretches of every sequence that has them.
+    pub fn recorded(&self) -> Vec<RecordedStretch> {
+        self.sequences
+            .iter()
+            .filter_map(|sequence| sequence.recorded.clone())
+            .collect()
     }
 
     pub fn n_errors(&self) -> usize {
@@ -138,22 +168,49 @@ pub fn read_log(
                 ))
             })?;
     }
+    // The world-frame columns the tracking model is fitted on, when the log has all of them.
+    let world_names = [
+        "posCtltargetX",
+        "posCtltargetY",
+        "stateEstimateX",
+        "stateEstimateY",
+        "stateEstimateVX",
+        "stateEstimateVY",
+    ];
+    let world_columns: Option<Vec<usize>> = world_names
+        .iter()
+        .map(|name| headers.iter().position(|header| header.trim() == *name))
+        .collect();
     let mut sequences = Vec::new();
     let mut current: Vec<[f64; 2]> = Vec::new();
     let mut times: Vec<f64> = Vec::new();
-    let mut finish = |current: &mut Vec<[f64; 2]>, times: &mut Vec<f64>| {
+    // Per row: set point, set velocity, position, velocity (world frame).
+    let mut world: Vec<[[f64; 2]; 4]> = Vec::new();
+    let mut finish = |current: &mut Vec<[f64; 2]>,
+                      times: &mut Vec<f64>,
+                      world: &mut Vec<[[f64; 2]; 4]>| {
         if current.len() >= 2 {
             let span = times.last().copied().unwrap_or(0.0) - times.first().copied().unwrap_or(0.0);
             let time_step = span / (times.len() - 1) as f64;
             if time_step > 0.0 && time_step.is_finite() {
+                let recorded = (world.len() == current.len()).then(|| RecordedStretch {
+                    time_step,
+                    set_points: world.iter().map(|row| row[0]).collect(),
+                    set_velocities: world.iter().map(|row| row[1]).collect(),
+                    positions: world.iter().map(|row| row[2]).collect(),
+                    velocities: world.iter().map(|row| row[3]).collect(),
+                });
                 sequences.push(ErrorSequence {
                     errors: std::mem::take(current),
                     time_step,
+                    recorded,
+                    residuals: None,
                 });
             }
         }
         current.clear();
         times.clear();
+        world.clear();
     };
     for (record_idx, record) in reader.records().enumerate() {
         let line = record_idx + 2;
@@ -176,7 +233,7 @@ pub fn read_log(
             && error_x.is_finite()
             && error_y.is_finite();
         if !cruising {
-            finish(&mut current, &mut times);
+            finish(&mut current, &mut times, &mut world);
             continue;
         }
         if error_x.hypot(error_y) > filter.max_error {
@@ -185,8 +242,23 @@ pub fn read_log(
         let (ux, uy) = (vx / target_speed, vy / target_speed);
         current.push([error_x * ux + error_y * uy, -error_x * uy + error_y * ux]);
         times.push(timestamp * 1e-9);
+        if let Some(columns) = &world_columns {
+            let value = |idx: usize| {
+                record
+                    .get(columns[idx])
+                    .and_then(|field| field.trim().parse::<f64>().ok())
+                    .filter(|value| value.is_finite())
+            };
+            match (value(0), value(1), value(2), value(3), value(4), value(5)) {
+                (Some(sx), Some(sy), Some(px), Some(py), Some(pvx), Some(pvy)) => {
+                    world.push([[sx, sy], [vx, vy], [px, py], [pvx, pvy]])
+                }
+                // A row without them: this stretch is not used for the fit.
+                _ => world.clear(),
+            }
+        }
     }
-    finish(&mut current, &mut times);
+    finish(&mut current, &mut times, &mut world);
     Ok(sequences)
 }
 
@@ -231,6 +303,7 @@ pub fn read_folder(folder: &Path, filter: &LogFilter) -> Result<ErrorLibrary, Pl
                 .or_insert_with(|| SpeedErrors {
                     speed,
                     sequences: Vec::new(),
+                    fitted: None,
                 })
                 .sequences
                 .extend(sequences);
@@ -242,7 +315,18 @@ pub fn read_folder(folder: &Path, filter: &LogFilter) -> Result<ErrorLibrary, Pl
             folder.display()
         )));
     }
-    Ok(ErrorLibrary {
-        speeds: by_speed.into_values().collect(),
-    })
+    let mut speeds: Vec<SpeedErrors> = by_speed.into_values().collect();
+    for errors in &mut speeds {
+        errors.fitted = fit_second_order(&errors.recorded());
+        if let Some(dynamics) = errors.fitted {
+            for sequence in &mut errors.sequences {
+                sequence.residuals = sequence
+                    .recorded
+                    .as_ref()
+                    .and_then(|stretch| residuals(&dynamics, stretch))
+                    .filter(|rows| rows.len() == sequence.errors.len());
+            }
+        }
+    }
+    Ok(ErrorLibrary { speeds })
 }

@@ -21,6 +21,7 @@ pub mod path;
 pub mod picture;
 pub mod repair;
 pub mod simulate;
+pub mod tracking;
 pub mod validate;
 
 pub use error::PlanError;

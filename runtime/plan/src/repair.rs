@@ -27,6 +27,7 @@ use crate::error::PlanError;
 use crate::graph::{class_of_heading, Landscapes, PlanConfig, PlanGraph, N_HEADINGS};
 use crate::path::{Path, Waypoint};
 use crate::simulate::{nominal_track, TrackSample};
+use crate::tracking::TrackingDynamics;
 use coco_eval::grid::Grid;
 
 /// How the loop ended.
@@ -58,8 +59,8 @@ pub struct RepairedPlan {
 
 /// The settings of the loop.
 pub struct TrackingCheck<'a> {
-    /// The tracking time constant at a commanded speed (seconds), from the doubt model's mean lag.
-    pub time_constant_of: &'a dyn Fn(f64) -> Option<f64>,
+    /// The tracking dynamics at a commanded speed (e.g. first-order with the doubt model's mean lag).
+    pub dynamics_of: &'a dyn Fn(f64) -> Option<TrackingDynamics>,
     pub time_step: f64,
     pub max_rounds: usize,
     /// The share of its set-point path's compliance the nominal track must keep, in (0, 1] (0.999:
@@ -256,7 +257,8 @@ impl Surroundings<'_> {
         let position = drop.sample.position;
         let speed = drop.sample.speed;
         let diagonal = grid.cell_width().hypot(grid.cell_height());
-        let lag = speed * (self.check.time_constant_of)(speed).unwrap_or(0.0);
+        let lag =
+            (self.check.dynamics_of)(speed).map_or(0.0, |dynamics| dynamics.steady_lag(speed));
         let limit = lag.max(diagonal);
         let calibrated = &self.original[drop.speed_idx][drop.heading_class];
         // How far the drone must move to reach the required compliance.
@@ -344,7 +346,7 @@ pub fn plan_clear_of_cut_corners(
     for round in 1.. {
         let (graph, plan) = current;
         let path = Path::from_plan(&graph, &plan);
-        let track = nominal_track(&path, check.time_constant_of, check.time_step);
+        let track = nominal_track(&path, check.dynamics_of, check.time_step);
         let (mut found, lowest) = drops(
             grid,
             speeds,

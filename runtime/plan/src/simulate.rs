@@ -2,18 +2,18 @@
 //! counting crashes.
 //!
 //! The set point moves along the path at the planned speeds (the waypoints' times, linear in between).
-//! The drone follows it as a first-order tracking controller: its position relaxes towards the moving
-//! set point with the time constant `tau = mean lag / speed` of the segment's speed, where the mean lag
-//! is the mean along-track error of that speed's recordings (about 0.09 m at 0.2 m/s and 0.45 m at
-//! 1 m/s: tau is about 0.45 s at every speed, as for one controller). On a straight segment this gives
-//! the recorded mean lag; at a bend the drone cuts the corner on the inside, the faster the deeper; at the
-//! start it accelerates from rest at the start point. On top of these dynamics every `time_step` seconds
-//! the next recorded error minus the speed's mean lag, `[along - mean, cross]`, is applied in the frame of
-//! the path's direction at the set point (error = target - estimate): the recorded fluctuation of the lag
-//! and the cross-track error. Each speed has its own replay cursor: a flight starts at a seeded random
-//! sequence and row of that speed's recordings and walks on through the following rows and sequences
-//! (cyclically), so a flight replays a real contiguous error history. When the set point reaches the goal
-//! the drone settles for five time constants, and the flight ends.
+//! The drone follows it with the tracking dynamics of the segment's speed (`tracking.rs`,
+//! `SpeedErrors::dynamics`): the second-order controller fitted on the recorded flights where the logs
+//! have positions, else first-order tracking with `tau = mean lag / speed` (about 0.45 s at every speed
+//! on the testbed). On a straight segment either gives the recorded mean lag; at a bend the drone cuts
+//! the corner on the inside, the faster the deeper; at the start it accelerates from rest at the start
+//! point. On top of these dynamics every `time_step` seconds the next recorded deviation is applied in
+//! the frame of the path's direction at the set point: the fitted model's residuals on the recorded
+//! rows, or (first-order) the recorded error minus the speed's mean lag, `[along - mean, cross]`. Each
+//! speed has its own replay cursor: a flight starts at a seeded random sequence and row of that speed's
+//! recordings and walks on through the following rows and sequences (cyclically), so a flight replays
+//! a real contiguous error history. When the set point reaches the goal
+//! the drone settles for five settling times, and the flight ends.
 //!
 //! A crash is the drone's footprint, a disc of `radius` metres, touching a polygon of an obstacle tag
 //! (the yellow obstacles: the disc's centre inside the polygon, or its distance to the polygon's
@@ -24,6 +24,7 @@
 use crate::error::PlanError;
 use crate::flight_log::{ErrorLibrary, SpeedErrors};
 use crate::path::Path;
+use crate::tracking::{DroneState, TrackingDynamics};
 use coco_eval::map::{Map, Part};
 use parry2d_f64::math::Vector;
 use parry2d_f64::query::PointQuery;
@@ -205,7 +206,7 @@ struct Cursor<'a> {
     row: usize,
     /// The mean along-track error of the speed: the lag the tracking dynamics produce themselves.
     mean_along: f64,
-    time_constant: f64,
+    dynamics: Option<TrackingDynamics>,
 }
 
 impl Cursor<'_> {
@@ -213,20 +214,24 @@ impl Cursor<'_> {
     fn next_residual(&mut self) -> [f64; 2] {
         for _ in 0..=self.errors.sequences.len() {
             if let Some(sequence) = self.errors.sequences.get(self.sequence) {
-                if let Some(error) = sequence.errors.get(self.row) {
+                // The fitted model's residuals where the library has them, else the recorded error
+                // around the mean lag.
+                let residual = match &sequence.residuals {
+                    Some(rows) => rows.get(self.row).copied(),
+                    None => sequence
+                        .errors
+                        .get(self.row)
+                        .map(|error| [error[0] - self.mean_along, error[1]]),
+                };
+                if let Some(residual) = residual {
                     self.row += 1;
-                    return [error[0] - self.mean_along, error[1]];
+                    return residual;
                 }
             }
             self.sequence = (self.sequence + 1) % self.errors.sequences.len().max(1);
             self.row = 0;
         }
         [0.0, 0.0]
-    }
-
-    /// The time constant of the first-order tracking (`SpeedErrors::time_constant`, read once).
-    fn time_constant(&self) -> f64 {
-        self.time_constant
     }
 }
 
@@ -235,37 +240,50 @@ const TRACKING_SUBSTEPS: usize = 10;
 /// After the set point reaches the goal the drone flies on for this many time constants.
 const SETTLING_TIME_CONSTANTS: f64 = 5.0;
 
-/// One step of the tracking dynamics, from `time - time_step` to `time`: the drone relaxes towards the
-/// moving set point with the time constant of the speed it is commanded at (kept once the set point
-/// stands at the goal, and where `time_constant_of` knows no value for a speed).
+/// One step of the tracking dynamics, from `time - time_step` to `time`: the drone follows the moving
+/// set point (velocity along the path at the commanded speed, zero once it stands at the goal) with the
+/// dynamics of the speed it is commanded at (kept once the set point stands at the goal, and where
+/// `dynamics_of` knows none for a speed).
 fn relax(
     arc: &ArcPath,
-    mut tracked: [f64; 2],
+    mut state: DroneState,
     time: f64,
     time_step: f64,
-    time_constant: &mut f64,
-    time_constant_of: &dyn Fn(f64) -> Option<f64>,
-) -> [f64; 2] {
+    dynamics: &mut Option<TrackingDynamics>,
+    dynamics_of: &dyn Fn(f64) -> Option<TrackingDynamics>,
+) -> DroneState {
     let duration = arc.path.duration();
     let h = time_step / TRACKING_SUBSTEPS as f64;
     for sub in 1..=TRACKING_SUBSTEPS {
-        let sub_time = (time - time_step + sub as f64 * h).min(duration);
-        let (s, speed) = arc.at_time(sub_time);
-        if let Some(value) = time_constant_of(speed) {
-            *time_constant = value;
+        let sub_time = time - time_step + sub as f64 * h;
+        let (s, speed) = arc.at_time(sub_time.min(duration));
+        if let Some(value) = dynamics_of(speed) {
+            *dynamics = Some(value);
         }
-        let (set_point, _) = arc.point(s);
-        let keep = if *time_constant > 0.0 {
-            (-h / *time_constant).exp()
+        let (set_point, normal) = arc.point(s);
+        let set_velocity = if sub_time < duration {
+            [normal[1] * speed, -normal[0] * speed]
         } else {
-            0.0
+            [0.0, 0.0]
         };
-        tracked = [
-            set_point[0] + keep * (tracked[0] - set_point[0]),
-            set_point[1] + keep * (tracked[1] - set_point[1]),
-        ];
+        state = match dynamics {
+            Some(dynamics) => dynamics.step(state, set_point, set_velocity, h),
+            None => DroneState {
+                position: set_point,
+                velocity: set_velocity,
+            },
+        };
     }
-    tracked
+    state
+}
+
+/// The longest settling time of the dynamics of `speeds`.
+fn longest_settling(speeds: &[f64], dynamics_of: &dyn Fn(f64) -> Option<TrackingDynamics>) -> f64 {
+    speeds
+        .iter()
+        .filter_map(|&speed| dynamics_of(speed))
+        .map(|dynamics| dynamics.settling_time())
+        .fold(0.0, f64::max)
 }
 
 /// One position of a nominal track: where the tracking dynamics alone put the drone.
@@ -281,37 +299,34 @@ pub struct TrackSample {
 /// behaviour: the lag and the corners it cuts), sampled every `time_step` seconds until it settled.
 pub fn nominal_track(
     path: &Path,
-    time_constant_of: &dyn Fn(f64) -> Option<f64>,
+    dynamics_of: &dyn Fn(f64) -> Option<TrackingDynamics>,
     time_step: f64,
 ) -> Vec<TrackSample> {
     let arc = ArcPath::new(path);
     let duration = path.duration();
-    let longest_time_constant = path
+    let speeds: Vec<f64> = path
         .waypoints
         .iter()
-        .filter_map(|waypoint| time_constant_of(waypoint.speed))
-        .fold(0.0, f64::max);
-    let end_time = duration + SETTLING_TIME_CONSTANTS * longest_time_constant;
-    let (mut tracked, _) = arc.point(0.0);
-    let mut time_constant = 0.0;
+        .map(|waypoint| waypoint.speed)
+        .collect();
+    let end_time = duration + SETTLING_TIME_CONSTANTS * longest_settling(&speeds, dynamics_of);
+    let (start, _) = arc.point(0.0);
+    let mut tracked = DroneState {
+        position: start,
+        velocity: [0.0, 0.0],
+    };
+    let mut dynamics = None;
     let mut samples = Vec::new();
     let mut step = 0usize;
     loop {
         let time = step as f64 * time_step;
         if step > 0 {
-            tracked = relax(
-                &arc,
-                tracked,
-                time,
-                time_step,
-                &mut time_constant,
-                time_constant_of,
-            );
+            tracked = relax(&arc, tracked, time, time_step, &mut dynamics, dynamics_of);
         }
         let (_, speed) = arc.at_time(time.min(duration));
         samples.push(TrackSample {
             time,
-            position: tracked,
+            position: tracked.position,
             speed,
         });
         if time >= end_time || time_step.is_nan() || time_step <= 0.0 {
@@ -352,7 +367,7 @@ pub fn fly(
                 sequence,
                 row,
                 mean_along: errors.mean_along().unwrap_or(0.0),
-                time_constant: errors.time_constant().unwrap_or(0.0),
+                dynamics: errors.dynamics(),
             },
         ));
     }
@@ -361,29 +376,30 @@ pub fn fly(
             .iter()
             .position(|(candidate, _)| (candidate - speed).abs() < 1e-9)
     };
-    let longest_time_constant = cursors
-        .iter()
-        .map(|(_, cursor)| cursor.time_constant())
-        .fold(0.0, f64::max);
+    let dynamics_of =
+        |speed: f64| cursor_of(&cursors, speed).and_then(|idx| cursors[idx].1.dynamics);
     let duration = path.duration();
-    let end_time = duration + SETTLING_TIME_CONSTANTS * longest_time_constant;
+    let end_time = duration + SETTLING_TIME_CONSTANTS * longest_settling(&speeds, &dynamics_of);
     let (start, _) = arc.point(0.0);
-    let mut tracked = start;
-    let mut time_constant = 0.0;
+    let mut tracked = DroneState {
+        position: start,
+        velocity: [0.0, 0.0],
+    };
+    let mut dynamics = None;
     let mut track: Vec<[f64; 2]> = Vec::new();
     let mut step = 0usize;
     loop {
         let time = step as f64 * config.time_step;
         if step > 0 {
-            let time_constant_of =
-                |speed: f64| cursor_of(&cursors, speed).map(|idx| cursors[idx].1.time_constant());
+            let dynamics_of =
+                |speed: f64| cursor_of(&cursors, speed).and_then(|idx| cursors[idx].1.dynamics);
             tracked = relax(
                 &arc,
                 tracked,
                 time,
                 config.time_step,
-                &mut time_constant,
-                &time_constant_of,
+                &mut dynamics,
+                &dynamics_of,
             );
         }
         let (s, speed) = arc.at_time(time.min(duration));
@@ -396,8 +412,8 @@ pub fn fly(
         let (_, normal) = arc.point(s);
         let (ux, uy) = (normal[1], -normal[0]);
         let position = [
-            tracked[0] - residual[0] * ux + residual[1] * uy,
-            tracked[1] - residual[0] * uy - residual[1] * ux,
+            tracked.position[0] - residual[0] * ux + residual[1] * uy,
+            tracked.position[1] - residual[0] * uy - residual[1] * ux,
         ];
         let from = track.last().copied().unwrap_or(position);
         let distance = (position[0] - from[0]).hypot(position[1] - from[1]);

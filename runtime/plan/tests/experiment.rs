@@ -254,8 +254,17 @@ fn on_the_real_map_and_flights_coco_avoids_the_crashes_of_the_baseline() {
     // takes the routes round (the real coco-fixed flights) and keeps clear of the blocks it cuts.
     assert_eq!(crashes("baseline", Some(1.0)), 15);
     assert!(fixed("baseline") >= 30, "{}", report.table());
-    assert!(fixed("coco") <= 2, "{}", report.table());
-    assert!(crashes("coco", Some(1.0)) <= 1, "{}", report.table());
+    assert!(fixed("coco") <= 1, "{}", report.table());
+    assert!(crashes("coco", None) <= 2, "{}", report.table());
+    // The simulated drone follows the second-order controller fitted on the real flights.
+    assert!(
+        report
+            .tracking
+            .iter()
+            .all(|(_, t)| t.starts_with("second-order")),
+        "{:?}",
+        report.tracking
+    );
     std::fs::remove_dir_all(&config.output).unwrap();
 }
 

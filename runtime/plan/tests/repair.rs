@@ -9,6 +9,7 @@ use coco_plan::graph::{PlanConfig, N_HEADINGS};
 use coco_plan::path::Path;
 use coco_plan::repair::{plan_clear_of_cut_corners, RepairOutcome, TrackingCheck};
 use coco_plan::simulate::nominal_track;
+use coco_plan::tracking::TrackingDynamics;
 
 const TIME_CONSTANT: f64 = 0.47;
 const THRESHOLD: f64 = 0.5;
@@ -31,6 +32,12 @@ fn field(block: [f64; 4]) -> (Grid, Vec<f64>) {
     (grid, values)
 }
 
+fn first_order(_speed: f64) -> Option<TrackingDynamics> {
+    Some(TrackingDynamics::FirstOrder {
+        time_constant: TIME_CONSTANT,
+    })
+}
+
 fn config() -> PlanConfig {
     PlanConfig {
         alpha: 2.0,
@@ -42,8 +49,7 @@ fn config() -> PlanConfig {
 
 /// The lowest compliance of `path`'s nominal track on `values` (the cell under the drone).
 fn lowest_on_track(grid: &Grid, values: &[f64], path: &Path) -> f64 {
-    let time_constant_of = |_speed: f64| Some(TIME_CONSTANT);
-    nominal_track(path, &time_constant_of, 0.05)
+    nominal_track(path, &first_order, 0.05)
         .iter()
         .filter_map(|sample| grid.cell_of(sample.position))
         .map(|cell| values[cell])
@@ -57,9 +63,8 @@ fn plan(
     start: [f64; 2],
     goal: [f64; 2],
 ) -> (Path, RepairOutcome, usize) {
-    let time_constant_of = |_speed: f64| Some(TIME_CONSTANT);
     let check = TrackingCheck {
-        time_constant_of: &time_constant_of,
+        dynamics_of: &first_order,
         time_step: 0.05,
         max_rounds,
         threshold: THRESHOLD,
