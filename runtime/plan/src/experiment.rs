@@ -434,7 +434,8 @@ pub fn run(
         let picture = config.output.join(format!("{planner}-{label}.png"));
         let meta = LandscapeMeta {
             title: format!(
-                "{planner} at {label} m/s: {crashes} of {} flights crash",
+                "{planner} {}: {crashes} of {} flights crash",
+                speed.map_or("at dynamic speed".to_string(), |v| format!("at {v} m/s")),
                 config.flights
             ),
             query: format!(
