@@ -12,7 +12,7 @@ use crate::starmap::{grid_for, load_map, MapArgs};
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use coco_plan::astar::astar;
-use coco_plan::calibrate::Calibrator;
+use coco_plan::calibrate::first_order_tracking;
 use coco_plan::graph::{Landscapes, PlanConfig, PlanGraph};
 use coco_plan::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT_PERCEPTION};
 use coco_plan::path::Path;
@@ -20,7 +20,6 @@ use coco_plan::picture::{overlay_of, path_picture};
 use coco_plan::repair::{
     plan_clear_of_cut_corners, RepairOutcome, TrackingCheck, DEFAULT_TRACK_COMPLIANCE,
 };
-use coco_plan::tracking::TrackingDynamics;
 use coco_plan::PlanError;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -214,17 +213,7 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
                 &landscapes.values,
             )
             .map_err(plan_failure)?;
-            let time_constants: Vec<(f64, Option<f64>)> = speeds
-                .iter()
-                .map(|&speed| (speed, calibrator.time_constant(speed)))
-                .collect();
-            let dynamics_of = |speed: f64| {
-                time_constants
-                    .iter()
-                    .find(|(known, _)| (known - speed).abs() < 1e-9)
-                    .and_then(|(_, time_constant)| *time_constant)
-                    .map(|time_constant| TrackingDynamics::FirstOrder { time_constant })
-            };
+            let dynamics_of = first_order_tracking(&calibrator, &speeds);
             let check = TrackingCheck {
                 dynamics_of: &dynamics_of,
                 time_step: REPAIR_TIME_STEP,

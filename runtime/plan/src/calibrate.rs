@@ -21,6 +21,7 @@
 use crate::error::PlanError;
 use crate::flight_log::{ErrorLibrary, SpeedErrors};
 use crate::graph::{heading_of_class, N_HEADINGS};
+use crate::tracking::TrackingDynamics;
 use coco_eval::grid::Grid;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -152,5 +153,24 @@ impl Calibrator for EmpiricalErrorBlur<'_> {
 
     fn time_constant(&self, speed: f64) -> Option<f64> {
         self.library.at_speed(speed)?.time_constant()
+    }
+}
+
+/// The first-order tracking the calibrator knows at each of `speeds` (`Calibrator::time_constant`),
+/// looked up by speed: the dynamics `repair` checks a plan's nominal track with.
+pub fn first_order_tracking(
+    calibrator: &dyn Calibrator,
+    speeds: &[f64],
+) -> impl Fn(f64) -> Option<TrackingDynamics> {
+    let known: Vec<(f64, Option<f64>)> = speeds
+        .iter()
+        .map(|&speed| (speed, calibrator.time_constant(speed)))
+        .collect();
+    move |speed: f64| {
+        known
+            .iter()
+            .find(|(candidate, _)| (candidate - speed).abs() < 1e-9)
+            .and_then(|(_, time_constant)| *time_constant)
+            .map(|time_constant| TrackingDynamics::FirstOrder { time_constant })
     }
 }

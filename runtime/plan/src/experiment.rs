@@ -15,7 +15,7 @@
 //! and a PNG per plan are written to the output folder.
 
 use crate::astar::{astar, Plan};
-use crate::calibrate::{Calibrator, EmpiricalErrorBlur};
+use crate::calibrate::{first_order_tracking, Calibrator, EmpiricalErrorBlur};
 use crate::error::PlanError;
 use crate::flight_log::{read_folder, ErrorLibrary, LogFilter, DEFAULT_MIN_HEIGHT};
 use crate::graph::{Landscapes, PlanConfig, PlanGraph};
@@ -26,7 +26,6 @@ use crate::path::Path;
 use crate::picture::{overlay_of, path_picture};
 use crate::repair::{plan_clear_of_cut_corners, TrackingCheck, DEFAULT_TRACK_COMPLIANCE};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
-use crate::tracking::TrackingDynamics;
 use coco_eval::grid::Grid;
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
 use coco_eval::map::{self, MapConfig};
@@ -496,18 +495,7 @@ pub fn run(
     }
     // CoCo re-plans around the corners its own tracking lag would cut (`repair`), with the time
     // constant its calibrator knows.
-    let time_constants: Vec<(f64, Option<f64>)> = config
-        .speeds
-        .iter()
-        .map(|&speed| (speed, calibrator.time_constant(speed)))
-        .collect();
-    let dynamics_of = |speed: f64| {
-        time_constants
-            .iter()
-            .find(|(known, _)| (known - speed).abs() < 1e-9)
-            .and_then(|(_, time_constant)| *time_constant)
-            .map(|time_constant| TrackingDynamics::FirstOrder { time_constant })
-    };
+    let dynamics_of = first_order_tracking(calibrator, &config.speeds);
     let check = TrackingCheck {
         dynamics_of: &dynamics_of,
         time_step: config.time_step,
