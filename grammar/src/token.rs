@@ -32,9 +32,10 @@ impl LexError {
 #[logos(error = LexError)]
 #[logos(skip r"[ \t\r\n\f\u{FEFF}]+")]
 pub enum Tok {
-    #[regex(r"%![^\n\r]*", |lex| lex.slice()[2..].trim().to_string(), priority = 10)]
+    // A comment runs to the end of its line: the greedy repetition stops at the newline, which is intended.
+    #[regex(r"%![^\n\r]*", |lex| lex.slice()[2..].trim().to_string(), priority = 10, allow_greedy = true)]
     DocComment(String),
-    #[regex(r"%[^\n\r]*", logos::skip, priority = 5)]
+    #[regex(r"%[^\n\r]*", logos::skip, priority = 5, allow_greedy = true)]
     #[token("/*", block_comment)]
     Comment,
 

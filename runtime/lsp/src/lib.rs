@@ -76,17 +76,9 @@ pub fn serve(input: impl BufRead, mut output: impl Write) -> io::Result<SessionE
                             "internal error of the language server, please report it",
                         ))
                     });
-                let response = match response {
-                    Ok(result) => Response {
-                        id,
-                        result: Some(result),
-                        error: None,
-                    },
-                    Err(response_error) => Response {
-                        id,
-                        result: None,
-                        error: Some(response_error),
-                    },
+                let response = Response {
+                    id,
+                    response_result: response,
                 };
                 transport::write(&mut output, Message::Response(response))?;
             }
