@@ -44,6 +44,7 @@ codes! {
     UnterminatedComment = "E0002", Error, "a `/*` block comment without its closing `*/`";
     UnterminatedString = "E0003", Error, "a string or quoted atom without its closing quote";
     InvalidNumber = "E0004", Error, "a number literal that does not fit (integer overflow, malformed exponent)";
+    UnknownEscape = "E0005", Error, "an escape sequence in a quoted atom or string that the language does not define (`\\q`), as in SWI-Prolog";
     SyntaxError = "E0010", Error, "a token where the grammar expects something else";
     UnexpectedEof = "E0011", Error, "the file ends inside a clause (often a missing `.`)";
     InvalidHead = "E0012", Error, "a clause head that is not an atom or compound term";

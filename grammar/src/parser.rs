@@ -216,6 +216,16 @@ fn lex_diagnostic(error: &crate::token::LexError, span: Span, source: &str) -> D
             format!("invalid number `{text}`"),
             "does not fit in a 64-bit number".to_string(),
         ),
+        Code::UnknownEscape => {
+            let escape = match error {
+                crate::token::LexError::UnknownEscape(escape) => escape.as_str(),
+                _ => "\\",
+            };
+            (
+                format!("undefined escape sequence `{escape}`"),
+                "in this quoted text; write `\\\\` for a backslash".to_string(),
+            )
+        }
         _ => (
             format!(
                 "unexpected character {}",

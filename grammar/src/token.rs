@@ -15,6 +15,9 @@ pub enum LexError {
     UnterminatedComment,
     UnterminatedString,
     InvalidNumber,
+    /// An escape sequence the language does not define (`\q`), or a code that is no character; the text of
+    /// the escape.
+    UnknownEscape(String),
 }
 
 impl LexError {
@@ -24,6 +27,7 @@ impl LexError {
             LexError::UnterminatedComment => Code::UnterminatedComment,
             LexError::UnterminatedString => Code::UnterminatedString,
             LexError::InvalidNumber => Code::InvalidNumber,
+            LexError::UnknownEscape(_) => Code::UnknownEscape,
         }
     }
 }
@@ -226,9 +230,12 @@ fn block_comment(lex: &mut logos::Lexer<Tok>) -> logos::FilterResult<(), LexErro
     }
 }
 
-/// Reads up to the closing quote; `\x` escapes and a doubled quote stand for themselves.
+/// Reads up to the closing quote: a doubled quote stands for itself, a backslash starts an escape
+/// ([`read_escape`]). A bad escape is reported after the closing quote is found, so that lexing resumes
+/// after the whole quoted text.
 fn read_quoted(lex: &mut logos::Lexer<Tok>, quote: char) -> Result<String, LexError> {
     let mut text = String::new();
+    let mut bad_escape: Option<LexError> = None;
     let mut chars = lex.remainder().char_indices().peekable();
     while let Some((offset, ch)) = chars.next() {
         if ch == quote {
@@ -240,17 +247,24 @@ fn read_quoted(lex: &mut logos::Lexer<Tok>, quote: char) -> Result<String, LexEr
                 }
             }
             lex.bump(offset + ch.len_utf8());
-            return Ok(text);
+            return match bad_escape {
+                Some(error) => Err(error),
+                None => Ok(text),
+            };
         }
         if ch == '\n' {
             break;
         }
         if ch == '\\' {
-            match chars.next() {
-                Some((_, 'n')) => text.push('\n'),
-                Some((_, 't')) => text.push('\t'),
-                Some((_, escaped)) => text.push(escaped),
-                None => break,
+            if chars.peek().is_none() {
+                break;
+            }
+            match read_escape(&mut chars) {
+                Ok(Some(escaped)) => text.push(escaped),
+                Ok(None) => {}
+                Err(error) => {
+                    bad_escape.get_or_insert(error);
+                }
             }
             continue;
         }
@@ -260,6 +274,68 @@ fn read_quoted(lex: &mut logos::Lexer<Tok>, quote: char) -> Result<String, LexEr
     let line_len = lex.remainder().find('\n').unwrap_or(lex.remainder().len());
     lex.bump(line_len);
     Err(LexError::UnterminatedString)
+}
+
+/// Reads one escape sequence after a backslash, as SWI-Prolog does: `\n \t \r \a \b \f \v \e \s \0`, an
+/// octal `\101\`, a hexadecimal `\x41\` (the closing backslash optional), `\u00e9` and `\U0001F600`, a
+/// backslash, quote or backquote for itself, and a backslash before a newline for nothing (the text goes
+/// on on the next line). `Ok(None)` is that continuation; an escape the language does not define, or a
+/// code that is no character, is an error with the escape's text (SWI: "undefined escape sequence").
+fn read_escape(
+    chars: &mut std::iter::Peekable<std::str::CharIndices<'_>>,
+) -> Result<Option<char>, LexError> {
+    let Some((_, escaped)) = chars.next() else {
+        return Err(LexError::UnterminatedString);
+    };
+    let simple = match escaped {
+        'n' => Some('\n'),
+        't' => Some('\t'),
+        'r' => Some('\r'),
+        'a' => Some('\u{7}'),
+        'b' => Some('\u{8}'),
+        'f' => Some('\u{c}'),
+        'v' => Some('\u{b}'),
+        'e' => Some('\u{1b}'),
+        's' => Some(' '),
+        '\\' | '\'' | '"' | '`' => Some(escaped),
+        _ => None,
+    };
+    if let Some(ch) = simple {
+        return Ok(Some(ch));
+    }
+    let (radix, max_digits, closing, mut text) = match escaped {
+        '\n' => return Ok(None),
+        'x' => (16, 8, true, String::from("\\x")),
+        'u' => (16, 4, false, String::from("\\u")),
+        'U' => (16, 8, false, String::from("\\U")),
+        '0'..='7' => (8, 11, true, format!("\\{escaped}")),
+        other => return Err(LexError::UnknownEscape(format!("\\{other}"))),
+    };
+    let mut digits = String::new();
+    if radix == 8 {
+        digits.push(escaped);
+    }
+    while digits.len() < max_digits {
+        match chars.peek() {
+            Some(&(_, digit)) if digit.is_digit(radix) => {
+                digits.push(digit);
+                text.push(digit);
+                chars.next();
+            }
+            _ => break,
+        }
+    }
+    // `\x41\` and `\101\` end with a backslash (ISO); SWI also reads them without it.
+    if closing && matches!(chars.peek(), Some(&(_, '\\'))) {
+        chars.next();
+        text.push('\\');
+    }
+    let exact_length = matches!(escaped, 'u' | 'U') && digits.len() != max_digits;
+    let code = u32::from_str_radix(&digits, radix).ok();
+    match code.and_then(char::from_u32) {
+        Some(ch) if !digits.is_empty() && !exact_length => Ok(Some(ch)),
+        _ => Err(LexError::UnknownEscape(text)),
+    }
 }
 
 fn quoted_atom(lex: &mut logos::Lexer<Tok>) -> Result<String, LexError> {
@@ -325,5 +401,49 @@ fn symbol_text(tok: &Tok) -> &'static str {
         Tok::Power => "**",
         Tok::Caret => "^",
         _ => "?",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lex_one(text: &str) -> Option<Result<Tok, LexError>> {
+        Tok::lexer(text).next()
+    }
+
+    #[test]
+    fn escapes_are_read_as_swi_prolog_reads_them() {
+        let atom = |text: &str| match lex_one(text) {
+            Some(Ok(Tok::QuotedName(name))) => Ok(name),
+            other => Err(format!("{other:?}")),
+        };
+        assert_eq!(atom(r"'a\nb\tc'"), Ok("a\nb\tc".to_string()));
+        assert_eq!(atom(r"'\x41\'"), Ok("A".to_string()));
+        assert_eq!(atom(r"'\x41'"), Ok("A".to_string()));
+        assert_eq!(atom(r"'\101\'"), Ok("A".to_string()));
+        assert_eq!(atom(r"'\u00e9'"), Ok("\u{e9}".to_string()));
+        assert_eq!(atom(r"'\U0001F600'"), Ok("\u{1F600}".to_string()));
+        assert_eq!(atom(r"'it\'s \\ \s\e'"), Ok("it's \\  \u{1b}".to_string()));
+        assert_eq!(atom("'one \\\ntwo'"), Ok("one two".to_string()));
+        assert_eq!(atom("'don''t'"), Ok("don't".to_string()));
+        for bad in [r"'\q'", r"'\x'", r"'\u00e'", r"'\xD800\'", r"'\U00110000'"] {
+            assert!(
+                matches!(lex_one(bad), Some(Err(LexError::UnknownEscape(_)))),
+                "{bad}: {:?}",
+                lex_one(bad)
+            );
+        }
+        // The bad escape names itself, and lexing resumes after the closing quote.
+        let mut lexer = Tok::lexer(r"'a\qb' c");
+        assert_eq!(
+            lexer.next(),
+            Some(Err(LexError::UnknownEscape(r"\q".to_string())))
+        );
+        assert_eq!(lexer.next(), Some(Ok(Tok::Name("c".to_string()))));
+        assert_eq!(
+            lex_one("\"\\q\""),
+            Some(Err(LexError::UnknownEscape(r"\q".to_string())))
+        );
     }
 }
