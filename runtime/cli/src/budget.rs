@@ -2,8 +2,9 @@
 //! decision-diagram nodes, E0411 past it; by default what the memory budget holds) and `--memory-budget SIZE` (the estimated bytes grounding may
 //! hold, E0406 past it, and the bytes a StaR Map may take before it is built).
 //!
-//! Without `--memory-budget` the budget is fitted to the machine ([`machine_limits`]: an eighth of its
-//! memory, between 256 MiB and 1.5 GiB, at most a quarter of `ulimit -v`), so a runaway program
+//! Without `--memory-budget` the budget is fitted to the machine ([`machine_limits`], in the library's
+//! `coco_cli::limits`: an eighth of its memory, between 256 MiB and 1.5 GiB, at most a quarter of
+//! `ulimit -v`; the REPL uses the same), so a runaway program
 //! stops with a diagnostic long before the machine runs out of memory. Sizes are bytes with an optional
 //! binary suffix: `512M`, `2G`, `1.5GiB`.
 
@@ -11,15 +12,8 @@ use crate::common::Failure;
 use coco_compiler::Limits;
 use coco_eval::query::QueryRequest;
 
-/// Bytes one decision-diagram node holds with its unique and computed tables (measured: the grid 6 x 6
-/// reliability builds 19 million nodes in 2.1 GB).
-const BYTES_PER_NODE: usize = 110;
-
-/// The fewest nodes a machine-fitted default allows (a few hundred MB of memory).
-const MIN_DEFAULT_NODES: usize = 2_000_000;
-
-/// The most: the compiler's own default (`DEFAULT_NODE_BUDGET` of coco-compiler's compile.rs).
-const MAX_DEFAULT_NODES: usize = 25_000_000;
+/// The machine-fitted defaults live in the library, where the REPL session uses them too.
+pub use coco_cli::limits::{machine_limits, size_text};
 
 #[derive(Debug, Default, clap::Args)]
 pub struct BudgetArgs {
@@ -52,48 +46,8 @@ impl BudgetArgs {
         let limits = self.limits()?;
         // Without --node-budget the nodes follow the memory budget too, so a compilation that blows up
         // stops with E0411 before it holds more than that (at most the compiler's own default).
-        let node_budget = self.node_budget.unwrap_or(
-            (limits.max_bytes / BYTES_PER_NODE).clamp(MIN_DEFAULT_NODES, MAX_DEFAULT_NODES),
-        );
-        Ok(QueryRequest {
-            node_budget: Some(node_budget),
-            limits: Some(limits),
-            ..QueryRequest::default()
-        })
+        Ok(coco_cli::limits::request_within(limits, self.node_budget))
     }
-}
-
-/// The compiler's default limits with a byte budget fitted to this machine: an eighth of its memory,
-/// between 256 MiB and 1.5 GiB, and at most a quarter of the process's address-space limit (`ulimit -v`),
-/// so a runaway program stops with a diagnostic well before the machine (or the limit) is exhausted.
-pub fn machine_limits() -> Limits {
-    let mut bytes = physical_memory().map_or(coco_compiler::DEFAULT_GROUNDING_BYTES, |total| {
-        (total / 8).clamp(256 << 20, 3 << 29)
-    });
-    if let Some(limit) = address_space_limit() {
-        bytes = bytes.min(limit / 4);
-    }
-    Limits {
-        max_bytes: bytes.max(16 << 20),
-        ..Limits::default()
-    }
-}
-
-/// `MemTotal` of /proc/meminfo, in bytes (Linux); `None` elsewhere.
-fn physical_memory() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|line| line.starts_with("MemTotal:"))?;
-    let kib: usize = line.split_whitespace().nth(1)?.parse().ok()?;
-    kib.checked_mul(1024)
-}
-
-/// The soft `Max address space` of /proc/self/limits, in bytes; `None` when unlimited or unknown.
-fn address_space_limit() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
-    let line = text
-        .lines()
-        .find(|line| line.starts_with("Max address space"))?;
-    line.split_whitespace().nth(3)?.parse().ok()
 }
 
 /// `SIZE` as bytes: digits (a decimal point allowed) and an optional `K`, `M`, `G` or `T` (powers of
@@ -124,18 +78,6 @@ pub fn parse_size(text: &str) -> Result<usize, String> {
         return Err("the size is too large".to_string());
     }
     Ok(bytes as usize)
-}
-
-/// Bytes as `12 KiB`, `3.4 MiB`, `1.0 GiB` (as the diagnostics print them).
-pub fn size_text(bytes: usize) -> String {
-    let value = bytes as f64;
-    if bytes >= 1 << 30 {
-        format!("{:.1} GiB", value / f64::from(1u32 << 30))
-    } else if bytes >= 1 << 20 {
-        format!("{:.1} MiB", value / f64::from(1u32 << 20))
-    } else {
-        format!("{} KiB", bytes.div_ceil(1024))
-    }
 }
 
 #[cfg(test)]

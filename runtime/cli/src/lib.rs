@@ -2,6 +2,7 @@
 //!
 //! The library half holds only what the data tests drive without a terminal: the REPL session
 //! ([`session::Session`]), which `coco repl` wraps in rustyline and `tests/repl/*.session` drives line by
-//! line.
+//! line, and the machine-fitted budgets ([`limits`]) that the session and the subcommands share.
 
+pub mod limits;
 pub mod session;

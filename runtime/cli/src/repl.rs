@@ -4,8 +4,11 @@
 //! else `~/.local/share/coco/history`), Tab completion of commands, predicate names, builtins, map tags
 //! and file paths (after `:load`, `:map`, `:plot`), input that goes on over several lines until a clause's
 //! final `.` (or its brackets close), pasted blocks answered line by line, Ctrl-C to cancel the input being
-//! typed, Ctrl-D to leave. A Ctrl-C while a query runs does not end the session: the query finishes, its
-//! answer is dropped, and the prompt comes back.
+//! typed, Ctrl-D to leave. A Ctrl-C while a line runs cancels it and brings the prompt back at once, with
+//! the program and the evidence as they were before the line (`Session::eval_line_cancellable`).
+//!
+//! Queries run within the budgets of the command line: fitted to the machine, or `--memory-budget` and
+//! `--node-budget` (crate::budget), so a runaway query ends with E0406/E0411 and the session goes on.
 //!
 //! When stdin is not a terminal the lines are read as they come, without a prompt or banner, so a session
 //! can be piped in; a clause spread over several lines is read the same way. Every problem is printed and
@@ -14,7 +17,7 @@
 use crate::common::Failure;
 use crate::output::{use_color, write, Outcome, Stream};
 use crate::starmap::{flag_config_of, MapArgs};
-use coco_cli::session::{Flow, Session, SessionConfig, COMMANDS, HELP};
+use coco_cli::session::{Cancelled, Evaluated, Flow, Session, SessionConfig, COMMANDS, HELP};
 use coco_eval::landscape_output::TerminalStyle;
 use rustyline::completion::{Completer, FilenameCompleter, Pair};
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
@@ -34,6 +37,8 @@ pub struct ReplArgs {
     map: Option<PathBuf>,
     #[command(flatten)]
     map_args: MapArgs,
+    #[command(flatten)]
+    budget: crate::budget::BudgetArgs,
 }
 
 pub fn run(args: &ReplArgs) -> Result<Outcome, Failure> {
@@ -47,7 +52,8 @@ pub fn run(args: &ReplArgs) -> Result<Outcome, Failure> {
         style,
         heat_map_width: 60,
         timings: interactive,
-    });
+    })
+    .with_budget(args.budget.request()?);
     if let Some(file) = &args.file {
         write(Stream::Stdout, &session.load(file.clone()));
     }
@@ -252,6 +258,7 @@ fn run_terminal(session: &mut Session) -> Outcome {
     // reads Ctrl-C as a key, so no signal arrives there).
     let interrupted = Arc::new(AtomicBool::new(false));
     let _ = signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&interrupted));
+    let mut cancelled = Cancelled::default();
     write(
         Stream::Stdout,
         &format!("CoCo REPL. {}\n", HELP.lines().next().unwrap_or("")),
@@ -267,15 +274,22 @@ fn run_terminal(session: &mut Session) -> Outcome {
                 let mut quit = false;
                 for input in split_inputs(&block) {
                     interrupted.store(false, Ordering::SeqCst);
-                    let (out, flow) = session.eval_line(&input);
-                    if interrupted.swap(false, Ordering::SeqCst) {
-                        write(Stream::Stdout, "interrupted\n");
-                        break;
-                    }
-                    write(Stream::Stdout, &out);
-                    if flow == Flow::Quit {
-                        quit = true;
-                        break;
+                    match session.eval_line_cancellable(&input, &interrupted, &mut cancelled) {
+                        Evaluated::Done(out, flow) => {
+                            write(Stream::Stdout, &out);
+                            if flow == Flow::Quit {
+                                quit = true;
+                                break;
+                            }
+                        }
+                        Evaluated::Cancelled => {
+                            // The rest of a pasted block is dropped with the cancelled line.
+                            write(
+                                Stream::Stdout,
+                                "interrupted: the program and the evidence are as before the line\n",
+                            );
+                            break;
+                        }
                     }
                 }
                 if quit {

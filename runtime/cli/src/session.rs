@@ -18,8 +18,16 @@
 //!
 //! `Session::eval_line` returns the text to print, so the same code serves the terminal (rustyline, in the
 //! `coco repl` binary) and the data tests (`tests/repl/*.session`). No line can make it panic or stop.
+//! `Session::eval_line_cancellable` runs a line so that Ctrl-C can cancel it (`interrupt`).
+//!
+//! Grounding, compilation and StaR Maps run within the same budgets as on the command line
+//! ([`crate::limits`]: fitted to the machine, or the REPL's `--memory-budget` and `--node-budget`), so a
+//! runaway query ends with E0406 or E0411 and the session goes on.
 
+mod interrupt;
 mod maps;
+
+pub use interrupt::{Cancelled, Evaluated, MAX_CANCELLED_RUNNING};
 
 use coco_compiler::{Flags, FrontConfig};
 use coco_eval::landscape_output::TerminalStyle;
@@ -30,6 +38,8 @@ use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Diagnostic, FileId, SourceKind, SourceMap};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// What the caller should do after a line.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -57,9 +67,13 @@ impl Default for SessionConfig {
     }
 }
 
-#[derive(Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Session {
     config: SessionConfig,
+    /// The budgets of grounding, compilation and StaR Maps (the command line's, see [`crate::limits`]).
+    budget: QueryRequest,
+    /// Set when the line being evaluated was cancelled: the worker stops at the next phase boundary.
+    cancelled: Option<Arc<AtomicBool>>,
     /// The file the program was loaded from, for `:reload` and diagnostics.
     file: Option<PathBuf>,
     /// The loaded file's text.
@@ -120,14 +134,42 @@ pub const COMMANDS: &[&str] = &[
 
 impl Session {
     pub fn new() -> Session {
-        Session::default()
+        Session::with_config(SessionConfig::default())
     }
 
+    /// A session printing as `config` says, within the machine-fitted budgets of the command line.
     pub fn with_config(config: SessionConfig) -> Session {
         Session {
             config,
+            budget: crate::limits::machine_request(),
             ..Session::default()
         }
+    }
+
+    /// The session with other budgets (the REPL's `--memory-budget` and `--node-budget`).
+    pub fn with_budget(self, budget: QueryRequest) -> Session {
+        Session { budget, ..self }
+    }
+
+    /// The budgets a query runs within.
+    fn request(&self) -> QueryRequest {
+        self.budget.clone()
+    }
+
+    /// The bytes a StaR Map may take.
+    fn memory_budget(&self) -> usize {
+        self.budget
+            .limits
+            .map_or(coco_compiler::DEFAULT_GROUNDING_BYTES, |limits| {
+                limits.max_bytes
+            })
+    }
+
+    /// True once the line being evaluated was cancelled (its result is dropped: stop early).
+    fn is_cancelled(&self) -> bool {
+        self.cancelled
+            .as_ref()
+            .is_some_and(|flag| flag.load(Ordering::SeqCst))
     }
 
     /// Loads a file as the session's program (replacing it); returns what to print.
@@ -659,7 +701,10 @@ impl Session {
 
     /// The answer of the exact inference at one point (no map).
     fn answer_exactly(&self, goal: &str, sources: &SourceMap) -> String {
-        let (compiled, diagnostics) = query::compile(sources, &QueryRequest::default());
+        let (compiled, diagnostics) = query::compile(sources, &self.request());
+        if self.is_cancelled() {
+            return "interrupted\n".to_string();
+        }
         let no_derivation = diagnostics
             .iter()
             .any(|d| d.code == coco_grammar::Code::QueryMatchesNothing);

@@ -40,10 +40,17 @@ struct Session {
     notifications: Vec<Value>,
 }
 
+/// The cache directory the server under test writes the stdlib to.
+fn cache_home() -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("coco-lsp-cache-{}", std::process::id()))
+}
+
 impl Session {
     fn start() -> Result<Session, String> {
         let mut child = Command::new(env!("CARGO_BIN_EXE_coco"))
             .arg("lsp")
+            // Go to definition writes the stdlib to the cache directory: a temporary one, not the user's.
+            .env("XDG_CACHE_HOME", cache_home())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -260,10 +267,21 @@ fn an_editor_session() -> Result<(), String> {
     assert_eq!(definition["result"]["uri"], URI, "{definition}");
     assert_eq!(range(&definition["result"]["range"]), [2, 0, 2, 4]);
 
-    // Definition of a stdlib builtin: its declaration in the stdlib file of this checkout.
+    // Definition of a stdlib builtin: its declaration in the embedded stdlib, written to the cache
+    // directory (not a path of the machine the binary was built on).
     let definition = session.request(6, "textDocument/definition", position(9, 22))?;
     let target = definition["result"]["uri"].as_str().unwrap_or("");
-    assert!(target.ends_with("/stdlib/spatial.coco"), "{definition}");
+    let cached = cache_home().join(concat!(
+        "coco/stdlib-",
+        env!("CARGO_PKG_VERSION"),
+        "/spatial.coco"
+    ));
+    let cached = cached.canonicalize().map_err(|error| error.to_string())?;
+    assert_eq!(
+        target,
+        format!("file://{}", cached.display()),
+        "{definition}"
+    );
     assert_eq!(range(&definition["result"]["range"])[1], 11, "{definition}");
 
     let completion = session.request(7, "textDocument/completion", position(9, 11))?;

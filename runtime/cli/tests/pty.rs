@@ -2,7 +2,8 @@
 //!
 //! One session checks what only a terminal shows: a clause spread over two lines is read until its `.`,
 //! Tab completes a command, two lines typed ahead are answered in order, Ctrl-C cancels the line being
-//! typed and the session goes on, Ctrl-D leaves with exit code 0, and the history lands in the user's data
+//! typed and the session goes on, Ctrl-C during a long query cancels it and keeps the program and the
+//! evidence, Ctrl-D leaves with exit code 0, and the history lands in the user's data
 //! directory. Each expectation waits at most a few seconds, so a hang fails the test instead of the CI.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -11,6 +12,10 @@ use rexpect::session::{spawn_command, PtySession};
 use std::process::Command;
 
 const TIMEOUT_MS: u64 = 20_000;
+
+/// A count without an end: its query grounds for seconds until the REPL's `--memory-budget` stops it
+/// (E0406), so that a Ctrl-C half a second in lands while it runs, and the cancelled worker ends soon.
+const SLOW_CLAUSE: &str = "count(0). count(N) :- count(M), N is M + 1.";
 
 fn expect(session: &mut PtySession, text: &str) {
     if let Err(error) = session.exp_string(text) {
@@ -37,7 +42,7 @@ fn a_terminal_session_as_a_user_types_it() {
     let _ = std::fs::remove_dir_all(&data_home);
     let mut command = Command::new(env!("CARGO_BIN_EXE_coco"));
     command
-        .arg("repl")
+        .args(["repl", "--memory-budget", "128M"])
         .env("XDG_DATA_HOME", &data_home)
         .env("NO_COLOR", "1")
         .env("TERM", "xterm");
@@ -71,6 +76,25 @@ fn a_terminal_session_as_a_user_types_it() {
     prompt(&mut session);
     keys(&mut session, "wet\r");
     expect(&mut session, "wet: 1.000000000000");
+
+    // Ctrl-C while a long query runs cancels it at once; the program and the evidence are kept.
+    prompt(&mut session);
+    keys(&mut session, &format!("{SLOW_CLAUSE}\r"));
+    expect(&mut session, "ok");
+    prompt(&mut session);
+    keys(&mut session, "count(5)\r");
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    session.send_control('c').unwrap();
+    expect(
+        &mut session,
+        "interrupted: the program and the evidence are as before the line",
+    );
+    prompt(&mut session);
+    keys(&mut session, "wet\r");
+    expect(&mut session, "wet: 1.000000000000");
+    prompt(&mut session);
+    keys(&mut session, ":evidence\r");
+    expect(&mut session, "rain=true");
 
     // Ctrl-D leaves.
     prompt(&mut session);

@@ -87,6 +87,7 @@ fn the_packaged_extension_starts_the_language_server() {
             "dist/extension.js",
             "language-configuration.json",
             "package.json",
+            "snippets/coco.json",
             "syntaxes/coco.tmLanguage.json",
         ],
         "the files vsce puts into the package"

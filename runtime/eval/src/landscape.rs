@@ -75,7 +75,9 @@ pub fn prepare_with(
     prepare_budgeted(sources, config, &crate::query::QueryRequest::default())
 }
 
-fn prepare_budgeted(
+/// [`prepare_with`] within the budgets of `request` (the REPL session: its own front-end config, the
+/// command line's budgets).
+pub fn prepare_budgeted(
     sources: &SourceMap,
     config: &FrontConfig,
     request: &crate::query::QueryRequest,

@@ -14,13 +14,14 @@ use coco_eval::landscape::{self, Prepared};
 use coco_eval::landscape_output::{self, render_terminal, LandscapeMeta, Overlay};
 use coco_eval::map::{self, Map, MapConfig};
 use coco_eval::point;
-use coco_eval::query::{self, QueryRequest};
+use coco_eval::query;
 use coco_eval::render::render_text;
 use coco_eval::starmap::{self, RelationKey, SampleConfig, StarMap};
 use coco_grammar::ast::{Term, TermKind};
 use coco_grammar::{Code, Diagnostic, SourceMap, Span};
 use std::collections::BTreeSet;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Where a query is to be evaluated.
@@ -34,16 +35,18 @@ pub(super) enum Location {
     Named(String, [f64; 2]),
 }
 
-/// The map attached to the session, its grid settings and the cached StaR Map.
-#[derive(Debug)]
+/// The map attached to the session, its grid settings and the cached StaR Map. The map, the StaR Map and
+/// the last landscape are shared (`Arc`), so that cloning the session for a query that may be cancelled
+/// copies no grid.
+#[derive(Clone, Debug)]
 pub(super) struct MapState {
-    attached: Option<Attached>,
+    attached: Option<Arc<Attached>>,
     grid_size: (usize, usize),
     bbox: Option<[f64; 4]>,
     samples: usize,
     seed: u64,
-    cache: Option<StarMap>,
-    last: Option<LastLandscape>,
+    cache: Option<Arc<StarMap>>,
+    last: Option<Arc<LastLandscape>>,
     /// The last point a query was evaluated at (`:explain` without a point uses it).
     last_point: Option<[f64; 2]>,
 }
@@ -116,11 +119,11 @@ impl MapState {
         match map::load(&path, config) {
             Ok((map, config)) => {
                 let n_features = map.features.len();
-                self.attached = Some(Attached {
+                self.attached = Some(Arc::new(Attached {
                     path: path.clone(),
                     map,
                     config,
-                });
+                }));
                 self.cache = None;
                 self.last = None;
                 format!(
@@ -213,8 +216,10 @@ impl MapState {
         Grid::new(bbox, n_x, n_y).map_err(|error| error.to_string())
     }
 
-    /// The cached StaR Map, (re)built when it lacks a relation the program reads.
-    fn star_map(&mut self, keys: &[RelationKey]) -> Result<&StarMap, String> {
+    /// The cached StaR Map, (re)built when it lacks a relation the program reads. Its bytes are estimated
+    /// before it is built, as `coco eval` does, so one too large for the memory budget is an error naming
+    /// its size instead of the session running out of memory.
+    fn star_map(&mut self, keys: &[RelationKey], memory_budget: usize) -> Result<&StarMap, String> {
         let attached = self
             .attached
             .as_ref()
@@ -233,6 +238,18 @@ impl MapState {
                 all.extend(cache.layers.iter().map(|layer| layer.key.clone()));
             }
             let all: Vec<RelationKey> = all.into_iter().collect();
+            let needed =
+                starmap::estimated_bytes(&attached.map, &all, grid.n_cells(), self.samples);
+            if needed > memory_budget {
+                return Err(format!(
+                    "a StaR Map of {} cells x {} samples x {} relations needs about {}, more than the memory budget of {}; use fewer :samples or a coarser :grid, or start the REPL with a larger --memory-budget",
+                    grid.n_cells(),
+                    self.samples,
+                    all.len(),
+                    crate::limits::size_text(needed),
+                    crate::limits::size_text(memory_budget)
+                ));
+            }
             let built = starmap::build(
                 &attached.map,
                 &attached.config,
@@ -242,10 +259,10 @@ impl MapState {
                 &|| {},
             )
             .map_err(|error| error.message)?;
-            self.cache = Some(built);
+            self.cache = Some(Arc::new(built));
         }
         self.cache
-            .as_ref()
+            .as_deref()
             .ok_or_else(|| "internal error: no StaR Map, please report".to_string())
     }
 
@@ -295,7 +312,8 @@ impl Session {
             _ => goal.to_string(),
         };
         let (sources, _) = self.query_sources(&goal_text);
-        let (prepared, diagnostics) = landscape::prepare_with(&sources, &landscape_config());
+        let (prepared, diagnostics) =
+            landscape::prepare_budgeted(&sources, &landscape_config(), &self.request());
         let errors: Vec<Diagnostic> = diagnostics.into_iter().filter(|d| d.is_error()).collect();
         let Some(prepared) = prepared.filter(|_| errors.is_empty()) else {
             let mut out = render_text(&errors, &sources, false);
@@ -347,14 +365,21 @@ impl Session {
     }
 
     fn answer_landscape(&mut self, goal: &str, prepared: &Prepared, started: Instant) -> String {
-        let values = match self.maps.star_map(&prepared.keys).and_then(|star_map| {
-            landscape::evaluate(prepared, star_map, starmap::DEFAULT_MIN_SIGMA)
-                .map(|values| (star_map.grid.clone(), values))
-        }) {
+        let memory_budget = self.memory_budget();
+        let values = match self
+            .maps
+            .star_map(&prepared.keys, memory_budget)
+            .and_then(|star_map| {
+                landscape::evaluate(prepared, star_map, starmap::DEFAULT_MIN_SIGMA)
+                    .map(|values| (star_map.grid.clone(), values))
+            }) {
             Ok(result) => result,
             Err(reason) => return format!("error: {reason}\n"),
         };
         let (grid, values) = values;
+        if self.is_cancelled() {
+            return "interrupted\n".to_string();
+        }
         let (values, calibration) = match self.calibrated(&grid, values) {
             Ok(calibrated) => calibrated,
             Err(reason) => return format!("error: {reason}\n"),
@@ -372,11 +397,11 @@ impl Session {
             self.config.heat_map_width,
             self.config.style,
         ));
-        self.maps.last = Some(LastLandscape {
+        self.maps.last = Some(Arc::new(LastLandscape {
             grid,
             values,
             query: prepared.query.clone(),
-        });
+        }));
         out
     }
 
@@ -422,10 +447,12 @@ impl Session {
         let analysis = coco_compiler::analyse(&program_sources, &FrontConfig::default());
         let sample_config = self.maps.sample_config();
         let attached = self.maps.attached.as_ref();
+        let request = self.request();
         let mut evaluate = |run: &SourceMap| -> Result<f64, Vec<Diagnostic>> {
             match (point, attached) {
                 (Some(_), Some(attached)) => {
-                    let (prepared, diagnostics) = landscape::prepare_with(run, &landscape_config());
+                    let (prepared, diagnostics) =
+                        landscape::prepare_budgeted(run, &landscape_config(), &request);
                     let prepared = prepared.ok_or(diagnostics)?;
                     let point = prepared.point.ok_or_else(|| vec![internal("no point")])?;
                     point::probability_at(
@@ -439,7 +466,7 @@ impl Session {
                     .map_err(|reason| vec![internal(&reason)])
                 }
                 _ => {
-                    let (compiled, diagnostics) = query::compile(run, &QueryRequest::default());
+                    let (compiled, diagnostics) = query::compile(run, &request);
                     let compiled = compiled.ok_or(diagnostics)?;
                     let answers = query::answer(&compiled).map_err(|d| vec![*d])?;
                     Ok(answers.first().map_or(0.0, |answer| answer.probability))
