@@ -1,13 +1,17 @@
 ; Highlight queries for CoCo constitutions.
 ;
-; When several patterns capture the same node, the LAST one wins (tree-sitter-highlight, as used by the
-; tree-sitter CLI, and Neovim agree on this), so the general patterns (atoms, calls) come first and the
-; specific ones (clause heads, builtins, directives) after them.
+; When several patterns capture the same node, the LAST one wins (Neovim, Zed, the tree-sitter CLI and
+; Helix since 24.03 agree on this; editors/README.md), so the general patterns (atoms, calls) come first
+; and the specific ones (clause heads, builtins, directives) after them. Where a name test can keep two
+; patterns apart, it does (`true`, `fail`, `false` are never also plain constants, `_` never also a plain
+; variable), so those nodes come out the same under the older first-wins rule.
 
 ; Data.
 
-(atom) @constant
-(variable) @variable
+((atom) @constant
+  (#not-any-of? @constant "true" "fail" "false"))
+((variable) @variable
+  (#not-eq? @variable "_"))
 
 ((variable) @variable.builtin
   (#eq? @variable.builtin "_"))

@@ -7,9 +7,10 @@
 //! looked up one byte earlier too. Hover shows a predicate's doc comment and its defining clauses as
 //! written, a builtin's signature, kind and doc, a doubt feature's domain. Definition goes to the head of
 //! the first defining clause, to a declaration in the file, or, for a stdlib builtin, to its declaration in
-//! the stdlib file when that file exists on disk with the text the binary embeds. Completion offers every
-//! predicate and builtin the file can see and the directive keywords; the outline has one entry per
-//! predicate (at its first clause), doubt feature, query and evidence, in file order.
+//! the embedded stdlib file, written to the user's cache directory (`workspace`). Completion offers every
+//! predicate and builtin the file can see, the directive keywords, the distributions (first after a `~`),
+//! the tags of the workspace's map and clause snippets; the outline has one entry per predicate (at its
+//! first clause), doubt feature, query and evidence, in file order.
 
 use super::document::Document;
 use coco_compiler::stdlib;
@@ -19,7 +20,7 @@ use lsp_types::{
     CompletionItem, CompletionItemKind, CompletionItemLabelDetails, DocumentSymbol, Documentation,
     Hover, HoverContents, Location, MarkupContent, MarkupKind, Position, SymbolKind, Uri,
 };
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 /// At most this many defining clauses are shown in a hover; the rest are counted.
@@ -120,7 +121,11 @@ pub fn hover(document: &Document, position: Position) -> Option<Hover> {
     })
 }
 
-pub fn definition(document: &Document, position: Position) -> Option<Location> {
+pub fn definition(
+    document: &Document,
+    position: Position,
+    stdlib_dir: Option<&Path>,
+) -> Option<Location> {
     let (symbol, _) = symbol_at(document, position)?;
     let symbols = &document.symbols;
     match symbol {
@@ -136,7 +141,7 @@ pub fn definition(document: &Document, position: Position) -> Option<Location> {
                     document.range(builtin.name_span),
                 ));
             }
-            stdlib_location(&builtin.file, builtin.name_span)
+            stdlib_location(stdlib_dir?, &builtin.file, builtin.name_span)
         }
         SymbolAt::DoubtFeature(name) => {
             let feature = symbols.doubt_features.get(name)?;
@@ -148,22 +153,41 @@ pub fn definition(document: &Document, position: Position) -> Option<Location> {
     }
 }
 
-/// The location of a span in a stdlib file, when the file exists where the sources were built and holds the
-/// text this binary embeds (so the range is right); a moved or edited checkout gives no location.
-fn stdlib_location(file: &str, span: Span) -> Option<Location> {
+/// The location of a span in a stdlib file: the text this binary embeds, written under `stdlib_dir` (so
+/// the range is right whatever checkout, if any, the binary was built from).
+fn stdlib_location(stdlib_dir: &Path, file: &str, span: Span) -> Option<Location> {
     let (_, embedded) = stdlib::FILES.iter().find(|(path, _)| *path == file)?;
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(file)
-        .canonicalize()
-        .ok()?;
-    let on_disk = std::fs::read_to_string(&path).ok()?;
-    if on_disk != *embedded {
-        return None;
-    }
+    let path = super::workspace::stdlib_file(stdlib_dir, file, embedded)?;
+    let path = path.canonicalize().unwrap_or(path);
     let uri = file_uri(&path)?;
     let index = super::position::PositionIndex::new(embedded);
     Some(Location::new(uri, index.range(embedded, span)))
+}
+
+/// The folder of a `file://` document (percent-decoded), where its workspace's `coco.toml` is looked for.
+pub fn document_folder(uri: &Uri) -> Option<PathBuf> {
+    let path = uri.as_str().strip_prefix("file://")?;
+    let bytes = path.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut idx = 0;
+    while idx < bytes.len() {
+        let hex = bytes
+            .get(idx + 1..idx + 3)
+            .and_then(|pair| std::str::from_utf8(pair).ok())
+            .and_then(|pair| u8::from_str_radix(pair, 16).ok());
+        match (bytes[idx], hex) {
+            (b'%', Some(byte)) => {
+                decoded.push(byte);
+                idx += 3;
+            }
+            (byte, _) => {
+                decoded.push(byte);
+                idx += 1;
+            }
+        }
+    }
+    let path = PathBuf::from(String::from_utf8(decoded).ok()?);
+    path.parent().map(Path::to_path_buf)
 }
 
 /// A `file://` URI for an absolute path, percent-encoding every byte outside the unreserved set and `/`.
@@ -190,6 +214,27 @@ const DIRECTIVE_KEYWORDS: &[(&str, &str)] = &[
     ),
     ("not", "not(Goal): negation as failure"),
 ];
+
+/// Completion at a position: after a `~` the distributions come first; everywhere the predicates, the
+/// builtins, the keywords, the map's tags and the clause snippets.
+pub fn completion_at(
+    document: &Document,
+    position: Position,
+    tags: &[String],
+) -> Vec<CompletionItem> {
+    let after_tilde = super::language_words::after_tilde(document, document.offset(position));
+    let mut items = completion(document);
+    items.extend(super::language_words::distribution_items(after_tilde));
+    items.extend(tags.iter().map(|tag| CompletionItem {
+        label: tag.clone(),
+        kind: Some(CompletionItemKind::ENUM_MEMBER),
+        detail: Some("map tag (coco.toml)".to_string()),
+        sort_text: Some(format!("3 {tag}")),
+        ..CompletionItem::default()
+    }));
+    items.extend(super::language_words::clause_snippets());
+    items
+}
 
 pub fn completion(document: &Document) -> Vec<CompletionItem> {
     let symbols = &document.symbols;
@@ -393,7 +438,7 @@ mod tests {
                     let range = hover.range.ok_or("a hover without a range")?;
                     assert!(range.start <= position && position <= range.end && range.end <= end);
                 }
-                if let Some(location) = definition(document, position) {
+                if let Some(location) = definition(document, position, None) {
                     if location.uri == document.uri {
                         assert!(location.range.end <= end, "{location:?}");
                     }
@@ -419,7 +464,7 @@ mod tests {
             return Err("not markup".to_string());
         };
         assert!(contents.value.starts_with("**a/0**"), "{}", contents.value);
-        let location = definition(&document, Position::new(1, 6)).ok_or("no definition")?;
+        let location = definition(&document, Position::new(1, 6), None).ok_or("no definition")?;
         assert_eq!(location.range, document.range(Span::new(0, 1)));
         Ok(())
     }

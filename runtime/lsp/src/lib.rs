@@ -1,12 +1,17 @@
-//! The language server (`coco lsp`): diagnostics, hover, go to definition, completion and the document
-//! outline for constitution files, over the Language Server Protocol on stdin/stdout.
+//! The language server (`coco lsp`): diagnostics, hover, go to definition, completion, find references,
+//! rename and the document outline for constitution files, over the Language Server Protocol on
+//! stdin/stdout.
 //!
 //! The server is synchronous and single-threaded: it reads one message (`transport`), answers it, and
 //! reads the next. Every open document is kept analysed (`document`: parsed, checked, its symbol table
 //! built) and re-analysed from scratch on each change, after which its diagnostics are published; the
-//! requests are answered from that analysis (`features`). The stdlib's builtin table is parsed once at
+//! requests are answered from that analysis (`features`, `references`), and from the language's own words
+//! (`language_words`: distributions, `~`, `::`, the directives, snippets). Go to definition of a builtin
+//! opens the embedded stdlib, written to the user's cache directory, and completion offers the tags of the
+//! map a workspace's `coco.toml` names (`workspace`). The stdlib's builtin table is parsed once at
 //! start-up and shared by all documents. Positions are UTF-16 code units on the wire and byte offsets
-//! inside (`position`).
+//! inside (`position`). The server only parses and checks: it never grounds or compiles, so it needs no
+//! memory budget of its own (the front end bounds nesting depth and diagnostics per file).
 //!
 //! The server survives every input. A frame that is not a message gets a JSON-RPC error response and the
 //! next frame is read; a request with parameters of the wrong shape gets `InvalidParams`, an unknown
@@ -18,8 +23,11 @@
 
 mod document;
 mod features;
+mod language_words;
 mod position;
+mod references;
 mod transport;
+mod workspace;
 
 use document::Document;
 use lsp_server::{ErrorCode, Message, Notification, Request, Response, ResponseError};
@@ -28,19 +36,21 @@ use lsp_types::notification::{
     PublishDiagnostics,
 };
 use lsp_types::request::{
-    Completion, DocumentSymbolRequest, GotoDefinition, HoverRequest, Request as _,
+    Completion, DocumentSymbolRequest, GotoDefinition, HoverRequest, PrepareRenameRequest,
+    References, Rename, Request as _,
 };
 use lsp_types::{
     CompletionOptions, CompletionResponse, DocumentSymbolResponse, GotoDefinitionResponse,
-    HoverProviderCapability, InitializeResult, OneOf, PositionEncodingKind,
-    PublishDiagnosticsParams, ServerCapabilities, ServerInfo, TextDocumentSyncCapability,
-    TextDocumentSyncKind, Uri,
+    HoverProviderCapability, InitializeResult, OneOf, PositionEncodingKind, PrepareRenameResponse,
+    PublishDiagnosticsParams, RenameOptions, ServerCapabilities, ServerInfo,
+    TextDocumentSyncCapability, TextDocumentSyncKind, Uri,
 };
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::{self, BufRead, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
 
 /// How a session ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,6 +61,22 @@ pub enum SessionEnd {
     Unclean,
 }
 
+/// What the server reads and writes outside the protocol.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ServerConfig {
+    /// Where go to definition writes the embedded stdlib files (`None`: builtins have no definition).
+    pub stdlib_dir: Option<PathBuf>,
+}
+
+impl ServerConfig {
+    /// The stdlib in the user's cache directory (`$XDG_CACHE_HOME/coco/stdlib-VERSION`).
+    pub fn from_environment() -> ServerConfig {
+        ServerConfig {
+            stdlib_dir: workspace::default_stdlib_dir(),
+        }
+    }
+}
+
 /// Serves the protocol on stdin/stdout until the client says `exit` or closes stdin.
 pub fn serve_stdio() -> io::Result<SessionEnd> {
     let stdin = io::stdin();
@@ -58,12 +84,23 @@ pub fn serve_stdio() -> io::Result<SessionEnd> {
     serve(stdin.lock(), stdout.lock())
 }
 
+/// Serves the protocol on any pair of streams, with the stdlib in the user's cache directory.
+pub fn serve(input: impl BufRead, output: impl Write) -> io::Result<SessionEnd> {
+    serve_with(&ServerConfig::from_environment(), input, output)
+}
+
 /// Serves the protocol on any pair of streams (the tests use in-memory ones).
-pub fn serve(input: impl BufRead, mut output: impl Write) -> io::Result<SessionEnd> {
+pub fn serve_with(
+    config: &ServerConfig,
+    input: impl BufRead,
+    mut output: impl Write,
+) -> io::Result<SessionEnd> {
     let mut input = transport::Framed::new(input);
     let mut server = Server {
         documents: BTreeMap::new(),
         state: State::Uninitialized,
+        config: config.clone(),
+        map_tags: workspace::MapTags::default(),
     };
     while let Some(incoming) = transport::read(&mut input)? {
         match incoming {
@@ -120,6 +157,9 @@ struct Server {
     /// Open documents by URI.
     documents: BTreeMap<Uri, Document>,
     state: State,
+    config: ServerConfig,
+    /// The tags of the maps named by the workspaces' `coco.toml` files.
+    map_tags: workspace::MapTags,
 }
 
 fn error(code: ErrorCode, message: impl Into<String>) -> ResponseError {
@@ -183,22 +223,32 @@ impl Server {
                 let hover = self
                     .documents
                     .get(&at.text_document.uri)
-                    .and_then(|document| features::hover(document, at.position));
+                    .and_then(|document| {
+                        features::hover(document, at.position)
+                            .or_else(|| language_words::word_hover(document, at.position))
+                    });
                 to_value(hover)
             }
             (State::Running, GotoDefinition::METHOD) => {
                 let definition_params: lsp_types::GotoDefinitionParams = params(&method, raw)?;
                 let at = definition_params.text_document_position_params;
+                let stdlib_dir = self.config.stdlib_dir.as_deref();
                 let location = self
                     .documents
                     .get(&at.text_document.uri)
-                    .and_then(|document| features::definition(document, at.position));
+                    .and_then(|document| features::definition(document, at.position, stdlib_dir));
                 to_value(location.map(GotoDefinitionResponse::Scalar))
             }
             (State::Running, Completion::METHOD) => {
                 let completion_params: lsp_types::CompletionParams = params(&method, raw)?;
-                let uri = completion_params.text_document_position.text_document.uri;
-                let items = self.documents.get(&uri).map(features::completion);
+                let at = completion_params.text_document_position;
+                let tags = features::document_folder(&at.text_document.uri)
+                    .map(|folder| self.map_tags.for_folder(&folder, &log))
+                    .unwrap_or_default();
+                let items = self
+                    .documents
+                    .get(&at.text_document.uri)
+                    .map(|document| features::completion_at(document, at.position, &tags));
                 to_value(items.map(CompletionResponse::Array))
             }
             (State::Running, DocumentSymbolRequest::METHOD) => {
@@ -208,6 +258,37 @@ impl Server {
                     .get(&symbol_params.text_document.uri)
                     .map(features::document_symbols);
                 to_value(outline.map(DocumentSymbolResponse::Nested))
+            }
+            (State::Running, References::METHOD) => {
+                let reference_params: lsp_types::ReferenceParams = params(&method, raw)?;
+                let at = reference_params.text_document_position;
+                let include = reference_params.context.include_declaration;
+                let locations = self
+                    .documents
+                    .get(&at.text_document.uri)
+                    .and_then(|document| references::references(document, at.position, include));
+                to_value(locations)
+            }
+            (State::Running, PrepareRenameRequest::METHOD) => {
+                let at: lsp_types::TextDocumentPositionParams = params(&method, raw)?;
+                let range = self
+                    .documents
+                    .get(&at.text_document.uri)
+                    .and_then(|document| references::prepare_rename(document, at.position));
+                to_value(range.map(PrepareRenameResponse::Range))
+            }
+            (State::Running, Rename::METHOD) => {
+                let rename_params: lsp_types::RenameParams = params(&method, raw)?;
+                let at = rename_params.text_document_position;
+                let document = self.documents.get(&at.text_document.uri).ok_or_else(|| {
+                    error(
+                        ErrorCode::InvalidParams,
+                        "rename in a document that is not open",
+                    )
+                })?;
+                let edit = references::rename(document, at.position, &rename_params.new_name)
+                    .map_err(|reason| error(ErrorCode::InvalidRequest, reason))?;
+                to_value(edit)
             }
             (State::Running, _) => Err(error(
                 ErrorCode::MethodNotFound,
@@ -294,8 +375,16 @@ fn initialize_result() -> InitializeResult {
             text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
             hover_provider: Some(HoverProviderCapability::Simple(true)),
             definition_provider: Some(OneOf::Left(true)),
-            completion_provider: Some(CompletionOptions::default()),
+            completion_provider: Some(CompletionOptions {
+                trigger_characters: Some(vec!["~".to_string()]),
+                ..CompletionOptions::default()
+            }),
             document_symbol_provider: Some(OneOf::Left(true)),
+            references_provider: Some(OneOf::Left(true)),
+            rename_provider: Some(OneOf::Right(RenameOptions {
+                prepare_provider: Some(true),
+                work_done_progress_options: lsp_types::WorkDoneProgressOptions::default(),
+            })),
             ..ServerCapabilities::default()
         },
         server_info: Some(ServerInfo {

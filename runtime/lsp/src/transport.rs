@@ -4,19 +4,21 @@
 //! Reading is done here rather than by lsp-server's stdio transport because that one ends the connection
 //! at the first malformed message (its reader thread returns the error) and allocates whatever a
 //! `Content-Length` header asks for. This reader turns every problem it can step over into a
-//! [`Incoming::Malformed`] that the server answers with a JSON-RPC error, and goes on with the next
-//! message: a header block without a length, a length that is not a number or exceeds
-//! [`MAX_MESSAGE_BYTES`] (whose body is skipped, not stored), a body that is not UTF-8 or not JSON, or
-//! JSON that is not a request, notification or response. Only the end of the input (or an IO error)
-//! ends the stream.
+//! [`Incoming::Malformed`] that the server answers with a JSON-RPC error (and logs), and goes on with the
+//! next message: a header block without a length, a length that is not a number or exceeds
+//! [`MAX_MESSAGE_BYTES`], a body shorter than its length, a body that is not UTF-8 or not JSON, or JSON
+//! that is not a request, notification or response. Only the end of the input (or an IO error) ends the
+//! stream; input that ends inside a body is reported first.
 //!
-//! The reader resynchronises after a bad frame: a `Content-Length` header glued to the end of the
-//! previous line (after a frame whose length was unreadable, its body runs into the next header) is found
-//! anywhere in the line, and a body that is not JSON but holds the start of a later frame (its length was
-//! too large, so it swallowed the next messages) is cut there and the rest is read again as input
-//! ([`Framed`] keeps it). What cannot be recovered without a timeout: a length larger than everything the
-//! client will ever send blocks until the client closes the stream. A message is classified by its fields, as JSON-RPC defines it: a `method` with an `id`
-//! is a request, a `method` without one a notification, an `id` with a `result` or `error` a response.
+//! The reader resynchronises after a bad frame. A frame whose length is missing, unreadable or over the
+//! limit is answered at once, and its body is skipped up to the next `Content-Length:` (matched byte by
+//! byte as the input arrives, so nothing of it is stored and a huge length swallows nothing). A body is
+//! read as it arrives, never allocated whole up front; when it is shorter than its length, the next
+//! frame's header turns up inside it: as soon as the bytes before a `Content-Length:` are a complete JSON
+//! value, the frame is answered as too short and the header and everything after it are read again as
+//! input ([`Framed`] keeps them), without waiting for the bytes the length still claims. A message is
+//! classified by its fields, as JSON-RPC defines it: a `method` with an `id` is a request, a `method`
+//! without one a notification, an `id` with a `result` or `error` a response.
 
 use lsp_server::{Message, Notification, Request, RequestId};
 use serde_json::Value;
@@ -24,6 +26,9 @@ use std::io::{self, BufRead, Read, Write};
 
 /// The largest message body the server reads (a constitution is a few kilobytes; this is generous).
 pub const MAX_MESSAGE_BYTES: usize = 64 * 1024 * 1024;
+
+/// The header name that starts every frame, lowercased (headers are case-insensitive).
+const CONTENT_LENGTH: &[u8] = b"content-length:";
 
 /// The longest header line the server reads before giving up on it.
 const MAX_HEADER_LINE_BYTES: u64 = 8 * 1024;
@@ -59,6 +64,8 @@ pub struct Framed<R> {
     inner: R,
     pending: Vec<u8>,
     position: usize,
+    /// After a frame whose body length is unknown or refused: skip to the next `Content-Length:`.
+    skip_to_next_frame: bool,
 }
 
 impl<R: BufRead> Framed<R> {
@@ -67,6 +74,7 @@ impl<R: BufRead> Framed<R> {
             inner,
             pending: Vec::new(),
             position: 0,
+            skip_to_next_frame: false,
         }
     }
 
@@ -114,8 +122,67 @@ fn content_length_at(line: &str) -> Option<usize> {
     line.to_ascii_lowercase().rfind("content-length:")
 }
 
+/// Discards input up to the next `Content-Length:` (left to be read); `Ok(false)` at the end of the input.
+/// The header name has one `c`, at its start, so a mismatch restarts the match at this byte or before it.
+fn skip_to_next_frame<R: BufRead>(input: &mut Framed<R>) -> io::Result<bool> {
+    let mut matched = 0;
+    loop {
+        let available = input.fill_buf()?;
+        if available.is_empty() {
+            return Ok(false);
+        }
+        let mut found_at = None;
+        for (idx, byte) in available.iter().enumerate() {
+            let byte = byte.to_ascii_lowercase();
+            if byte == CONTENT_LENGTH[matched] {
+                matched += 1;
+                if matched == CONTENT_LENGTH.len() {
+                    found_at = Some(idx + 1);
+                    break;
+                }
+            } else {
+                matched = usize::from(byte == CONTENT_LENGTH[0]);
+            }
+        }
+        match found_at {
+            Some(end) => {
+                input.consume(end);
+                input.push_back(b"Content-Length:");
+                return Ok(true);
+            }
+            None => {
+                let n = available.len();
+                input.consume(n);
+            }
+        }
+    }
+}
+
+/// Where the next frame's header starts inside a body that is shorter than its length: the first
+/// `Content-Length:` at or after `from` whose preceding bytes are a complete JSON value.
+fn next_frame_inside(body: &[u8], from: usize) -> Option<usize> {
+    let mut start = from.saturating_sub(CONTENT_LENGTH.len() - 1);
+    loop {
+        let found = body
+            .get(start..)?
+            .windows(CONTENT_LENGTH.len())
+            .position(|window| window.eq_ignore_ascii_case(CONTENT_LENGTH))?;
+        let at = start + found;
+        if serde_json::from_slice::<serde::de::IgnoredAny>(&body[..at]).is_ok() {
+            return Some(at);
+        }
+        start = at + 1;
+    }
+}
+
 /// Reads the next frame; `Ok(None)` at the end of the input.
 pub fn read<R: BufRead>(input: &mut Framed<R>) -> io::Result<Option<Incoming>> {
+    if input.skip_to_next_frame {
+        input.skip_to_next_frame = false;
+        if !skip_to_next_frame(input)? {
+            return Ok(None);
+        }
+    }
     let mut content_length: Option<Result<usize, String>> = None;
     let mut n_header_lines = 0;
     loop {
@@ -148,32 +215,58 @@ pub fn read<R: BufRead>(input: &mut Framed<R>) -> io::Result<Option<Incoming>> {
     }
     let length = match content_length {
         None => {
+            input.skip_to_next_frame = true;
             return Ok(Some(malformed(
                 Value::Null,
                 PARSE_ERROR,
                 "message without a Content-Length header",
-            )))
+            )));
         }
-        Some(Err(reason)) => return Ok(Some(malformed(Value::Null, PARSE_ERROR, reason))),
+        Some(Err(reason)) => {
+            input.skip_to_next_frame = true;
+            return Ok(Some(malformed(Value::Null, PARSE_ERROR, reason)));
+        }
         Some(Ok(length)) => length,
     };
     if length > MAX_MESSAGE_BYTES {
-        let n_skipped = io::copy(&mut input.by_ref().take(length as u64), &mut io::sink())?;
-        if n_skipped < length as u64 {
-            return Ok(None);
-        }
+        input.skip_to_next_frame = true;
         return Ok(Some(malformed(
             Value::Null,
             PARSE_ERROR,
-            format!("message of {length} bytes exceeds the limit of {MAX_MESSAGE_BYTES}"),
+            format!(
+                "message of {length} bytes exceeds the limit of {MAX_MESSAGE_BYTES}; skipped to the next message"
+            ),
         )));
     }
-    let mut body = vec![0; length];
-    if let Err(error) = input.read_exact(&mut body) {
-        return match error.kind() {
-            io::ErrorKind::UnexpectedEof => Ok(None),
-            _ => Err(error),
-        };
+    // The body as it arrives: a length larger than what the client sent is found out when the next
+    // frame's header shows up inside it, without waiting for the rest.
+    let mut body: Vec<u8> = Vec::with_capacity(length.min(64 * 1024));
+    while body.len() < length {
+        let available = input.fill_buf()?;
+        if available.is_empty() {
+            return Ok(Some(malformed(
+                Value::Null,
+                PARSE_ERROR,
+                format!(
+                    "the input ended inside a message ({} of its {length} bytes)",
+                    body.len()
+                ),
+            )));
+        }
+        let n = available.len().min(length - body.len());
+        let searched = body.len();
+        body.extend_from_slice(&available[..n]);
+        input.consume(n);
+        if let Some(at) = next_frame_inside(&body, searched) {
+            input.push_back(&body[at..]);
+            return Ok(Some(malformed(
+                Value::Null,
+                PARSE_ERROR,
+                format!(
+                    "message shorter than its Content-Length of {length} (the next message started after {at} bytes)"
+                ),
+            )));
+        }
     }
     // A body that holds the start of a later frame swallowed it (its length was too large): cut it there
     // when it is not JSON as a whole, and read the rest again.
@@ -367,12 +460,81 @@ mod tests {
     }
 
     #[test]
-    fn an_oversized_body_is_skipped_and_a_truncated_one_ends_the_stream() -> Result<(), String> {
-        let oversized = format!("Content-Length: {}\r\n\r\n", MAX_MESSAGE_BYTES + 1);
-        let frames = read_all(&oversized)?;
-        assert!(frames.is_empty(), "{frames:?}");
-        let truncated = "Content-Length: 50\r\n\r\n{\"id\":1";
-        assert!(read_all(truncated)?.is_empty());
+    fn an_oversized_length_is_refused_at_once_and_the_next_frame_is_read() -> Result<(), String> {
+        let huge = format!(
+            "Content-Length: {}\r\n\r\n{{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"hover\"}}",
+            MAX_MESSAGE_BYTES + 1
+        );
+        let input = [
+            huge,
+            frame(r#"{"jsonrpc":"2.0","id":2,"method":"shutdown"}"#),
+            frame(r#"{"jsonrpc":"2.0","method":"exit"}"#),
+        ]
+        .concat();
+        assert_eq!(
+            kinds(&read_all(&input)?),
+            ["malformed", "request shutdown", "notification exit"]
+        );
+        // Without any later frame: the refusal, then the end of the input.
+        let alone = format!("Content-Length: {}\r\n\r\n", usize::MAX);
+        assert_eq!(kinds(&read_all(&alone)?), ["malformed"]);
+        Ok(())
+    }
+
+    #[test]
+    fn input_that_ends_inside_a_body_is_reported() -> Result<(), String> {
+        let frames = read_all("Content-Length: 50\r\n\r\n{\"id\":1")?;
+        let [Incoming::Malformed { reason, .. }] = frames.as_slice() else {
+            return Err(format!("{frames:?}"));
+        };
+        assert!(reason.contains("7 of its 50 bytes"), "{reason}");
+        Ok(())
+    }
+
+    /// A stream that fails when read past its bytes, as a client that waits for an answer blocks.
+    struct WaitingClient {
+        bytes: Vec<u8>,
+        position: usize,
+    }
+
+    impl Read for WaitingClient {
+        fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+            let rest = &self.bytes[self.position..];
+            if rest.is_empty() {
+                return Err(io::Error::new(
+                    io::ErrorKind::WouldBlock,
+                    "read past what the client sent",
+                ));
+            }
+            // A few bytes at a time, as a pipe may deliver them.
+            let n = rest.len().min(buf.len()).min(7);
+            buf[..n].copy_from_slice(&rest[..n]);
+            self.position += n;
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn a_short_body_is_answered_without_waiting_for_the_bytes_it_claims() -> Result<(), String> {
+        let body = r#"{"jsonrpc":"2.0","id":1,"method":"hover"}"#;
+        let next = frame(r#"{"jsonrpc":"2.0","id":2,"method":"shutdown"}"#);
+        let client = WaitingClient {
+            bytes: format!("Content-Length: 100000\r\n\r\n{body}\r\n{next}").into_bytes(),
+            position: 0,
+        };
+        let mut reader = Framed::new(io::BufReader::with_capacity(16, client));
+        let first = read(&mut reader).map_err(|error| error.to_string())?;
+        assert!(
+            matches!(&first, Some(Incoming::Malformed { reason, .. }) if reason.contains("shorter")),
+            "{first:?}"
+        );
+        let second = read(&mut reader).map_err(|error| error.to_string())?;
+        assert!(
+            matches!(&second, Some(Incoming::Request(request)) if request.method == "shutdown"),
+            "{second:?}"
+        );
+        // Only now does the reader wait for more.
+        assert!(read(&mut reader).is_err());
         Ok(())
     }
 }

@@ -446,3 +446,70 @@ fn the_textmate_grammar_tokenises_every_construct() -> Result<(), String> {
     println!("checked {} tokens with vscode-textmate", expects.len());
     Ok(())
 }
+
+/// A snippet body with every placeholder replaced by its default (`${1:x}` by `x`, `${2|a,b|}` by `a`,
+/// `$0` by nothing), as the editor inserts it before the user types.
+fn snippet_defaults(body: &str) -> String {
+    let mut out = String::new();
+    let mut rest = body;
+    while let Some(start) = rest.find('$') {
+        out.push_str(&rest[..start]);
+        let after = &rest[start + 1..];
+        if let Some(inner) = after.strip_prefix('{') {
+            let end = inner.find('}').unwrap_or(inner.len());
+            let placeholder = &inner[..end];
+            let default = match placeholder.split_once(['|', ':']) {
+                Some((_, choices)) if placeholder.contains('|') => choices
+                    .trim_end_matches('|')
+                    .split(',')
+                    .next()
+                    .unwrap_or(""),
+                Some((_, default)) => default,
+                None => "",
+            };
+            out.push_str(default);
+            rest = inner.get(end + 1..).unwrap_or("");
+        } else {
+            let digits = after.chars().take_while(char::is_ascii_digit).count();
+            rest = &after[digits..];
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Every VS Code snippet, with its defaults filled in, is a clause the parser reads without an error (the
+/// language server's own snippets are checked the same way in its `language_words` module).
+#[test]
+fn the_snippets_are_valid_constitution_text() -> Result<(), String> {
+    let text = read("editors/vscode/snippets/coco.json")?;
+    let snippets: Value = serde_json::from_str(&text).map_err(|error| error.to_string())?;
+    let snippets = snippets.as_object().ok_or("not an object")?;
+    assert!(snippets.len() >= 6, "{} snippets", snippets.len());
+    for (name, snippet) in snippets {
+        let body: Vec<&str> = snippet["body"]
+            .as_array()
+            .ok_or(format!("{name}: no body"))?
+            .iter()
+            .filter_map(Value::as_str)
+            .collect();
+        let source = snippet_defaults(&body.join("\n"));
+        let (_, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), &source);
+        assert!(
+            diagnostics.iter().all(|d| !d.is_error()),
+            "snippet `{name}` reads as `{source}`: {diagnostics:?}"
+        );
+    }
+    let manifest: Value = serde_json::from_str(&read("editors/vscode/package.json")?)
+        .map_err(|error| error.to_string())?;
+    assert_eq!(
+        manifest["contributes"]["snippets"][0]["path"],
+        "./snippets/coco.json"
+    );
+    assert_eq!(snippet_defaults("${1:0.5}::${2:a}.$0"), "0.5::a.");
+    assert_eq!(
+        snippet_defaults("x ~ ${3|normal,beta|}(1)"),
+        "x ~ normal(1)"
+    );
+    Ok(())
+}
