@@ -15,9 +15,7 @@ use crate::starmap::{build_starmap_rows, grid_for, load_map, MapArgs};
 use crate::tile;
 use coco_compiler::Flags;
 use coco_eval::landscape::{self, Prepared};
-use coco_eval::landscape_output::{
-    self, ColourMap, Frame, LandscapeMeta, OutputOptions, Overlay, PictureStyle,
-};
+use coco_eval::landscape_output::{self, Frame, LandscapeMeta, OutputOptions, Overlay};
 use coco_eval::map::Map;
 use coco_eval::starmap::file::StarExtras;
 use coco_eval::starmap::{self, Relation, StarMap};
@@ -61,41 +59,8 @@ pub struct EvalArgs {
     /// No progress bar and no summary line on stderr (warnings and errors still print).
     #[arg(short, long)]
     quiet: bool,
-    /// Colour map of a `.png`: viridis (default), greys or heat.
-    #[arg(long, value_name = "NAME", default_value = "viridis")]
-    colormap: String,
-    /// The values at the two ends of a `.png`'s colour map, `LO,HI` (default 0,1), to compare
-    /// landscapes on one scale.
-    #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
-    range: Option<String>,
-}
-
-/// `--colormap` and `--range` as a picture style.
-fn picture_style(args: &EvalArgs) -> Result<PictureStyle, Failure> {
-    let colour_map = ColourMap::from_name(&args.colormap).ok_or_else(|| {
-        let names: Vec<&str> = ColourMap::ALL.iter().map(|(_, name)| *name).collect();
-        Failure::usage(format!(
-            "--colormap `{}` is not one of {}",
-            args.colormap,
-            names.join(", ")
-        ))
-    })?;
-    let range = match &args.range {
-        None => [0.0, 1.0],
-        Some(text) => {
-            let numbers: Vec<f64> = text
-                .split(',')
-                .map(|number| number.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| Failure::usage(format!("--range `{text}` is not LO,HI")))?;
-            match numbers.as_slice() {
-                [low, high] => [*low, *high],
-                _ => return Err(Failure::usage(format!("--range `{text}` is not LO,HI"))),
-            }
-        }
-    };
-    PictureStyle::new(colour_map, range)
-        .map_err(|reason| Failure::usage(format!("--range: {reason}")))
+    #[command(flatten)]
+    picture: crate::picture::PictureArgs,
 }
 
 /// Reads and compiles a program for a landscape within the budgets, showing its diagnostics; `None`
@@ -138,7 +103,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             args.output.display()
         )));
     }
-    let picture = picture_style(args)?;
+    let picture = args.picture.style()?;
     let tile = args.tile.as_deref().map(tile::parse_tile).transpose()?;
     if tile.is_some() {
         tile::check_output(&args.output)?;

@@ -17,6 +17,7 @@ mod explain;
 mod lsp;
 mod merge;
 mod output;
+mod picture;
 mod plan;
 mod progress;
 mod query;

@@ -16,7 +16,7 @@ use coco_plan::calibrate::first_order_tracking;
 use coco_plan::graph::{Landscapes, PlanConfig, PlanGraph};
 use coco_plan::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT_PERCEPTION};
 use coco_plan::path::Path;
-use coco_plan::picture::{overlay_of, path_picture};
+use coco_plan::picture::{overlay_of, path_picture, Backdrop};
 use coco_plan::repair::{
     plan_clear_of_cut_corners, RepairOutcome, TrackingCheck, DEFAULT_TRACK_COMPLIANCE,
 };
@@ -87,6 +87,8 @@ pub struct PlanArgs {
     /// Also draw the path on the landscape of the fastest speed as PNG.
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
+    #[command(flatten)]
+    picture: crate::picture::PictureArgs,
 }
 
 /// The time step of the nominal track the corner repair checks, seconds (the experiment's default).
@@ -141,6 +143,7 @@ pub fn parse_speeds(text: &str, flag: &str) -> Result<Vec<f64>, Failure> {
 
 pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
     let started = Instant::now();
+    let style = args.picture.style()?;
     let start = parse_point(&args.from, "--from")?;
     let goal = parse_point(&args.to, "--to")?;
     let speeds = match args.fixed_speed {
@@ -252,15 +255,14 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
             .values
             .get(fastest)
             .map_or(&[][..], Vec::as_slice);
-        let image = path_picture(
-            &grid,
+        let backdrop = Backdrop {
+            grid: &grid,
             landscape,
-            &overlay_of(&map),
-            &meta,
-            &[&path],
-            &speeds,
-            &[],
-        );
+            overlay: &overlay_of(&map),
+            meta: &meta,
+            style: &style,
+        };
+        let image = path_picture(&backdrop, &[&path], &speeds, &[]);
         write_png(file, &image).map_err(|error| Failure::usage(error.to_string()))?;
     }
     write_line(

@@ -12,7 +12,7 @@ use coco_eval::landscape_output::{write_png, LandscapeMeta};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use coco_plan::landscapes::{speed_landscapes, LandscapeSource, DEFAULT_PERCEPTION};
 use coco_plan::output::write_atomically;
-use coco_plan::picture::{overlay_of, validation_picture, TrackPoint};
+use coco_plan::picture::{overlay_of, validation_picture, Backdrop, TrackPoint};
 use coco_plan::validate::{read_track, validate, Evaluation};
 use std::path::PathBuf;
 
@@ -48,9 +48,12 @@ pub struct ValidateArgs {
     /// The track on the landscape (at the track's median speed) and P(C_t) over time, as PNG.
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
+    #[command(flatten)]
+    picture: crate::picture::PictureArgs,
 }
 
 pub fn run(args: &ValidateArgs) -> Result<Outcome, Failure> {
+    let style = args.picture.style()?;
     if !(0.0..=1.0).contains(&args.threshold) {
         return Err(Failure::usage(format!(
             "--threshold {} must be within 0..=1",
@@ -130,14 +133,14 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome, Failure> {
             ),
         };
         let landscape = landscapes.values.first().map_or(&[][..], Vec::as_slice);
-        let image = validation_picture(
-            &grid,
+        let backdrop = Backdrop {
+            grid: &grid,
             landscape,
-            &overlay_of(&map),
-            &meta,
-            &points,
-            args.threshold,
-        );
+            overlay: &overlay_of(&map),
+            meta: &meta,
+            style: &style,
+        };
+        let image = validation_picture(&backdrop, &points, args.threshold);
         write_png(file, &image).map_err(|error| Failure::usage(error.to_string()))?;
     }
     write_line(Stream::Stdout, &report.summary_line());

@@ -286,16 +286,17 @@ pub struct HeatmapPicture {
     pub map: canvas::Rect,
 }
 
-/// Renders the PNG heat map of `write_landscape` without writing it.
+/// Renders the PNG heat map of `write_landscape` without writing it, in `style` (colour map and range).
 pub fn render_heatmap_picture(
     grid: &Grid,
     values: &[f64],
     overlay: &Overlay,
     meta: &LandscapeMeta,
+    style: &PictureStyle,
 ) -> HeatmapPicture {
     let any_no_data = values.iter().any(|value| value.is_nan());
     HeatmapPicture {
-        image: heatmap::render_heatmap(grid, values, overlay, meta, &PictureStyle::default()),
+        image: heatmap::render_heatmap(grid, values, overlay, meta, style),
         map: heatmap::layout(grid, overlay, any_no_data).map,
     }
 }

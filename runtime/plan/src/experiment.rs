@@ -23,11 +23,11 @@ use crate::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT
 use crate::learned::{calibrate_speeds, LoadedDoubt};
 use crate::output::write_atomically;
 use crate::path::Path;
-use crate::picture::{overlay_of, path_picture};
+use crate::picture::{overlay_of, path_picture, Backdrop};
 use crate::repair::{plan_clear_of_cut_corners, TrackingCheck, DEFAULT_TRACK_COMPLIANCE};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
 use coco_eval::grid::Grid;
-use coco_eval::landscape_output::{write_png, LandscapeMeta};
+use coco_eval::landscape_output::{write_png, LandscapeMeta, PictureStyle};
 use coco_eval::map::{self, MapConfig};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use serde::Deserialize;
@@ -445,15 +445,14 @@ pub fn run(
                 path.duration()
             ),
         };
-        let image = path_picture(
-            &grid,
-            picture_landscape,
-            &overlay,
-            &meta,
-            &[&path],
-            &config.speeds,
-            &outcomes,
-        );
+        let backdrop = Backdrop {
+            grid: &grid,
+            landscape: picture_landscape,
+            overlay: &overlay,
+            meta: &meta,
+            style: &PictureStyle::default(),
+        };
+        let image = path_picture(&backdrop, &[&path], &config.speeds, &outcomes);
         write_png(&picture, &image).map_err(|error| PlanError::Io(error.to_string()))?;
         path.write_csv(&config.output.join(format!("{planner}-{label}.csv")))?;
         progress(&format!(

@@ -13,7 +13,9 @@ use crate::path::Path;
 use crate::simulate::FlightOutcome;
 use coco_eval::grid::Grid;
 use coco_eval::landscape_output::canvas::{self, Rect};
-use coco_eval::landscape_output::{render_heatmap_picture, LandscapeMeta, Overlay, OverlayShape};
+use coco_eval::landscape_output::{
+    render_heatmap_picture, LandscapeMeta, Overlay, OverlayShape, PictureStyle,
+};
 use coco_eval::map::{Map, Part};
 use image::{Rgb, RgbImage};
 
@@ -84,17 +86,37 @@ fn extend_down(image: &RgbImage, extra: u32) -> RgbImage {
     extended
 }
 
+/// What a path or track is drawn on: a landscape over its grid with the map's outlines, a caption and
+/// the colour map.
+pub struct Backdrop<'a> {
+    pub grid: &'a Grid,
+    pub landscape: &'a [f64],
+    pub overlay: &'a Overlay,
+    pub meta: &'a LandscapeMeta,
+    pub style: &'a PictureStyle,
+}
+
+impl Backdrop<'_> {
+    fn render(&self) -> coco_eval::landscape_output::HeatmapPicture {
+        render_heatmap_picture(
+            self.grid,
+            self.landscape,
+            self.overlay,
+            self.meta,
+            self.style,
+        )
+    }
+}
+
 /// The landscape with paths drawn on it, speed as colour, and a speed legend strip.
 pub fn path_picture(
-    grid: &Grid,
-    landscape: &[f64],
-    overlay: &Overlay,
-    meta: &LandscapeMeta,
+    backdrop: &Backdrop,
     paths: &[&Path],
     speeds: &[f64],
     flights: &[FlightOutcome],
 ) -> RgbImage {
-    let picture = render_heatmap_picture(grid, landscape, overlay, meta);
+    let grid = backdrop.grid;
+    let picture = backdrop.render();
     let map = picture.map;
     let mut image = extend_down(&picture.image, STRIP_LINE * 2);
     let mut sorted_speeds = speeds.to_vec();
@@ -189,15 +211,9 @@ pub struct TrackPoint {
 
 /// The track on the landscape (white where compliant enough, red below the threshold) and the chart of
 /// P(C_t) over time under it.
-pub fn validation_picture(
-    grid: &Grid,
-    landscape: &[f64],
-    overlay: &Overlay,
-    meta: &LandscapeMeta,
-    track: &[TrackPoint],
-    threshold: f64,
-) -> RgbImage {
-    let picture = render_heatmap_picture(grid, landscape, overlay, meta);
+pub fn validation_picture(backdrop: &Backdrop, track: &[TrackPoint], threshold: f64) -> RgbImage {
+    let grid = backdrop.grid;
+    let picture = backdrop.render();
     let map = picture.map;
     let mut image = extend_down(&picture.image, CHART_HEIGHT + 40);
     for pair in track.windows(2) {
