@@ -91,17 +91,13 @@ impl From<candle_core::Error> for DoubtError {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file beside it and a rename, so that a failure never leaves
-/// a half-written output behind.
+/// Writes `bytes` to `path` with the toolchain's atomic writer (`coco_eval::atomic`: a temporary file
+/// beside it, renamed when complete, removed on a failure or a signal).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), DoubtError> {
-    let file_name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".to_string());
-    let temporary = path.with_file_name(format!(".{file_name}.tmp{}", std::process::id()));
-    std::fs::write(&temporary, bytes).map_err(|source| DoubtError::io(&temporary, source))?;
-    std::fs::rename(&temporary, path).map_err(|source| {
-        let _ = std::fs::remove_file(&temporary);
-        DoubtError::io(path, source)
+    coco_eval::atomic::write_with(path, |writer| writer.write_all(bytes)).map_err(|error| {
+        match error {
+            coco_eval::atomic::AtomicError::Io { path, source } => DoubtError::io(&path, source),
+            other => DoubtError::Usage(format!("cannot write '{}': {other}", path.display())),
+        }
     })
 }

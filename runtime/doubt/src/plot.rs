@@ -4,11 +4,13 @@
 //! Each density panel shows δ(e | θ) over errors e in `[-extent, extent]²` (x east to the right, y north
 //! up, e = target - estimate), normalised to its own maximum so the shape shows at every speed, with a
 //! perceptually ordered dark-blue-to-yellow colour ramp and a grey cross at e = 0. The loss curve plots the
-//! mean log-likelihood per epoch, training in blue and validation in orange, on a light grid (no text: the
-//! command prints the numbers). Both are encoded in memory and written atomically.
+//! mean log-likelihood per epoch, training in blue and validation in orange, with a title, a legend and
+//! ticks on both axes (drawn with coco-eval's picture axes). Both are encoded in memory and written atomically.
 
 use crate::error::{write_atomically, DoubtError};
 use crate::model::DoubtModel;
+use coco_eval::landscape_output::axes;
+use coco_eval::landscape_output::canvas::{self, Rect};
 use image::{Rgb, RgbImage};
 use std::path::Path;
 
@@ -113,10 +115,14 @@ pub fn density_grid_png(
     save_png(path, &image)
 }
 
-/// The loss curve: mean log-likelihood per epoch, training blue, validation orange.
+/// The loss curve: mean log-likelihood per epoch, training blue, validation orange, with a title, a
+/// legend, and ticks on both axes (epochs along x, the log-likelihood up y; coco-eval's axes).
 pub fn loss_curve_png(path: &Path, train: &[f64], validation: &[f64]) -> Result<(), DoubtError> {
-    let (width, height, margin) = (640usize, 400usize, 30usize);
-    let mut image = RgbImage::from_pixel(width as u32, height as u32, Rgb([255, 255, 255]));
+    const INK: Rgb<u8> = Rgb([0, 0, 0]);
+    const TRAIN: Rgb<u8> = Rgb([31, 119, 180]);
+    const VALIDATION: Rgb<u8> = Rgb([255, 127, 14]);
+    let (width, height) = (720u32, 440u32);
+    let mut image = RgbImage::from_pixel(width, height, Rgb([255, 255, 255]));
     let finite: Vec<f64> = train
         .iter()
         .chain(validation)
@@ -128,26 +134,51 @@ pub fn loss_curve_png(path: &Path, train: &[f64], validation: &[f64]) -> Result<
     let epochs = train.len().max(validation.len()).max(2);
     let (lo, hi) = if lo.is_finite() && hi > lo {
         (lo, hi)
-    } else {
+    } else if lo.is_finite() {
         (lo - 1.0, lo + 1.0)
+    } else {
+        (0.0, 1.0)
     };
+    let line = axes::TEXT_HEIGHT + 6;
+    let left = axes::y_label_width(lo, hi) + 16;
+    let plot = Rect {
+        x: left,
+        y: 2 * line + 8,
+        width: width - left - 16,
+        height: height - 2 * line - 8 - axes::x_axis_height() - line - 8,
+    };
+    axes::write(&mut image, left, 4, "mean log-likelihood per epoch", INK);
+    let mut legend_x = left;
+    for (label, colour) in [("train", TRAIN), ("validation", VALIDATION)] {
+        let swatch = Rect {
+            x: legend_x,
+            y: line + 4 + axes::TEXT_HEIGHT / 2 - 1,
+            width: 18,
+            height: 3,
+        };
+        canvas::fill_rect(&mut image, &swatch, colour);
+        axes::write(&mut image, legend_x + 24, line + 4, label, INK);
+        legend_x += 24 + axes::text_width(label) + 24;
+    }
+    let x_label = "epoch";
+    axes::write(
+        &mut image,
+        plot.x + plot.width / 2 - axes::text_width(x_label) / 2,
+        plot.bottom() + axes::x_axis_height() + 6,
+        x_label,
+        INK,
+    );
+    // Epochs are numbered from 1.
+    let bbox = [1.0, lo, epochs as f64, hi];
+    canvas::frame_rect(&mut image, &plot, Rgb([120, 120, 120]));
+    axes::draw_axes(&mut image, &plot, bbox);
     let to_pixel = |epoch: usize, value: f64| -> (f64, f64) {
-        let x = margin as f64 + epoch as f64 / (epochs - 1) as f64 * (width - 2 * margin) as f64;
-        let y = (height - margin) as f64 - (value - lo) / (hi - lo) * (height - 2 * margin) as f64;
+        let x = f64::from(plot.x) + epoch as f64 / (epochs - 1) as f64 * f64::from(plot.width - 1);
+        let y =
+            f64::from(plot.bottom() - 1) - (value - lo) / (hi - lo) * f64::from(plot.height - 1);
         (x, y)
     };
-    for line in 0..=4 {
-        let y = margin + line * (height - 2 * margin) / 4;
-        for x in margin..width - margin {
-            image.put_pixel(x as u32, y as u32, Rgb([225, 225, 225]));
-        }
-    }
-    for y in margin..=height - margin {
-        image.put_pixel(margin as u32, y as u32, Rgb([120, 120, 120]));
-    }
-    for x in margin..=width - margin {
-        image.put_pixel(x as u32, (height - margin) as u32, Rgb([120, 120, 120]));
-    }
+    let clip = plot;
     let mut draw = |values: &[f64], colour: Rgb<u8>| {
         for epoch in 1..values.len() {
             let (a, b) = (values[epoch - 1], values[epoch]);
@@ -156,20 +187,10 @@ pub fn loss_curve_png(path: &Path, train: &[f64], validation: &[f64]) -> Result<
             }
             let (x0, y0) = to_pixel(epoch - 1, a);
             let (x1, y1) = to_pixel(epoch, b);
-            let steps = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).max(1);
-            for step in 0..=steps {
-                let t = step as f64 / steps as f64;
-                let (x, y) = (x0 + t * (x1 - x0), y0 + t * (y1 - y0));
-                for (dx, dy) in [(0, 0), (1, 0), (0, 1)] {
-                    let (px, py) = (x.round() as i64 + dx, y.round() as i64 + dy);
-                    if px >= 0 && py >= 0 && (px as usize) < width && (py as usize) < height {
-                        image.put_pixel(px as u32, py as u32, colour);
-                    }
-                }
-            }
+            canvas::line(&mut image, &clip, [x0, y0], [x1, y1], 2, colour);
         }
     };
-    draw(train, Rgb([31, 119, 180]));
-    draw(validation, Rgb([255, 127, 14]));
+    draw(train, TRAIN);
+    draw(validation, VALIDATION);
     save_png(path, &image)
 }

@@ -15,7 +15,7 @@
 //! the previous file (if any) untouched. The folder must exist; the writer does not create folders, so a
 //! typo in a path is an error naming the folder rather than a new directory tree.
 
-mod axes;
+pub mod axes;
 pub mod canvas;
 mod colour_map;
 mod csv;

@@ -6,12 +6,26 @@
 //! inside the extent, so a 0..100 m axis has ticks at 0, 20, ..., 100 and a 3.2..3.7 m one at 3.2, 3.3,
 //! ..., 3.7. Labels have as many decimals as the step needs and no more. The scale bar is the largest nice
 //! length no longer than a quarter of the map's width, labelled in metres. Numbers in the caption (cell
-//! sizes) keep three significant digits, so a fine grid reads "0.0125 m", not "0 m".
+//! sizes) keep three significant digits, so a fine grid reads "0.0125 m", not "0 m". Other pictures
+//! with a plot area (the doubt crate's loss curve) draw their axes with the same functions.
 
 use super::canvas::{self, Rect};
 use super::font;
 use super::heatmap::{INK, TEXT_SCALE};
 use image::RgbImage;
+
+/// The height of a line of axis text, in pixels.
+pub const TEXT_HEIGHT: u32 = font::GLYPH_HEIGHT * TEXT_SCALE;
+
+/// The width of `text` in the axes' font, in pixels.
+pub fn text_width(text: &str) -> u32 {
+    font::text_width(text, TEXT_SCALE)
+}
+
+/// Writes `text` in the axes' font with its top left corner at (x, y).
+pub fn write(image: &mut RgbImage, x: u32, y: u32, text: &str, colour: image::Rgb<u8>) {
+    canvas::text(image, x, y, text, TEXT_SCALE, colour);
+}
 
 /// At most this many intervals between ticks on an axis.
 pub(super) const MAX_TICKS: f64 = 6.0;
@@ -89,7 +103,7 @@ pub(super) fn significant(value: f64, digits: i32) -> String {
 }
 
 /// The widest y tick label of a grid's y extent, in pixels (the space left of the map).
-pub(super) fn y_label_width(y_min: f64, y_max: f64) -> u32 {
+pub fn y_label_width(y_min: f64, y_max: f64) -> u32 {
     let (values, step) = ticks(y_min, y_max);
     values
         .iter()
@@ -99,7 +113,7 @@ pub(super) fn y_label_width(y_min: f64, y_max: f64) -> u32 {
 }
 
 /// Height of the x tick labels under the map, with their ticks.
-pub(super) fn x_axis_height() -> u32 {
+pub fn x_axis_height() -> u32 {
     TICK_LENGTH + TICK_GAP + font::GLYPH_HEIGHT * TEXT_SCALE
 }
 
@@ -109,7 +123,7 @@ pub(super) fn scale_bar_height() -> u32 {
 }
 
 /// Draws the ticks and labels of both axes around `map`, which shows `[x_min, x_max] x [y_min, y_max]`.
-pub(super) fn draw_axes(image: &mut RgbImage, map: &Rect, bbox: [f64; 4]) {
+pub fn draw_axes(image: &mut RgbImage, map: &Rect, bbox: [f64; 4]) {
     let [x_min, y_min, x_max, y_max] = bbox;
     let clip = canvas::full(image);
     let (x_ticks, x_step) = ticks(x_min, x_max);
