@@ -9,7 +9,7 @@
 use crate::common::Failure;
 use crate::output::{write_line, Outcome, Stream};
 use crate::starmap::{grid_for, load_map, MapArgs};
-use coco_eval::landscape_output::{write_png, LandscapeMeta};
+use coco_eval::landscape_output::{write_png, Frame, LandscapeMeta};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use coco_plan::astar::astar;
 use coco_plan::calibrate::first_order_tracking;
@@ -34,10 +34,10 @@ pub struct PlanArgs {
     map: PathBuf,
     #[command(flatten)]
     map_args: MapArgs,
-    /// Start `X,Y` in metres.
+    /// Start `X,Y` in metres, or `LON,LAT` in degrees for a lon/lat map.
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     from: String,
-    /// Goal `X,Y` in metres.
+    /// Goal `X,Y` in metres, or `LON,LAT` in degrees for a lon/lat map.
     #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
     to: String,
     /// The speeds the planner may choose from per segment, m/s.
@@ -167,6 +167,14 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
         .map_err(|error| Failure::usage(error.to_string()))?;
     let constitution = read_constitution(&args.file)?;
     let (map, map_config) = load_map(&args.map, &args.map_args)?;
+    // A lon/lat map is planned in its projected metres: --from/--to are lon,lat there, and the path's
+    // files give lon/lat too.
+    let frame =
+        Frame::from_origin(map_config.origin).map_err(|error| Failure::input(error.message))?;
+    let (start, goal) = match &frame {
+        Frame::LonLat(projection) => (projection.forward(start), projection.forward(goal)),
+        Frame::LocalMetric => (start, goal),
+    };
     let grid = grid_for(&map, &args.map_args)?;
     let source = LandscapeSource {
         map: &map,
@@ -231,9 +239,10 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
     };
     let planned = Instant::now();
     let path = Path::from_plan(&graph, &plan);
-    path.write_csv(&args.output).map_err(plan_failure)?;
+    path.write_csv_in(&args.output, &frame)
+        .map_err(plan_failure)?;
     if let Some(file) = &args.geojson {
-        path.write_geojson(file).map_err(plan_failure)?;
+        path.write_geojson_in(file, &frame).map_err(plan_failure)?;
     }
     if let Some(file) = &args.png {
         let fastest = speeds

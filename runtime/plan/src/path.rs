@@ -13,6 +13,7 @@ use crate::astar::Plan;
 use crate::error::PlanError;
 use crate::graph::{heading_of_class, PlanGraph, MOVES};
 use crate::output::write_atomically;
+use coco_eval::landscape_output::Frame;
 use serde_json::json;
 
 /// One point of a path.
@@ -114,10 +115,18 @@ impl Path {
 
     /// The CSV text: header `x,y,v,heading,p,cost,time`, fixed precision.
     pub fn to_csv(&self) -> String {
-        let mut text = String::from("x,y,v,heading,p,cost,time\n");
+        self.to_csv_in(&Frame::LocalMetric)
+    }
+
+    /// The CSV text in the map's frame: for a lon/lat map two more columns `lon,lat` (degrees, the
+    /// inverse of the map's projection; x and y stay the planner's metres).
+    pub fn to_csv_in(&self, frame: &Frame) -> String {
+        let lon_lat = matches!(frame, Frame::LonLat(_));
+        let mut text = String::from("x,y,v,heading,p,cost,time");
+        text.push_str(if lon_lat { ",lon,lat\n" } else { "\n" });
         for waypoint in &self.waypoints {
             text.push_str(&format!(
-                "{:.6},{:.6},{:.3},{:.6},{:.6},{:.6},{:.6}\n",
+                "{:.6},{:.6},{:.3},{:.6},{:.6},{:.6},{:.6}",
                 waypoint.x,
                 waypoint.y,
                 waypoint.speed,
@@ -126,17 +135,28 @@ impl Path {
                 waypoint.cumulative_cost,
                 waypoint.time
             ));
+            if let Frame::LonLat(projection) = frame {
+                let [lon, lat] = projection.inverse([waypoint.x, waypoint.y]);
+                text.push_str(&format!(",{lon:.9},{lat:.9}"));
+            }
+            text.push('\n');
         }
         text
     }
 
     /// The GeoJSON text: a FeatureCollection of one LineString feature with per-waypoint properties.
     pub fn to_geojson(&self) -> String {
-        let geometry = geojson::Geometry::new_line_string(
-            self.waypoints
-                .iter()
-                .map(|waypoint| [waypoint.x, waypoint.y]),
-        );
+        self.to_geojson_in(&Frame::LocalMetric)
+    }
+
+    /// The GeoJSON text in the map's frame: for a lon/lat map the coordinates are longitude and
+    /// latitude (WGS84, as GeoJSON requires), else the planner's metres.
+    pub fn to_geojson_in(&self, frame: &Frame) -> String {
+        let geometry =
+            geojson::Geometry::new_line_string(self.waypoints.iter().map(|waypoint| match frame {
+                Frame::LonLat(projection) => projection.inverse([waypoint.x, waypoint.y]),
+                Frame::LocalMetric => [waypoint.x, waypoint.y],
+            }));
         let column =
             |get: fn(&Waypoint) -> f64| -> Vec<f64> { self.waypoints.iter().map(get).collect() };
         let properties = json!({
@@ -165,11 +185,19 @@ impl Path {
     }
 
     pub fn write_csv(&self, path: &std::path::Path) -> Result<(), PlanError> {
-        write_atomically(path, self.to_csv().as_bytes())
+        self.write_csv_in(path, &Frame::LocalMetric)
+    }
+
+    pub fn write_csv_in(&self, path: &std::path::Path, frame: &Frame) -> Result<(), PlanError> {
+        write_atomically(path, self.to_csv_in(frame).as_bytes())
     }
 
     pub fn write_geojson(&self, path: &std::path::Path) -> Result<(), PlanError> {
-        write_atomically(path, self.to_geojson().as_bytes())
+        self.write_geojson_in(path, &Frame::LocalMetric)
+    }
+
+    pub fn write_geojson_in(&self, path: &std::path::Path, frame: &Frame) -> Result<(), PlanError> {
+        write_atomically(path, self.to_geojson_in(frame).as_bytes())
     }
 }
 

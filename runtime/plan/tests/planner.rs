@@ -295,3 +295,42 @@ fn paths_round_trip_through_csv_and_geojson() {
     assert!(missing.to_string().contains("does not exist"), "{missing}");
     std::fs::remove_dir_all(folder).unwrap();
 }
+
+#[test]
+fn a_path_over_a_lon_lat_map_is_written_in_lon_lat() {
+    // The planner's metres are the map's transverse Mercator around (8.65, 49.87): the CSV gains
+    // lon,lat columns and the GeoJSON's coordinates are longitude and latitude.
+    let projection = coco_eval::map::projection::LocalTransverseMercator::new(8.65, 49.87).unwrap();
+    let frame = coco_eval::landscape_output::Frame::LonLat(projection);
+    let grid = Grid::new([-100.0, -100.0, 100.0, 100.0], 20, 20).unwrap();
+    let values = vec![1.0; grid.n_cells()];
+    let graph = PlanGraph::new(
+        grid,
+        vec![1.0],
+        Landscapes::per_speed(vec![values]),
+        PlanConfig::default(),
+    )
+    .unwrap();
+    let start = projection.forward([8.6495, 49.8695]);
+    let goal = projection.forward([8.6505, 49.8705]);
+    let path = Path::from_plan(&graph, &astar(&graph, start, goal).unwrap());
+    let csv = path.to_csv_in(&frame);
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("x,y,v,heading,p,cost,time,lon,lat"));
+    for (line, waypoint) in lines.zip(&path.waypoints) {
+        let fields: Vec<f64> = line.split(',').map(|f| f.parse().unwrap()).collect();
+        let [lon, lat] = projection.inverse([waypoint.x, waypoint.y]);
+        assert!((fields[7] - lon).abs() < 1e-8 && (fields[8] - lat).abs() < 1e-8);
+    }
+    let geojson: serde_json::Value = serde_json::from_str(&path.to_geojson_in(&frame)).unwrap();
+    let coordinates = geojson["features"][0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap();
+    let first = coordinates[0].as_array().unwrap();
+    let last = coordinates[coordinates.len() - 1].as_array().unwrap();
+    // The cells' centres lie within one 10 m cell of the requested points (1e-4 degrees is 7-11 m).
+    assert!((first[0].as_f64().unwrap() - 8.6495).abs() < 2e-4);
+    assert!((first[1].as_f64().unwrap() - 49.8695).abs() < 1e-4);
+    assert!((last[0].as_f64().unwrap() - 8.6505).abs() < 2e-4);
+    assert!((last[1].as_f64().unwrap() - 49.8705).abs() < 1e-4);
+}
