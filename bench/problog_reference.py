@@ -4,9 +4,12 @@
 For each program given on the command line, writes `atom: probability` lines (12 decimals) in CoCo's
 output order: the queries in the order their `query/1` directives appear in the file, the instances of a
 non-ground query sorted by their text. When ProbLog reports the evidence as inconsistent (probability 0),
-the output is the single line `error: E0403` instead, and when it refuses an annotated disjunction whose
+the output is the single line `error: E0403` instead; when it finds a cycle through negation, `error: E0402`;
+and when it refuses an annotated disjunction whose
 probabilities add up to more than 1, `error: E0204` (the .out convention, see tests/programs.rs).
-Probabilities below 1e-6 are written with all their digits.
+Probabilities below 1e-6 are written with all their digits. A program whose header has a line
+`% problog-prelude: NAME.pl` is given to ProbLog after the file `preludes/NAME.pl` beside it: the
+definitions of a builtin CoCo has and ProbLog 2.3 lacks (`aggregate_all/3`), written in ProbLog itself.
 
     python3 bench/problog_reference.py tests/programs/*.pl          # print to stdout
     python3 bench/problog_reference.py --write tests/programs/*.pl  # write FILE.out next to each FILE
@@ -21,6 +24,7 @@ from pathlib import Path
 
 from problog import get_evaluatable
 from problog.errors import InconsistentEvidenceError, InvalidValue
+from problog.eval_nodes import NegativeCycle
 from problog.logic import Constant, Term, Var
 from problog.program import PrologString
 
@@ -68,12 +72,26 @@ def probability_text(probability):
     return repr(probability)
 
 
-def reference(text):
+def with_prelude(text, directory):
+    """The program text ProbLog reads: the named prelude first, when the header names one."""
+    for line in text.splitlines():
+        if not line.startswith("%"):
+            break
+        if line.startswith("% problog-prelude:"):
+            name = line.split(":", 1)[1].strip()
+            return (directory / "preludes" / name).read_text() + "\n" + text
+    return text
+
+
+def reference(text, directory=Path(".")):
     """The expected .out text for a program."""
     try:
-        results = get_evaluatable().create_from(PrologString(text)).evaluate()
+        program = PrologString(with_prelude(text, directory))
+        results = get_evaluatable().create_from(program).evaluate()
     except InconsistentEvidenceError:
         return "error: E0403\n"
+    except NegativeCycle:
+        return "error: E0402\n"
     except InvalidValue as error:
         if "annotated disjunction" in str(error):
             return "error: E0204\n"
@@ -105,7 +123,7 @@ def main():
     parser.add_argument("files", nargs="+", type=Path)
     args = parser.parse_args()
     for path in args.files:
-        out = reference(path.read_text())
+        out = reference(path.read_text(), path.parent)
         if args.write:
             path.with_suffix(".out").write_text(out)
             print(f"wrote {path.with_suffix('.out')}", file=sys.stderr)

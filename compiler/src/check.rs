@@ -10,7 +10,7 @@
 
 mod arith;
 mod doubt;
-mod graph;
+pub(crate) mod graph;
 mod numeric;
 mod resolve;
 mod safety;

@@ -11,17 +11,20 @@
 //! queries and evidence reach is grounded.
 //!
 //! This file holds the grounder's state and the entry point; its work is split by responsibility:
-//! `tables.rs` (the call tables and their fixpoint), `solve.rs` (running a body's goals), `record.rs`
-//! (answers, ground rules, choices, map inputs and random variables).
+//! `tables.rs` (the call tables and their fixpoint), `solve.rs` (running a body's goals), `collect.rs`
+//! (`findall/3` and the other all-solutions builtins), `record.rs` (answers, ground rules, choices, map
+//! inputs and random variables).
 
 pub(crate) mod arithmetic;
 mod budget;
 pub(crate) mod builtins;
+mod collect;
 mod inspect;
 pub(crate) mod lower;
 mod program;
 mod record;
 mod solve;
+mod stratify;
 mod tables;
 pub(crate) mod term;
 
@@ -267,7 +270,12 @@ pub fn ground(
         queries,
         evidence,
     };
-    (Some(program), grounder.diagnostics)
+    let mut diagnostics = grounder.diagnostics;
+    if let Some(cycle) = stratify::negative_cycle(&program) {
+        diagnostics.push(cycle);
+        return (None, diagnostics);
+    }
+    (Some(program), diagnostics)
 }
 
 impl Grounder<'_> {

@@ -58,7 +58,7 @@ codes! {
     // Resolution: E01xx.
     UnknownPredicate = "E0101", Error, "a goal calls a predicate that no clause, builtin or declaration defines";
     ArityMismatch = "E0102", Error, "a predicate is used with a number of arguments that no definition has";
-    Unsupported = "E0103", Error, "a Prolog construct outside the supported fragment (`findall`, `assert`, cut, if-then-else, ...)";
+    Unsupported = "E0103", Error, "a Prolog construct outside the supported fragment (`bagof`, `assert`, cut, if-then-else, ...)";
     BuiltinRedefined = "E0104", Error, "a clause defines a predicate that is a builtin of the runtime";
 
     // Typing and safety: E02xx.
@@ -88,6 +88,7 @@ codes! {
     CircuitTooLarge = "E0411", Error, "exact compilation needs more circuit nodes than the node budget (`--node-budget`)";
     ContradictoryEvidence = "E0408", Error, "the same atom given as evidence both true and false";
     MapInputMisplaced = "E0409", Error, "a map relation that a landscape cannot provide: read at another location than the cell, or with a tag that is not an atom";
+    NegationCycleUndecided = "W0412", Warning, "predicates that depend on their own negation: the ground program decides (E0402 only when a ground atom depends on its own negation)";
     LandscapeQuery = "E0410", Error, "a landscape query that is not one ground instance with the location as its first argument";
 
     // Lints: W05xx.

@@ -2,7 +2,7 @@
 //! has, and no clause may redefine a builtin.
 //!
 //! The symbol table already holds the uses nothing defines. For each, in order: a Prolog construct outside
-//! the ProbLog fragment (`findall/3`, cut, `assert`, ...) is E0103; a name defined with other arities is
+//! the ProbLog fragment (`bagof/3`, cut, `assert`, ...) is E0103; a name defined with other arities is
 //! E0102; anything else is E0101, with a "did you mean" from the edit distance to every known predicate.
 //! Variables called as goals and directives other than `use_module` are outside the fragment too.
 
@@ -12,10 +12,6 @@ use coco_grammar::{ast, Code, Diagnostic};
 /// Prolog builtins and control constructs that CoCo does not support, whatever their arity, with the label.
 const UNSUPPORTED: &[(&str, &str)] = &[
     (
-        "findall",
-        "all-solutions predicates are outside the supported fragment",
-    ),
-    (
         "bagof",
         "all-solutions predicates are outside the supported fragment",
     ),
@@ -24,14 +20,9 @@ const UNSUPPORTED: &[(&str, &str)] = &[
         "all-solutions predicates are outside the supported fragment",
     ),
     (
-        "aggregate_all",
-        "all-solutions predicates are outside the supported fragment",
-    ),
-    (
         "aggregate",
         "all-solutions predicates are outside the supported fragment",
     ),
-    ("forall", "`forall/2` is outside the supported fragment"),
     (
         "assert",
         "changing the program while it runs is outside the supported fragment",

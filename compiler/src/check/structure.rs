@@ -4,7 +4,9 @@
 //! predicate to every predicate its body uses, marked negative under `\+`/`not`. Negation as failure has a
 //! well-defined meaning only when no predicate depends on its own negation, i.e. when no strongly connected
 //! component of the graph contains a negative edge. Each negated goal on such an edge is reported, with the
-//! shortest cycle through it as a note. A predicate is unused when nothing but its own clauses uses it and
+//! shortest cycle through it as a note: E0402 when the predicates on the cycle have no arguments (the cycle
+//! is then one of ground atoms), else the warning W0412, since only the ground program can tell
+//! (`ground/stratify.rs` refuses a real ground cycle with E0402). A predicate is unused when nothing but its own clauses uses it and
 //! it is not the entry clause; a query or evidence counts as a use, so whatever a query reaches is used.
 
 use super::graph;
@@ -120,8 +122,9 @@ fn check_stratification(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
             keys.get(node)
                 .map_or_else(String::new, |key| key.to_string())
         };
+        let path_nodes = path.unwrap_or_default();
         let mut cycle = vec![name(edge.from), format!("\\+ {}", name(edge.to))];
-        cycle.extend(path.unwrap_or_default().into_iter().skip(1).map(name));
+        cycle.extend(path_nodes.iter().skip(1).map(|&node| name(node)));
         if edge.from == edge.to {
             cycle.truncate(2);
             cycle.push(name(edge.from));
@@ -136,12 +139,28 @@ fn check_stratification(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
                 name(edge.from)
             )
         };
-        diagnostics.push(
+        // Without arguments the predicates are their own ground atoms: the cycle is real. With arguments
+        // it may not be (`even(N)` negates `even(M)` for `M < N`): the grounder decides (`stratify.rs`).
+        let propositional = path_nodes
+            .iter()
+            .chain([&edge.from, &edge.to])
+            .all(|&node| keys.get(node).is_some_and(|key| key.arity == 0));
+        let diagnostic = if propositional {
             Diagnostic::new(Code::NegativeCycle, edge.span, "cycle through negation")
                 .with_label(label)
                 .with_note(format!("cycle: {}", cycle.join(" -> ")))
-                .with_help("negation as failure needs a stratified program: no predicate may depend on its own negation"),
-        );
+                .with_help("negation as failure needs a stratified program: no predicate may depend on its own negation")
+        } else {
+            Diagnostic::new(
+                Code::NegationCycleUndecided,
+                edge.span,
+                "these predicates depend on their own negation",
+            )
+            .with_label(label)
+            .with_note(format!("cycle: {}", cycle.join(" -> ")))
+            .with_note("answered only if no ground atom depends on its own negation (the grounder checks, E0402)")
+        };
+        diagnostics.push(diagnostic);
     }
 }
 

@@ -293,10 +293,58 @@ fn collect_leaf_uses(leaf: &ast::Body, negated: bool, site: &UseSite, symbols: &
     }
 }
 
+/// The goal arguments of the meta-predicates: for each `name/arity`, which arguments are goals, and
+/// whether the meta-predicate depends on them negatively (the all-solutions builtins need the goal's every
+/// proof, so they are not monotone, like a negation).
+const GOAL_ARGUMENTS: &[(&str, usize, &[usize], bool)] = &[
+    ("findall", 3, &[1], true),
+    ("all", 3, &[1], true),
+    ("all_or_none", 3, &[1], true),
+    ("aggregate_all", 3, &[1], true),
+    ("forall", 2, &[0, 1], true),
+    ("once", 1, &[0], false),
+    ("call", 1, &[0], false),
+];
+
+/// A term used as a goal: conjunctions, disjunctions and negations are looked through.
+fn add_goal_term_uses(term: &ast::Term, negated: bool, site: &UseSite, symbols: &mut Symbols) {
+    match term.functor() {
+        Some(("," | ";", 2)) => {
+            for part in term.args() {
+                add_goal_term_uses(part, negated, site, symbols);
+            }
+        }
+        Some(("\\+" | "not", 1)) => {
+            for part in term.args() {
+                add_goal_term_uses(part, true, site, symbols);
+            }
+        }
+        // Comparisons, `is` and unification are syntax, not predicates.
+        Some((name, 2)) if GOAL_OPERATORS.contains(&name) => {}
+        Some(_) => add_use(term, negated, site.clone(), symbols),
+        None => {}
+    }
+}
+
+/// The goals written as operators that the parser reads into their own body forms.
+const GOAL_OPERATORS: &[&str] = &[
+    "<", ">", "=<", ">=", "=:=", "=\\=", "is", "=", "\\=", "\\==",
+];
+
 fn add_use(term: &ast::Term, negated: bool, site: UseSite, symbols: &mut Symbols) {
     let Some(key) = PredicateKey::of(term) else {
         return;
     };
+    if let Some((_, _, goals, negative)) = GOAL_ARGUMENTS
+        .iter()
+        .find(|(name, arity, _, _)| *name == key.name && *arity == key.arity)
+    {
+        for (idx, arg) in term.args().iter().enumerate() {
+            if goals.contains(&idx) {
+                add_goal_term_uses(arg, negated || *negative, &site, symbols);
+            }
+        }
+    }
     let used = Use {
         span: name_span(term),
         term_span: term.span,

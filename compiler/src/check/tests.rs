@@ -113,8 +113,8 @@ fn every_code_from_the_brief_has_a_test_file() {
     }
     let checker_codes = [
         "E0101", "E0102", "E0103", "E0104", "E0201", "E0202", "E0203", "E0204", "E0205", "E0206",
-        "E0207", "E0208", "E0209", "E0301", "E0302", "E0303", "W0401", "E0402", "E0407", "W0501",
-        "W0502",
+        "E0207", "E0208", "E0209", "E0301", "E0302", "E0303", "W0401", "E0402", "W0412", "E0407",
+        "W0501", "W0502",
     ];
     for code in checker_codes {
         assert!(
@@ -277,10 +277,22 @@ fn missing_constitution_is_an_error_when_required() {
 fn negative_cycle_notes_the_cycle() {
     let text = "s(x).\np(X) :- s(X), \\+ q(X).\nq(X) :- s(X), p(X).\nconstitution(X, X) :- p(X).\n";
     let report = check_text(text, &CheckConfig::default());
+    let notes = find(&report, Code::NegationCycleUndecided).map(|d| d.notes.clone());
+    assert_eq!(
+        notes,
+        Some(vec![
+            "cycle: p/1 -> \\+ q/1 -> p/1".to_string(),
+            "answered only if no ground atom depends on its own negation (the grounder checks, E0402)"
+                .to_string()
+        ])
+    );
+    // Without arguments the predicates are the ground atoms: the cycle is real, and an error.
+    let propositional = "a :- \\+ b.\nb :- a.\nquery(a).\n";
+    let report = check_text(propositional, &CheckConfig::default());
     let notes = find(&report, Code::NegativeCycle).map(|d| d.notes.clone());
     assert_eq!(
         notes,
-        Some(vec!["cycle: p/1 -> \\+ q/1 -> p/1".to_string()])
+        Some(vec!["cycle: a/0 -> \\+ b/0 -> a/0".to_string()])
     );
 }
 

@@ -41,6 +41,12 @@ pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
     ("call", 7),
     ("call", 8),
     ("once", 1),
+    // All solutions (collect.rs).
+    ("findall", 3),
+    ("all", 3),
+    ("all_or_none", 3),
+    ("aggregate_all", 3),
+    ("forall", 2),
 ];
 
 /// Largest number of solutions one builtin call may enumerate (`between(1, 1000000000, X)` is refused).

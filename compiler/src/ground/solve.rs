@@ -179,7 +179,7 @@ impl Grounder<'_> {
     }
 
     /// A term called as a goal, read as a clause body would be.
-    fn goal_of_term(&mut self, term: &T, span: Span) -> Goal {
+    pub(super) fn goal_of_term(&mut self, term: &T, span: Span) -> Goal {
         let Some((sym, arity)) = term.functor() else {
             return Goal::Call(term.clone(), span);
         };
@@ -259,6 +259,13 @@ impl Grounder<'_> {
         if !self.by_predicate.contains_key(&(sym, arity)) {
             if let Some(called) = self.meta_call(&goal, span) {
                 return self.solve(&called, vec![state]);
+            }
+            let collecting = matches!(
+                (self.interner.name(sym), arity),
+                ("findall" | "all" | "all_or_none" | "aggregate_all", 3) | ("forall", 2)
+            );
+            if collecting {
+                return self.all_solutions(&goal, span, state).unwrap_or_default();
             }
             if self.builtin_kinds.get(&(sym, arity)) == Some(&BuiltinKind::Probability) {
                 if !goal.is_ground() {

@@ -225,6 +225,7 @@ pub fn variant_key(term: &T) -> T {
 pub fn term_text(interner: &Interner, term: &T) -> String {
     match term {
         T::Var(var) => format!("_G{var}"),
+        T::Atom(sym) if interner.name(*sym) == "[]" => "[]".to_string(),
         T::Atom(sym) => coco_grammar::print::atom_text(interner.name(*sym)),
         T::Int(value) => value.to_string(),
         T::Float(bits) => python_float_text(f64::from_bits(*bits)),
@@ -233,6 +234,9 @@ pub fn term_text(interner: &Interner, term: &T) -> String {
             let name = interner.name(*functor);
             if name == "." && args.len() == 2 {
                 return list_text(interner, term);
+            }
+            if let (Some((priority, kind)), [lhs, rhs]) = (binary_operator(name), &args[..]) {
+                return operator_text(interner, name, priority, kind, lhs, rhs);
             }
             let args: Vec<String> = args.iter().map(|arg| term_text(interner, arg)).collect();
             format!(
@@ -268,6 +272,63 @@ pub fn python_float_text(value: f64) -> String {
     } else {
         let sign = if exponent < 0 { '-' } else { '+' };
         format!("{mantissa}e{sign}{:02}", exponent.abs())
+    }
+}
+
+/// How an operator associates: `xfx` (neither side), `xfy` (right), `yfx` (left).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Associativity {
+    None,
+    Right,
+    Left,
+}
+
+/// ProbLog's binary operators that a term may hold (its parser's table), with priority and associativity.
+fn binary_operator(name: &str) -> Option<(u16, Associativity)> {
+    use Associativity::{Left, None, Right};
+    Some(match name {
+        "=" | "\\=" | "==" | "\\==" | "@<" | "@>" | "@=<" | "@>=" | "is" | "<" | ">" | "=<"
+        | ">=" | "=:=" | "=\\=" | "=.." => (700, None),
+        ":" => (600, Right),
+        "+" | "-" | "/\\" | "\\/" | "xor" => (500, Left),
+        "*" | "/" | "//" | "mod" | "rem" | "div" | "<<" | ">>" => (400, Left),
+        "**" => (200, None),
+        "^" => (200, Right),
+        _ => return Option::None,
+    })
+}
+
+/// A binary operator term as ProbLog prints it: infix, symbolic operators without spaces (`1-3`), word
+/// operators with (`7 mod 2`), an argument in parentheses when its own operator binds less tightly.
+fn operator_text(
+    interner: &Interner,
+    name: &str,
+    priority: u16,
+    associativity: Associativity,
+    lhs: &T,
+    rhs: &T,
+) -> String {
+    let side = |arg: &T, free: Associativity| {
+        let text = term_text(interner, arg);
+        let inner = match arg {
+            T::Compound(functor, args) if args.len() == 2 => {
+                binary_operator(interner.name(*functor)).map(|(p, _)| p)
+            }
+            _ => Option::None,
+        };
+        match inner {
+            Some(p) if p > priority || (p == priority && associativity != free) => {
+                format!("({text})")
+            }
+            _ => text,
+        }
+    };
+    let left = side(lhs, Associativity::Left);
+    let right = side(rhs, Associativity::Right);
+    if name.starts_with(|c: char| c.is_ascii_lowercase()) {
+        format!("{left} {name} {right}")
+    } else {
+        format!("{left}{name}{right}")
     }
 }
 
