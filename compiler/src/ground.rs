@@ -27,6 +27,7 @@ mod solve;
 mod stratify;
 mod tables;
 pub(crate) mod term;
+pub(crate) mod worlds;
 
 use builtins::{BuiltinError, EvalError};
 use coco_grammar::ast::CompareOp;

@@ -29,6 +29,7 @@ pub use driver::{
     add_flag_sources, analyse, compile, flag_sources, sort_diagnostics, Analysis, Checked, Flags,
     FrontConfig,
 };
+pub use ground::worlds::{most_probable_explanation, sample_worlds, Explanation};
 pub use ground::{InputSpec, InputStat, Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
 pub use logic::{Distribution, InputId, RandomVar, Scalar, VarId, Weight};
 pub use stdlib::MapRelation;
@@ -40,6 +41,7 @@ pub use stdlib::MapRelation;
 pub mod testing {
     pub use crate::compile::compile as compile_program;
     pub use crate::compile::CompileConfig;
+    pub use crate::ground::worlds::most_probable_explanation_of;
     pub use crate::knowledge::{to_ddnnf, to_ddnnf_within};
     pub use crate::logic::*;
 }

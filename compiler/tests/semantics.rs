@@ -2,7 +2,9 @@
 //! annotated disjunctions, rules with positive recursion and stratified negation, evidence) evaluated by the
 //! whole pipeline (parse, ground, compile, circuit) and by a brute-force oracle that enumerates every
 //! possible world of the choices and computes each world's stratified least model directly from the
-//! generated structure. The two must agree to 1e-9.
+//! generated structure. The two must agree to 1e-9. A third of the body literals are written as meta-calls
+//! (`call(a3)`, `\+ call(a3)`), which must mean the same. A second property compares the most probable
+//! explanation (`coco mpe`) with the best world of the same enumeration.
 
 // Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
@@ -93,11 +95,18 @@ fn text(program: &Program) -> String {
             Source::Rule(head, p, body) => {
                 let lits: Vec<String> = body
                     .iter()
-                    .map(|(a, positive)| {
-                        if *positive {
-                            format!("a{a}")
+                    .enumerate()
+                    .map(|(position, (a, positive))| {
+                        // Some literals go through a meta-call, which must mean the same.
+                        let goal = if (head + position + a) % 3 == 0 {
+                            format!("call(a{a})")
                         } else {
-                            format!("\\+ a{a}")
+                            format!("a{a}")
+                        };
+                        if *positive {
+                            goal
+                        } else {
+                            format!("\\+ {goal}")
                         }
                     })
                     .collect();
@@ -249,6 +258,109 @@ proptest! {
             (Some(e), Some(a)) => prop_assert!((e - a).abs() < 1e-9, "expected {e}, got {a} for\n{source}"),
             (None, None) => {}
             (e, a) => prop_assert!(false, "expected {e:?}, got {a:?} for\n{source}"),
+        }
+    }
+}
+
+/// The oracle of the MPE: the largest probability of a world where the evidence holds, counting the
+/// choices the grounder reaches (all atoms are queried): every fact, and a probabilistic rule whose
+/// positive body atoms can all be derived at all.
+fn brute_force_mpe(program: &Program) -> Option<f64> {
+    let mut possible = [false; N_ATOMS];
+    loop {
+        let mut changed = false;
+        for source in &program.sources {
+            let head = match source {
+                Source::Fact(a, _) => Some(*a),
+                Source::Rule(head, _, body) if body.iter().all(|(a, pos)| !pos || possible[*a]) => {
+                    Some(*head)
+                }
+                _ => None,
+            };
+            if let Some(head) = head {
+                if !possible[head] {
+                    possible[head] = true;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let mut options: Vec<(Vec<f64>, bool)> = Vec::new();
+    for source in &program.sources {
+        match source {
+            Source::Fact(_, p) => options.push((vec![1.0 - p, *p], true)),
+            Source::Rule(_, Some(p), body) => {
+                let relevant = body.iter().all(|(a, pos)| !pos || possible[*a]);
+                options.push((vec![1.0 - p, *p], relevant));
+            }
+            _ => {}
+        }
+    }
+    let mut best: Option<f64> = None;
+    let mut world = vec![0usize; options.len()];
+    loop {
+        let weight: f64 = world
+            .iter()
+            .zip(&options)
+            .filter(|(_, (_, relevant))| *relevant)
+            .map(|(&v, (probs, _))| probs[v])
+            .product();
+        let model = least_model(program, &world);
+        if program
+            .evidence
+            .is_none_or(|(atom, value)| model[atom] == value)
+        {
+            best = Some(best.map_or(weight, |b: f64| b.max(weight)));
+        }
+        let mut idx = 0;
+        loop {
+            if idx == world.len() {
+                return best;
+            }
+            world[idx] += 1;
+            if world[idx] < options[idx].0.len() {
+                break;
+            }
+            world[idx] = 0;
+            idx += 1;
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mpe_equals_the_best_world(program in program()) {
+        // Annotated disjunctions are left out: ProbLog's MPE merges the heads nothing uses.
+        let program = Program {
+            sources: program
+                .sources
+                .into_iter()
+                .filter(|source| !matches!(source, Source::Disjunction(_)))
+                .collect(),
+            ..program
+        };
+        let mut source = text(&program);
+        for atom in 0..N_ATOMS {
+            source.push_str(&format!("query(a{atom}).\n"));
+        }
+        let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), &source);
+        let (explanation, diagnostics) = testing::most_probable_explanation_of(&file);
+        let expected = brute_force_mpe(&program);
+        match (expected, explanation) {
+            (Some(e), Some(a)) => prop_assert!(
+                (e - a.probability).abs() < 1e-12,
+                "expected {e}, got {} for\n{source}", a.probability
+            ),
+            (None, None) => prop_assert!(
+                diagnostics.iter().any(|d| d.code == coco_grammar::Code::ImpossibleEvidence),
+                "{diagnostics:?}"
+            ),
+            (e, a) => prop_assert!(false, "expected {e:?}, got {a:?} ({diagnostics:?}) for\n{source}"),
         }
     }
 }

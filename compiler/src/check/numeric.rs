@@ -47,6 +47,19 @@ pub(crate) fn check(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut
 
 /// Checks one annotation; returns its value when it is a constant in range.
 fn check_probability(prob: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option<f64> {
+    // ProbLog's learning from interpretations (`problog lfi`) marks a parameter to learn as `t(_)::`.
+    if prob.functor() == Some(("t", 1)) {
+        diagnostics.push(
+            Diagnostic::new(
+                Code::Unsupported,
+                prob.span,
+                "learning from interpretations (`t(_)::`) is not supported",
+            )
+            .with_label("a parameter to learn, as in ProbLog's `lfi` mode")
+            .with_help("give the probability as a number; CoCo does not learn parameters (yet)"),
+        );
+        return None;
+    }
     let mut leaves = Vec::new();
     arith::non_numeric_leaves(prob, &mut leaves);
     if let Some(leaf) = leaves.first() {

@@ -16,11 +16,13 @@ mod experiment;
 mod explain;
 mod lsp;
 mod merge;
+mod mpe;
 mod output;
 mod plan;
 mod progress;
 mod query;
 mod repl;
+mod sample;
 mod starmap;
 mod tile;
 mod validate;
@@ -42,6 +44,10 @@ enum Command {
     Check(check::CheckArgs),
     /// Exact probabilities of the queries at one point (ProbLog `.pl` files run unchanged).
     Query(query::QueryArgs),
+    /// The most probable explanation of the evidence: the likeliest world's choices (ProbLog's `mpe`).
+    Mpe(mpe::MpeArgs),
+    /// Seeded possible worlds: the query atoms true in each (ProbLog's `sample`).
+    Sample(sample::SampleArgs),
     /// An interactive session: load a program, add clauses, ask queries.
     Repl(repl::ReplArgs),
     /// Compile a program into an arithmetic circuit file (`coco-program 1`).
@@ -121,6 +127,8 @@ fn main() -> ExitCode {
         }
         Command::Check(args) => check::run(&args),
         Command::Query(args) => query::run(&args),
+        Command::Mpe(args) => mpe::run(&args),
+        Command::Sample(args) => sample::run(&args),
         Command::Repl(args) => repl::run(&args),
         Command::Compile(args) => compile::run_compile(&args),
         Command::Emit(args) => compile::run_emit(&args),
