@@ -6,6 +6,8 @@
 # Each tool runs each program once, as a fresh process (so the times include start-up: ProbLog's Python
 # import, our binary's load), measured with the shell's clock. ProbLog is the `problog` command, or the
 # Python API when only the module is importable; without either the ProbLog column says it was skipped.
+# (The scratch venv of bench/scale.sh, /tmp/plvenv/bin/problog, is used when `problog` is not on the PATH.)
+# bench/scale.sh is the larger table (grids, chains, noisy-OR, long disjunctions, time and peak memory).
 #
 #   bench/run.sh            # from the workspace root
 set -euo pipefail
@@ -13,7 +15,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
 cargo build --release -p coco-cli --bin coco >/dev/null 2>&1 || cargo build --release -p coco-cli --bin coco
-coco="$root/target/release/coco"
+coco="${CARGO_TARGET_DIR:-$root/target}/release/coco"
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -27,7 +29,8 @@ for k in 20 40 100; do
 done
 programs=("$work/noisy_or_20.pl" "$work/noisy_or_40.pl" "$work/noisy_or_100.pl" "$root/bench/programs/graph_20_17.pl")
 
-if command -v problog >/dev/null 2>&1 && problog --version >/dev/null 2>&1; then
+problog_bin="$(command -v problog || echo /tmp/plvenv/bin/problog)"
+if [ -x "$problog_bin" ] && "$problog_bin" --version >/dev/null 2>&1; then
     problog_mode=cli
 elif python3 -c "import problog" >/dev/null 2>&1; then
     problog_mode=api
@@ -37,7 +40,7 @@ fi
 
 run_problog() {
     case "$problog_mode" in
-        cli) problog "$1" ;;
+        cli) "$problog_bin" "$1" ;;
         api) python3 -c "import sys
 from problog.program import PrologString
 from problog import get_evaluatable

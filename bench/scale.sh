@@ -7,7 +7,8 @@
 #               `link/2` both ways, `path/2` by linear recursion, query path(corner, opposite corner);
 #   graph_20_17 bench/programs/graph_20_17.pl (20 edges on 8 nodes with cycles, 17 rules, 7 queries);
 #   noisy_or_K  K = 10 .. 10^4 independent causes of one atom;
-#   chain_K     K = 10^3 .. 10^5 rules `cI :- cJ, fI.` in a row, each step with its own fact.
+#   chain_K     K = 10^3 .. 10^5 rules `cI :- cJ, fI.` in a row, each step with its own fact;
+#   disj_K      K = 10^3 .. 1.6 * 10^4 rules `q :- xI, xJ.` (J = I + 1): one long connected disjunction.
 # ProbLog is $PROBLOG, else `problog` on the PATH, else /tmp/plvenv/bin/problog (make it with
 # `python3 -m venv /tmp/plvenv && /tmp/plvenv/bin/pip install problog pysdd`); without it its columns say
 # "skipped". Every run is cut at $BENCH_TIMEOUT seconds (default 300) and then shows "> T s".
@@ -67,11 +68,18 @@ chain() {
     echo "$file"
 }
 
+disjunction() {
+    local k=$1 file="$work/disj_$1.pl"
+    awk -v k="$k" 'BEGIN { for (i = 1; i <= k + 1; i++) print "0.5::x" i "."; for (i = 1; i <= k; i++) print "q :- x" i ", x" i + 1 "."; print "query(q)." }' >"$file"
+    echo "$file"
+}
+
 programs=()
 for n in 3 4 5 6 7; do programs+=("$(grid "$n")"); done
 programs+=("$root/bench/programs/graph_20_17.pl")
 for k in 10 100 1000 10000; do programs+=("$(noisy_or "$k")"); done
 for k in 1000 10000 100000; do programs+=("$(chain "$k")"); done
+for k in 1000 2000 4000 16000; do programs+=("$(disjunction "$k")"); done
 
 # Prints "seconds peak_MB status" for one run; status is ok, timeout or error.
 measure() {
@@ -95,24 +103,28 @@ cell() {
     esac
 }
 
-printf '%-14s | %-21s | %-21s | %s\n' program coco problog "speed-up"
-printf '%-14s-+-%-21s-+-%-21s-+-%s\n' -------------- --------------------- --------------------- --------
+printf '%-14s | %-21s | %-21s | %-21s | %s\n' program coco "coco baseline" problog "speed-up"
+printf '%-14s-+-%-21s-+-%-21s-+-%-21s-+-%s\n' -------------- --------------------- --------------------- --------------------- --------
 for file in "${programs[@]}"; do
     name="$(basename "$file" .pl)"
     if [ -n "$only" ] && [[ "$name" != *"$only"* ]]; then continue; fi
-    # The grids get the compiler's own node budget (25 M, about 2.7 GB): the machine-fitted default of the
-    # command line (what --memory-budget holds, at most 1.5 GiB) stops the 6 x 6 grid with E0411.
-    budget=()
-    if [[ "$name" == grid_* ]]; then budget=(--node-budget 25000000); fi
-    read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file" "${budget[@]}")
+    # Every program runs with the command line's default budgets (no flag).
+    read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file")
     if [ "$ours_status" = error ]; then
         # An over-budget compilation is an error with a diagnostic: show its first line.
         ours_note=" ($(grep -m1 -E 'error' "$work/err.txt" | cut -c1-60))"
     else
         ours_note=""
     fi
+    # The same program with an older coco (`$COCO_BASELINE`), when set: before and after in one run.
+    base=skipped
+    if [ -n "${COCO_BASELINE:-}" ]; then
+        read -r b_s b_mb b_status < <(measure "$COCO_BASELINE" query "$file")
+        base="$(cell "$b_s" "$b_mb" "$b_status")"
+        if [ "$b_status" = error ]; then base="$(printf '%-21s' "$(grep -m1 -oE 'E[0-9]{4}' "$work/err.txt" || echo error) in ${b_s} s")"; fi
+    fi
     if [ -z "$problog" ]; then
-        printf '%-14s | %s | %-21s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" skipped - "$ours_note"
+        printf '%-14s | %s | %-21s | %-21s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" "$base" skipped - "$ours_note"
         continue
     fi
     read -r theirs_s theirs_mb theirs_status < <(measure "$problog" "$file")
@@ -122,7 +134,7 @@ for file in "${programs[@]}"; do
     elif [ "$ours_status" = ok ] && [ "$theirs_status" = timeout ]; then
         ratio=$(echo "$timeout_s $ours_s" | awk '{ if ($2 > 0) printf "> %.0fx", $1 / $2; else print "> 100x" }')
     fi
-    printf '%-14s | %s | %s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" \
+    printf '%-14s | %s | %-21s | %s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" "$base" \
         "$(cell "$theirs_s" "$theirs_mb" "$theirs_status")" "$ratio" "$ours_note"
 done
 
@@ -177,5 +189,6 @@ if [ -z "$only" ] || [[ "budgets" == *"$only"* ]]; then
     done
 fi
 echo
+echo "load: $(uptime)"
 echo "machine: $(uname -srm), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 if [ -z "$problog" ]; then echo "ProbLog not installed, skipped (see the header of this script)"; fi

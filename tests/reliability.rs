@@ -28,6 +28,8 @@ pub struct Case {
     pub expected: Option<&'static str>,
     /// A text the error's label or note must contain (what grew).
     pub mentions: &'static str,
+    /// Rounds of one table's recursion allowed (`None`: the library default).
+    pub max_rounds: Option<usize>,
 }
 
 impl Case {
@@ -59,24 +61,44 @@ pub fn cases() -> Vec<Case> {
             source: "p(X) :- p(s(X)).\nquery(p(a)).\n".to_string(),
             expected: Some("E0406"),
             mentions: "`p/1` builds a term nested deeper than 1000 levels",
+            max_rounds: None,
         },
         Case {
             name: "peano_naturals",
             source: "nat(0).\nnat(s(X)) :- nat(X).\nquery(nat(X)).\n".to_string(),
             expected: Some("E0406"),
             mentions: "`nat/1` builds a term nested deeper",
+            max_rounds: None,
         },
         Case {
             name: "growing_lists",
             source: "l([]).\nl([a|T]) :- l(T).\nquery(l(X)).\n".to_string(),
             expected: Some("E0406"),
-            mentions: "`l/1` grew past the grounding memory budget",
+            mentions: "`l/1` gained a larger answer in each of 1000 rounds in a row",
+            max_rounds: None,
         },
         Case {
             name: "counting_without_end",
             source: "count(0).\ncount(N) :- count(M), N is M+1.\nquery(count(X)).\n".to_string(),
             expected: Some("E0406"),
             mentions: "`count/1` grew past the grounding memory budget",
+            max_rounds: None,
+        },
+        Case {
+            name: "counting_rounds",
+            source: "count(0).\ncount(N) :- count(M), N is M+1.\nquery(count(X)).\n".to_string(),
+            expected: Some("E0406"),
+            mentions: "`count/1` still gained answers after 10000 rounds of its recursion",
+            max_rounds: Some(10_000),
+        },
+        Case {
+            // A bounded recursion through one table, as long as the rounds limit allows: it must finish.
+            name: "bounded_counting",
+            source: "count(0).\ncount(N) :- count(M), M < 9000, N is M+1.\nquery(count(9000)).\n"
+                .to_string(),
+            expected: None,
+            mentions: "",
+            max_rounds: Some(10_000),
         },
         Case {
             name: "nested_between",
@@ -84,6 +106,7 @@ pub fn cases() -> Vec<Case> {
                 .to_string(),
             expected: Some("E0406"),
             mentions: "a clause of `a/0` has more than",
+            max_rounds: None,
         },
         Case {
             name: "all_pairs_reachability",
@@ -92,6 +115,7 @@ pub fn cases() -> Vec<Case> {
             ),
             expected: Some("E0411"),
             mentions: "path/2",
+            max_rounds: None,
         },
         Case {
             name: "long_body",
@@ -101,6 +125,7 @@ pub fn cases() -> Vec<Case> {
             ),
             expected: None,
             mentions: "",
+            max_rounds: None,
         },
     ]
 }
@@ -112,6 +137,7 @@ pub fn run(case: &Case) -> Result<(), String> {
         node_budget: Some(TEST_NODE_BUDGET),
         limits: Some(Limits {
             max_bytes: case.grounding_bytes(),
+            max_rounds: case.max_rounds.unwrap_or(Limits::default().max_rounds),
             ..Limits::default()
         }),
         ..QueryRequest::default()

@@ -7,7 +7,7 @@
 //! point (`coco query`) and a whole grid (`coco eval`).
 
 mod artifact;
-mod bdd;
+pub(crate) mod bdd;
 mod continuous;
 mod draws_text;
 mod fixpoint;

@@ -29,8 +29,9 @@
 //!
 //! Conditioning (`knowledge/condition.rs`) rebuilds only the part of `f` that mentions the variable, through
 //! the arena's simplifying constructors, so residual formulas shrink and hit the memo. Nothing enumerates
-//! worlds or models. Connected formulas still pay for re-flattening their top node at every branching (a
-//! long connected disjunction costs O(k^2) time, with O(k) nodes).
+//! worlds or models. Branching re-flattens a connected formula's top node, which would make a long connected
+//! disjunction cost O(k^2); a connected junction of many children over Boolean variables is therefore
+//! compiled through its ordered decision diagram (`knowledge/diagram.rs`), in time linear in the diagram.
 //!
 //! Recursion depth grows with the nesting depth of the formula and with the number of nested branchings
 //! inside one connected group, not with the length of a chain of disjoint groups; formulas nested tens of
@@ -38,6 +39,7 @@
 
 mod components;
 mod condition;
+mod diagram;
 
 use std::collections::HashMap;
 use std::rc::Rc;
@@ -152,13 +154,13 @@ impl Compiler {
             Formula::And(children) => {
                 match components::components(&self.arena, &mut self.var_sets, &children) {
                     Some(groups) => self.junction(groups, true, context),
-                    None => self.branch(formula, context),
+                    None => self.connected(formula, children.len(), context),
                 }
             }
             Formula::Or(children) => {
                 match components::components(&self.arena, &mut self.var_sets, &children) {
                     Some(groups) => self.junction(groups, false, context),
-                    None => self.branch(formula, context),
+                    None => self.connected(formula, children.len(), context),
                 }
             }
             Formula::Not(inner) => match self.arena.formula(inner).clone() {
@@ -170,6 +172,20 @@ impl Compiler {
             Formula::Value(var, value) => self.atom(var, value, true, context),
             Formula::True | Formula::False => self.branch(formula, context),
         }
+    }
+
+    /// A connected junction: through its decision diagram when it is long (`knowledge/diagram.rs`: linear
+    /// where branching is quadratic), else by branching.
+    fn connected(&mut self, formula: FormulaId, n_children: usize, context: Context) -> Compiled {
+        if n_children >= diagram::DIAGRAM_MIN_CHILDREN && !self.over_budget {
+            if let Some(compiled) = self.junction_by_diagram(formula, context) {
+                if self.builder.n_nodes() > self.node_budget {
+                    self.over_budget = true;
+                }
+                return compiled;
+            }
+        }
+        self.branch(formula, context)
     }
 
     /// A conjunction (`is_and`) or disjunction of variable-disjoint groups.

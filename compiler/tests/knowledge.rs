@@ -339,3 +339,64 @@ fn hundred_thousand_facts_do_not_overflow_the_stack() {
     );
     assert!((values[1] - expected_none).abs() < 1e-9, "{values:?}");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Connected junctions of 64 or more children over Boolean variables go through a decision diagram
+    /// (`knowledge/diagram.rs`); their circuits must be as correct as the branching ones.
+    #[test]
+    fn long_connected_junctions_equal_enumeration(
+        kinds in prop::collection::vec((0u8..2, 0.01f64..1.0), 3..=9),
+        trees in prop::collection::vec(tree(), 64..=90),
+        conjunction in any::<bool>(),
+        p in 0.0f64..=1.0,
+    ) {
+        let mut arena = FormulaArena::new();
+        for (idx, (kind, raw)) in kinds.iter().enumerate() {
+            arena.add_var(make_var(idx, *kind, &[*raw]));
+        }
+        let children: Vec<FormulaId> = trees.iter().map(|tree| build(&mut arena, tree)).collect();
+        let root = if conjunction { arena.and(children) } else { arena.or(children) };
+        let negated = arena.not(root);
+        check_against_enumeration(&arena, &[root, negated], &[p, 0.0, 1.0])?;
+    }
+}
+
+/// `q :- x_i, x_i+1.` for i = 1..k (a connected disjunction): the circuit grows linearly in k, and its
+/// value is one minus the probability that no two neighbours are both true (a two-state recurrence).
+#[test]
+fn long_connected_disjunction_compiles_linearly() {
+    for k in [200usize, 800, 3200] {
+        let mut arena = FormulaArena::new();
+        let p = 0.3;
+        let facts: Vec<FormulaId> = (0..=k)
+            .map(|idx| {
+                let var = arena.add_var(RandomVar::boolean(format!("x{idx}"), p));
+                arena.boolean(var)
+            })
+            .collect();
+        let pairs: Vec<FormulaId> = facts
+            .windows(2)
+            .map(|pair| arena.and([pair[0], pair[1]]))
+            .collect();
+        let any = arena.or(pairs);
+        let circuit = to_ddnnf(&arena, &[any]);
+        assert_eq!(circuit.check_properties(), Ok(()));
+        assert!(
+            circuit.n_nodes() <= 12 * k,
+            "k = {k}: {} nodes",
+            circuit.n_nodes()
+        );
+        // No two neighbours true among the first i facts, ending in false (a) or true (b).
+        let (mut a, mut b) = (1.0 - p, p);
+        for _ in 0..k {
+            (a, b) = ((a + b) * (1.0 - p), a * p);
+        }
+        let values = circuit.evaluate(&[]);
+        assert!(
+            (values[0] - (1.0 - a - b)).abs() < 1e-12,
+            "k = {k}: {values:?}"
+        );
+    }
+}

@@ -139,6 +139,15 @@ fn leaf_order_key(arena: &FormulaArena, leaf: FormulaId) -> (u32, u32, u32) {
     (smallest, u32::MAX, leaf.0)
 }
 
+/// When to collect garbage next, with `live` nodes now: after as many new nodes again (at least 2^20),
+/// but never later than half-way from `live` to the budget, so a collection can still rescue a run that
+/// the garbage alone would push over the budget.
+fn collection_threshold(live: usize, node_budget: usize) -> usize {
+    let growth = live.max(1 << 20);
+    let halfway = node_budget.saturating_sub(live) / 2;
+    live.saturating_add(growth.min(halfway).max(1 << 16))
+}
+
 /// Solves the component whose (sorted) atoms are given.
 pub(crate) fn solve(
     builder: &mut FormulaBuilder<'_>,
@@ -315,7 +324,25 @@ pub(crate) fn solve(
     let priority_of = |idx: usize| (distance.get(idx).copied().unwrap_or(usize::MAX), idx);
     let mut worklist: BTreeSet<(usize, usize)> =
         initial.iter().map(|idx| priority_of(*idx)).collect();
+    // Each step leaves the atom's old value and the apply's intermediate results behind; once the diagram
+    // has grown past `next_collection` nodes, only what the atoms' values and the rules' leaves reach is
+    // kept, so the budget and the memory follow the live diagrams, not everything the iteration built.
+    let mut next_collection = collection_threshold(manager.n_nodes(), node_budget);
     while let Some((_, idx)) = worklist.pop_first() {
+        if manager.n_nodes() > next_collection {
+            let mut roots: Vec<BddNode> = values.clone();
+            roots.extend(rules.iter().flatten().map(|rule| rule.leaves));
+            let renumbered = manager.collect_garbage(&roots);
+            let renumber = |node: &mut BddNode| {
+                *node = renumbered.get(*node as usize).copied().unwrap_or(BDD_FALSE);
+            };
+            values.iter_mut().for_each(renumber);
+            rules
+                .iter_mut()
+                .flatten()
+                .for_each(|rule| renumber(&mut rule.leaves));
+            next_collection = collection_threshold(manager.n_nodes(), node_budget);
+        }
         let mut value = BDD_FALSE;
         for rule in rules.get(idx).map_or(&[][..], Vec::as_slice) {
             let mut conjunction = rule.leaves;

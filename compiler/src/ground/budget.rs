@@ -31,6 +31,12 @@ pub const MAX_TERM_DEPTH: usize = 1_000;
 /// to the machine's memory: runtime/cli/src/budget.rs; the compiler itself reads nothing of the machine).
 pub const DEFAULT_GROUNDING_BYTES: usize = 1 << 30;
 
+/// Rounds of one table's local fixpoint when the caller does not say. A round costs a few microseconds,
+/// so a recursion that counts without end (`count(N) :- count(M), N is M + 1`) stops in about a second
+/// instead of filling the memory budget for a minute; a recursion through one table that really needs more
+/// than 100,000 steps is rare (a chain of that length is usually many atoms of one table in few rounds).
+pub const DEFAULT_MAX_ROUNDS: usize = 100_000;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Limits {
     pub max_atoms: usize,
@@ -40,6 +46,8 @@ pub struct Limits {
     pub max_bytes: usize,
     /// Deepest term grounding may build.
     pub max_term_depth: usize,
+    /// Semi-naive rounds one table's local fixpoint may take (each round gained answers).
+    pub max_rounds: usize,
 }
 
 impl Default for Limits {
@@ -50,6 +58,7 @@ impl Default for Limits {
             max_passes: 10_000,
             max_bytes: DEFAULT_GROUNDING_BYTES,
             max_term_depth: MAX_TERM_DEPTH,
+            max_rounds: DEFAULT_MAX_ROUNDS,
         }
     }
 }
@@ -81,6 +90,19 @@ pub(super) enum Reason {
     Bytes,
     Depth,
     States(usize),
+    /// A table's local fixpoint took more rounds than the limit.
+    Rounds,
+    /// A table's answers grew larger in every round, for more rounds than the depth limit.
+    Growing,
+}
+
+/// What one table's local fixpoint has done so far (`Budget::admit_round`).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct RoundWatch {
+    rounds: usize,
+    /// Consecutive rounds whose largest new answer was larger than every answer before.
+    growing_rounds: usize,
+    largest: usize,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -236,6 +258,40 @@ impl Budget {
         false
     }
 
+    /// After a round of a table's local fixpoint that gained `new_answers`; false when the recursion looks
+    /// endless: more than `max_rounds` rounds, or a largest answer that grew in each of more than
+    /// `max_term_depth` rounds in a row (a list one cell longer every round: the bytes grow quadratically,
+    /// and this is the term-depth limit for terms that grow in length instead of depth).
+    pub(super) fn admit_round<'t>(
+        &mut self,
+        watch: &mut RoundWatch,
+        new_answers: impl Iterator<Item = &'t T>,
+    ) -> bool {
+        watch.rounds += 1;
+        if watch.rounds > self.limits.max_rounds {
+            let current = self.current;
+            self.exceed(Reason::Rounds, current);
+            return false;
+        }
+        let cap = self.left() / NODE_BYTES + 1;
+        let largest = new_answers
+            .map(|term| measure(term, cap, usize::MAX).unwrap_or(cap))
+            .max()
+            .unwrap_or(0);
+        if largest > watch.largest {
+            watch.largest = largest;
+            watch.growing_rounds += 1;
+        } else {
+            watch.growing_rounds = 0;
+        }
+        if watch.growing_rounds > self.limits.max_term_depth {
+            let current = self.current;
+            self.exceed(Reason::Growing, current);
+            return false;
+        }
+        true
+    }
+
     /// A pass over the limit of passes.
     pub(super) fn exceed_passes(&mut self) {
         let largest = self.largest();
@@ -288,6 +344,14 @@ impl Budget {
                 "{name} builds a term nested deeper than {} levels: `{}`",
                 self.limits.max_term_depth,
                 self.deep_term.as_deref().unwrap_or("?")
+            ),
+            Reason::Rounds => format!(
+                "{name} still gained answers after {} rounds of its recursion",
+                self.limits.max_rounds
+            ),
+            Reason::Growing => format!(
+                "{name} gained a larger answer in each of {} rounds in a row (a term that grows without end)",
+                self.limits.max_term_depth
             ),
             Reason::States(n) => format!(
                 "a clause of {name} has more than {n} partial solutions, past the grounding memory budget of {}",

@@ -102,11 +102,24 @@ impl Grounder<'_> {
         let saved_current = std::mem::replace(&mut self.budget.current, table.call.functor());
         let mut gained_any = false;
         let mut delta_start = None;
+        let mut watch = super::budget::RoundWatch::default();
         loop {
             let before = self.tables.get(table_idx).map_or(0, |t| t.answers.len());
             let gained = self.evaluate_once(table_idx, delta_start);
             gained_any |= gained;
             if !gained || self.overflow {
+                break;
+            }
+            // A recursion that never closes (counting, lists one cell longer per round) is stopped here.
+            let new_answers = self
+                .tables
+                .get(table_idx)
+                .and_then(|t| t.answers.get(before..))
+                .unwrap_or(&[])
+                .iter()
+                .filter_map(|atom| self.atoms.get(*atom as usize));
+            if !self.budget.admit_round(&mut watch, new_answers) {
+                self.overflow = true;
                 break;
             }
             delta_start = Some(before);
