@@ -110,8 +110,10 @@ for file in "${programs[@]}"; do
     if [ -n "$only" ] && [[ "$name" != *"$only"* ]]; then continue; fi
     # Every program runs with the command line's default budgets (no flag).
     read -r ours_s ours_mb ours_status < <(measure "$coco" query "$file")
+    ours_cell="$(cell "$ours_s" "$ours_mb" "$ours_status")"
     if [ "$ours_status" = error ]; then
-        # An over-budget compilation is an error with a diagnostic: show its first line.
+        # An over-budget compilation is an error with a diagnostic: its code, time and memory, and its line.
+        ours_cell="$(printf '%-21s' "$(grep -m1 -oE 'E[0-9]{4}' "$work/err.txt" || echo error) in ${ours_s} s, ${ours_mb} MB")"
         ours_note=" ($(grep -m1 -E 'error' "$work/err.txt" | cut -c1-60))"
     else
         ours_note=""
@@ -121,10 +123,10 @@ for file in "${programs[@]}"; do
     if [ -n "${COCO_BASELINE:-}" ]; then
         read -r b_s b_mb b_status < <(measure "$COCO_BASELINE" query "$file")
         base="$(cell "$b_s" "$b_mb" "$b_status")"
-        if [ "$b_status" = error ]; then base="$(printf '%-21s' "$(grep -m1 -oE 'E[0-9]{4}' "$work/err.txt" || echo error) in ${b_s} s")"; fi
+        if [ "$b_status" = error ]; then base="$(printf '%-21s' "$(grep -m1 -oE 'E[0-9]{4}' "$work/err.txt" || echo error) in ${b_s} s, ${b_mb} MB")"; fi
     fi
     if [ -z "$problog" ]; then
-        printf '%-14s | %s | %-21s | %-21s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" "$base" skipped - "$ours_note"
+        printf '%-14s | %s | %-21s | %-21s | %s%s\n' "$name" "$ours_cell" "$base" skipped - "$ours_note"
         continue
     fi
     read -r theirs_s theirs_mb theirs_status < <(measure "$problog" "$file")
@@ -134,7 +136,7 @@ for file in "${programs[@]}"; do
     elif [ "$ours_status" = ok ] && [ "$theirs_status" = timeout ]; then
         ratio=$(echo "$timeout_s $ours_s" | awk '{ if ($2 > 0) printf "> %.0fx", $1 / $2; else print "> 100x" }')
     fi
-    printf '%-14s | %s | %-21s | %s | %s%s\n' "$name" "$(cell "$ours_s" "$ours_mb" "$ours_status")" "$base" \
+    printf '%-14s | %s | %-21s | %s | %s%s\n' "$name" "$ours_cell" "$base" \
         "$(cell "$theirs_s" "$theirs_mb" "$theirs_status")" "$ratio" "$ours_note"
 done
 

@@ -359,7 +359,15 @@ proptest! {
         let children: Vec<FormulaId> = trees.iter().map(|tree| build(&mut arena, tree)).collect();
         let root = if conjunction { arena.and(children) } else { arena.or(children) };
         let negated = arena.not(root);
-        check_against_enumeration(&arena, &[root, negated], &[p, 0.0, 1.0])?;
+        // A variable the junction does not mention: `root | y` and `root & y` compile the junction in
+        // the context the chain of their two groups gives it (not only in the root context).
+        let other = arena.add_var(RandomVar::boolean("y", 0.3));
+        let other = arena.boolean(other);
+        let either = arena.or([root, other]);
+        let both = arena.and([root, other]);
+        let not_both = arena.not(both);
+        let roots = [root, negated, either, both, not_both];
+        check_against_enumeration(&arena, &roots, &[p, 0.0, 1.0])?;
     }
 }
 
