@@ -11,8 +11,8 @@
 
 use coco_compiler::testing::to_ddnnf;
 use coco_compiler::testing::{
-    probability_by_enumeration, Distribution, FormulaArena, FormulaId, InputId, RandomVar, Scalar,
-    VarId, Weight,
+    probability_by_enumeration, Distribution, Formula, FormulaArena, FormulaId, InputId, RandomVar,
+    Scalar, VarId, Weight,
 };
 use coco_compiler::{Circuit, Tape};
 use proptest::prelude::*;
@@ -341,14 +341,21 @@ fn hundred_thousand_facts_do_not_overflow_the_stack() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 100, max_global_rejects: 20_000, ..ProptestConfig::default() })]
 
-    /// Connected junctions of 64 or more children over Boolean variables go through a decision diagram
-    /// (`knowledge/diagram.rs`); their circuits must be as correct as the branching ones.
+    /// Connected junctions of 64 or more children over Boolean variables take the decision-diagram path
+    /// (`knowledge/diagram.rs`), or branching when the diagram goes over its cap; either way the circuit
+    /// must equal enumeration. The children are random clauses (under a conjunction) or terms (under a
+    /// disjunction) of five to seven literals over ten variables, some negated. (That the diagram itself
+    /// is right is checked by `long_connected_disjunction_compiles_linearly`, which fails when its
+    /// decisions are swapped.)
     #[test]
     fn long_connected_junctions_equal_enumeration(
-        kinds in prop::collection::vec((0u8..2, 0.01f64..1.0), 3..=9),
-        trees in prop::collection::vec(tree(), 64..=90),
+        kinds in prop::collection::vec((0u8..2, 0.01f64..1.0), 10),
+        parts in prop::collection::vec(
+            (prop::sample::subsequence((0u32..10).collect::<Vec<u32>>(), 5..=7), any::<[bool; 7]>()),
+            80..=110,
+        ),
         conjunction in any::<bool>(),
         p in 0.0f64..=1.0,
     ) {
@@ -356,8 +363,25 @@ proptest! {
         for (idx, (kind, raw)) in kinds.iter().enumerate() {
             arena.add_var(make_var(idx, *kind, &[*raw]));
         }
-        let children: Vec<FormulaId> = trees.iter().map(|tree| build(&mut arena, tree)).collect();
+        let children: Vec<FormulaId> = parts
+            .iter()
+            .enumerate()
+            .map(|(idx, (vars, signs))| {
+                let literals: Vec<FormulaId> = vars
+                    .iter()
+                    .zip(signs)
+                    .map(|(var, positive)| arena.value(VarId(*var), u32::from(*positive)))
+                    .collect();
+                let part = if conjunction { arena.or(literals) } else { arena.and(literals) };
+                if idx % 7 == 0 { arena.not(part) } else { part }
+            })
+            .collect();
         let root = if conjunction { arena.and(children) } else { arena.or(children) };
+        // Only junctions that are still long after simplification take the diagram path.
+        prop_assume!(matches!(
+            arena.formula(root),
+            Formula::And(kept) | Formula::Or(kept) if kept.len() >= 64
+        ));
         let negated = arena.not(root);
         // A variable the junction does not mention: `root | y` and `root & y` compile the junction in
         // the context the chain of their two groups gives it (not only in the root context).
