@@ -15,7 +15,7 @@
 //! and a PNG per plan are written to the output folder.
 
 use crate::astar::{astar, Plan};
-use crate::calibrate::{Calibrator, EmpiricalErrorBlur};
+use crate::calibrate::{first_order_tracking, Calibrator, EmpiricalErrorBlur};
 use crate::error::PlanError;
 use crate::flight_log::{read_folder, ErrorLibrary, LogFilter, DEFAULT_MIN_HEIGHT};
 use crate::graph::{Landscapes, PlanConfig, PlanGraph};
@@ -23,11 +23,11 @@ use crate::landscapes::{speed_landscapes, Constitution, LandscapeSource, DEFAULT
 use crate::learned::{calibrate_speeds, LoadedDoubt};
 use crate::output::write_atomically;
 use crate::path::Path;
-use crate::picture::{overlay_of, path_picture};
-use crate::repair::{plan_clear_of_cut_corners, TrackingCheck};
+use crate::picture::{overlay_of, path_picture, Backdrop};
+use crate::repair::{plan_clear_of_cut_corners, TrackingCheck, DEFAULT_TRACK_COMPLIANCE};
 use crate::simulate::{fly_many, Obstacles, SimulationConfig};
 use coco_eval::grid::Grid;
-use coco_eval::landscape_output::{write_png, LandscapeMeta};
+use coco_eval::landscape_output::{write_png, LandscapeMeta, PictureStyle};
 use coco_eval::map::{self, MapConfig};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
 use serde::Deserialize;
@@ -112,6 +112,10 @@ pub struct ExperimentConfig {
     /// How many times CoCo may re-plan around corners its tracking lag would cut (1: never).
     #[serde(default = "default_repair_rounds")]
     pub repair_rounds: usize,
+    /// The share of its set-point path's compliance CoCo's nominal track must keep in the repair loop
+    /// (`repair::TrackingCheck::threshold`).
+    #[serde(default = "default_track_compliance")]
+    pub track_compliance: f64,
     /// The table reports where each path crosses this x (which route it took).
     pub route_probe_x: Option<f64>,
     /// A learned doubt model (`coco doubt fit`) that calibrates CoCo's landscapes per speed and move
@@ -143,6 +147,10 @@ fn default_offsets() -> usize {
 
 fn default_repair_rounds() -> usize {
     30
+}
+
+fn default_track_compliance() -> f64 {
+    DEFAULT_TRACK_COMPLIANCE
 }
 
 fn default_min_height() -> f64 {
@@ -185,6 +193,12 @@ impl ExperimentConfig {
                     [x_min, y_min, x_max, y_max]
                 ));
             }
+        }
+        if !(self.track_compliance > 0.0 && self.track_compliance <= 1.0) {
+            return problem(format!(
+                "`track_compliance` must be a share in (0, 1], got {}",
+                self.track_compliance
+            ));
         }
         if self.grid[0] == 0
             || self.grid[1] == 0
@@ -239,6 +253,8 @@ pub struct ExperimentReport {
     pub rows: Vec<ExperimentRow>,
     pub calibrator: String,
     pub n_recorded_errors: Vec<(f64, usize)>,
+    /// The simulated drone's tracking per speed (`SpeedErrors::dynamics`), described.
+    pub tracking: Vec<(f64, String)>,
 }
 
 /// Where a path crosses `x` first (the y of the route taken).
@@ -342,6 +358,20 @@ pub fn run(
         .iter()
         .map(|errors| (errors.speed, errors.n_errors()))
         .collect();
+    let tracking: Vec<(f64, String)> = library
+        .speeds
+        .iter()
+        .map(|errors| {
+            let described = errors.dynamics().map_or("none".to_string(), |dynamics| {
+                format!(
+                    "{} (lag {:.2} m)",
+                    dynamics.describe(),
+                    dynamics.steady_lag(errors.speed)
+                )
+            });
+            (errors.speed, described)
+        })
+        .collect();
     let empirical = EmpiricalErrorBlur {
         library: &library,
         n_offsets: config.calibration_offsets,
@@ -403,7 +433,8 @@ pub fn run(
         let picture = config.output.join(format!("{planner}-{label}.png"));
         let meta = LandscapeMeta {
             title: format!(
-                "{planner} at {label} m/s: {crashes} of {} flights crash",
+                "{planner} {}: {crashes} of {} flights crash",
+                speed.map_or("at dynamic speed".to_string(), |v| format!("at {v} m/s")),
                 config.flights
             ),
             query: format!(
@@ -414,15 +445,14 @@ pub fn run(
                 path.duration()
             ),
         };
-        let image = path_picture(
-            &grid,
-            picture_landscape,
-            &overlay,
-            &meta,
-            &[&path],
-            &config.speeds,
-            &outcomes,
-        );
+        let backdrop = Backdrop {
+            grid: &grid,
+            landscape: picture_landscape,
+            overlay: &overlay,
+            meta: &meta,
+            style: &PictureStyle::default(),
+        };
+        let image = path_picture(&backdrop, &[&path], &config.speeds, &outcomes);
         write_png(&picture, &image).map_err(|error| PlanError::Io(error.to_string()))?;
         path.write_csv(&config.output.join(format!("{planner}-{label}.csv")))?;
         progress(&format!(
@@ -464,21 +494,12 @@ pub fn run(
     }
     // CoCo re-plans around the corners its own tracking lag would cut (`repair`), with the time
     // constant its calibrator knows.
-    let time_constants: Vec<(f64, Option<f64>)> = config
-        .speeds
-        .iter()
-        .map(|&speed| (speed, calibrator.time_constant(speed)))
-        .collect();
-    let time_constant_of = |speed: f64| {
-        time_constants
-            .iter()
-            .find(|(known, _)| (known - speed).abs() < 1e-9)
-            .and_then(|(_, time_constant)| *time_constant)
-    };
+    let dynamics_of = first_order_tracking(calibrator, &config.speeds);
     let check = TrackingCheck {
-        time_constant_of: &time_constant_of,
+        dynamics_of: &dynamics_of,
         time_step: config.time_step,
         max_rounds: config.repair_rounds,
+        threshold: config.track_compliance,
     };
     let mut repairs = Vec::new();
     for (speed_idx, (&speed, per_heading)) in config.speeds.iter().zip(&calibrated).enumerate() {
@@ -533,10 +554,10 @@ pub fn run(
     )?;
     for (speed, report) in &repairs {
         progress(&format!(
-            "coco {}: {} plan(s), {} states forbidden around cut corners, {:?}",
+            "coco {}: {} plan(s), {} states penalised around cut corners, {:?}",
             speed.map_or("dynamic".to_string(), |v| format!("{v}")),
             report.rounds,
-            report.forbidden_states,
+            report.penalised_states,
             report.outcome
         ));
     }
@@ -544,6 +565,7 @@ pub fn run(
         rows,
         calibrator: calibrator.describe(),
         n_recorded_errors,
+        tracking,
     };
     write_atomically(&config.output.join("table.txt"), report.table().as_bytes())?;
     write_atomically(&config.output.join("table.csv"), report.to_csv().as_bytes())?;
