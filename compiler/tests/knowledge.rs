@@ -11,8 +11,8 @@
 
 use coco_compiler::testing::to_ddnnf;
 use coco_compiler::testing::{
-    probability_by_enumeration, Distribution, FormulaArena, FormulaId, InputId, RandomVar, Scalar,
-    VarId, Weight,
+    probability_by_enumeration, Distribution, Formula, FormulaArena, FormulaId, InputId, RandomVar,
+    Scalar, VarId, Weight,
 };
 use coco_compiler::{Circuit, Tape};
 use proptest::prelude::*;
@@ -338,4 +338,97 @@ fn hundred_thousand_facts_do_not_overflow_the_stack() {
         "{values:?}"
     );
     assert!((values[1] - expected_none).abs() < 1e-9, "{values:?}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 100, max_global_rejects: 20_000, ..ProptestConfig::default() })]
+
+    /// Connected junctions of 64 or more children over Boolean variables take the decision-diagram path
+    /// (`knowledge/diagram.rs`), or branching when the diagram goes over its cap; either way the circuit
+    /// must equal enumeration. The children are random clauses (under a conjunction) or terms (under a
+    /// disjunction) of five to seven literals over ten variables, some negated. (That the diagram itself
+    /// is right is checked by `long_connected_disjunction_compiles_linearly`, which fails when its
+    /// decisions are swapped.)
+    #[test]
+    fn long_connected_junctions_equal_enumeration(
+        kinds in prop::collection::vec((0u8..2, 0.01f64..1.0), 10),
+        parts in prop::collection::vec(
+            (prop::sample::subsequence((0u32..10).collect::<Vec<u32>>(), 5..=7), any::<[bool; 7]>()),
+            80..=110,
+        ),
+        conjunction in any::<bool>(),
+        p in 0.0f64..=1.0,
+    ) {
+        let mut arena = FormulaArena::new();
+        for (idx, (kind, raw)) in kinds.iter().enumerate() {
+            arena.add_var(make_var(idx, *kind, &[*raw]));
+        }
+        let children: Vec<FormulaId> = parts
+            .iter()
+            .enumerate()
+            .map(|(idx, (vars, signs))| {
+                let literals: Vec<FormulaId> = vars
+                    .iter()
+                    .zip(signs)
+                    .map(|(var, positive)| arena.value(VarId(*var), u32::from(*positive)))
+                    .collect();
+                let part = if conjunction { arena.or(literals) } else { arena.and(literals) };
+                if idx % 7 == 0 { arena.not(part) } else { part }
+            })
+            .collect();
+        let root = if conjunction { arena.and(children) } else { arena.or(children) };
+        // Only junctions that are still long after simplification take the diagram path.
+        prop_assume!(matches!(
+            arena.formula(root),
+            Formula::And(kept) | Formula::Or(kept) if kept.len() >= 64
+        ));
+        let negated = arena.not(root);
+        // A variable the junction does not mention: `root | y` and `root & y` compile the junction in
+        // the context the chain of their two groups gives it (not only in the root context).
+        let other = arena.add_var(RandomVar::boolean("y", 0.3));
+        let other = arena.boolean(other);
+        let either = arena.or([root, other]);
+        let both = arena.and([root, other]);
+        let not_both = arena.not(both);
+        let roots = [root, negated, either, both, not_both];
+        check_against_enumeration(&arena, &roots, &[p, 0.0, 1.0])?;
+    }
+}
+
+/// `q :- x_i, x_i+1.` for i = 1..k (a connected disjunction): the circuit grows linearly in k, and its
+/// value is one minus the probability that no two neighbours are both true (a two-state recurrence).
+#[test]
+fn long_connected_disjunction_compiles_linearly() {
+    for k in [200usize, 800, 3200] {
+        let mut arena = FormulaArena::new();
+        let p = 0.3;
+        let facts: Vec<FormulaId> = (0..=k)
+            .map(|idx| {
+                let var = arena.add_var(RandomVar::boolean(format!("x{idx}"), p));
+                arena.boolean(var)
+            })
+            .collect();
+        let pairs: Vec<FormulaId> = facts
+            .windows(2)
+            .map(|pair| arena.and([pair[0], pair[1]]))
+            .collect();
+        let any = arena.or(pairs);
+        let circuit = to_ddnnf(&arena, &[any]);
+        assert_eq!(circuit.check_properties(), Ok(()));
+        assert!(
+            circuit.n_nodes() <= 12 * k,
+            "k = {k}: {} nodes",
+            circuit.n_nodes()
+        );
+        // No two neighbours true among the first i facts, ending in false (a) or true (b).
+        let (mut a, mut b) = (1.0 - p, p);
+        for _ in 0..k {
+            (a, b) = ((a + b) * (1.0 - p), a * p);
+        }
+        let values = circuit.evaluate(&[]);
+        assert!(
+            (values[0] - (1.0 - a - b)).abs() < 1e-12,
+            "k = {k}: {values:?}"
+        );
+    }
 }
