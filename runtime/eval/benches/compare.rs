@@ -28,6 +28,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
+#[path = "compare/stages.rs"]
+mod stages;
+
 const SAMPLES: SampleConfig = SampleConfig {
     n_samples: 25,
     seed: 0,
@@ -55,6 +58,64 @@ fn median(runs: usize, mut f: impl FnMut()) -> f64 {
         .collect();
     times.sort_by(f64::total_cmp);
     times[times.len() / 2]
+}
+
+/// Nanoseconds the process's threads have run on a core, and waited for one (the kernel's scheduler
+/// statistics, `/proc/self/task/*/schedstat`): on a shared machine the waiting time says how much of a
+/// wall-clock figure was other people's work. Zeros where the file does not exist.
+pub fn scheduler_times() -> (f64, f64) {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return (0.0, 0.0);
+    };
+    let mut totals = (0.0, 0.0);
+    for task in tasks.flatten() {
+        let Ok(text) = std::fs::read_to_string(task.path().join("schedstat")) else {
+            continue;
+        };
+        let mut fields = text
+            .split_whitespace()
+            .map(|f| f.parse::<f64>().unwrap_or(0.0));
+        totals.0 += fields.next().unwrap_or(0.0) * 1e-9;
+        totals.1 += fields.next().unwrap_or(0.0) * 1e-9;
+    }
+    totals
+}
+
+/// Medians over `runs` runs (after one warm-up) of the wall time, the time on a core and the time spent
+/// waiting for a core (summed over the process's threads), in seconds.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    pub wall: f64,
+    /// The fastest run: the closest to an idle machine's figure when others share the cores.
+    pub fastest: f64,
+    pub on_core: f64,
+    pub waiting: f64,
+}
+
+pub fn timing(runs: usize, mut f: impl FnMut()) -> Timing {
+    f();
+    let mut walls = Vec::with_capacity(runs);
+    let mut cores = Vec::with_capacity(runs);
+    let mut waits = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let (core_0, wait_0) = scheduler_times();
+        let started = Instant::now();
+        f();
+        walls.push(started.elapsed().as_secs_f64());
+        let (core_1, wait_1) = scheduler_times();
+        cores.push(core_1 - core_0);
+        waits.push(wait_1 - wait_0);
+    }
+    let mid = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    Timing {
+        fastest: walls.iter().copied().fold(f64::INFINITY, f64::min),
+        wall: mid(walls),
+        on_core: mid(cores),
+        waiting: mid(waits),
+    }
 }
 
 fn example(name: &str) -> std::path::PathBuf {
@@ -400,6 +461,8 @@ fn main() {
         ["updates"] => updates(&text),
         ["starmaps"] => star_maps(&text),
         ["point"] => point(),
+        ["stages"] => stages::stages(&text),
+        ["digest"] => stages::digest(&text),
         [] | ["table"] => {
             circuits(&text);
             updates(&text);

@@ -23,7 +23,7 @@ pub use erfc::erfc;
 pub use kernel::{Sink, CHUNK_LEN};
 pub use plan::{Change, Operand, Plan, Selection};
 
-use kernel::ChunkJob;
+use kernel::TaskJob;
 use std::fmt;
 
 use rayon::prelude::*;
@@ -171,56 +171,61 @@ pub fn evaluate_selection(
             n_cells,
         });
     }
-    let n_outputs = outputs.len();
+    if outputs.len() != sinks.len() || outputs.iter().any(|output| output.len() < n_cells) {
+        return Err(BatchError::Outputs {
+            sinks: sinks.len(),
+            outputs: outputs
+                .iter()
+                .filter(|output| output.len() >= n_cells)
+                .count(),
+        });
+    }
+    // Contiguous tasks of whole chunks, a few per thread: each thread streams through its own cells, and
+    // a thread that finishes early (another process took its core for a while) steals a remaining task.
     let n_chunks = n_cells.div_ceil(CHUNK_LEN);
-    // Chunk `i`'s slice of every output.
-    let mut targets: Vec<Vec<&mut [f64]>> = (0..n_chunks)
+    let n_tasks = n_chunks.min(TASKS_PER_THREAD * rayon::current_num_threads().max(1));
+    let task_len = n_chunks.div_ceil(n_tasks.max(1)).max(1) * CHUNK_LEN;
+    // Task `i`'s slice of every output.
+    let mut targets: Vec<Vec<&mut [f64]>> = (0..n_tasks)
         .map(|_| Vec::with_capacity(outputs.len()))
         .collect();
     for output in outputs.iter_mut() {
-        let output = match output.get_mut(..n_cells) {
-            Some(output) => output,
-            None => continue,
-        };
-        for (target, values) in targets.iter_mut().zip(output.chunks_mut(CHUNK_LEN)) {
+        let output = &mut output[..n_cells];
+        for (target, values) in targets.iter_mut().zip(output.chunks_mut(task_len)) {
             target.push(values);
         }
     }
-    if n_outputs != sinks.len() || targets.iter().any(|target| target.len() != sinks.len()) {
-        return Err(BatchError::Outputs {
-            sinks: sinks.len(),
-            outputs: n_outputs,
-        });
-    }
     let arch = pulp::Arch::new();
-    // Contiguous blocks of chunks: about four per thread, so each thread streams through its own cells.
-    let block = n_chunks
-        .div_ceil(4 * rayon::current_num_threads().max(1))
-        .max(1);
     targets
         .into_par_iter()
         .enumerate()
-        .with_min_len(block)
-        .for_each_init(
-            || (Vec::new(), Vec::new()),
-            |(scratch, chunk_columns): &mut (Vec<f64>, Vec<&[f64]>), (chunk_idx, outputs)| {
-                let start = chunk_idx * CHUNK_LEN;
-                arch.dispatch(ChunkJob {
-                    plan,
-                    selection,
-                    columns,
-                    restore,
-                    sinks,
-                    start,
-                    len: CHUNK_LEN.min(n_cells - start),
-                    scratch,
-                    chunk_columns,
-                    outputs,
-                });
-            },
-        );
+        .with_max_len(1)
+        .for_each(|(task_idx, mut task_outputs)| {
+            let start = task_idx * task_len;
+            if start >= n_cells {
+                return;
+            }
+            let mut scratch = Vec::new();
+            let mut chunk_columns = Vec::new();
+            arch.dispatch(TaskJob {
+                plan,
+                selection,
+                columns,
+                restore,
+                sinks,
+                start,
+                len: task_len.min(n_cells - start),
+                scratch: &mut scratch,
+                chunk_columns: &mut chunk_columns,
+                outputs: &mut task_outputs,
+            });
+        });
     Ok(())
 }
+
+/// Tasks per thread of the pool: enough for balance when a core is busy with another process, few enough
+/// that each is a long contiguous stream of cells.
+const TASKS_PER_THREAD: usize = 8;
 
 fn check_inputs(plan: &Plan, given: usize) -> Result<(), BatchError> {
     if given < plan.n_inputs() {
@@ -346,7 +351,7 @@ mod single_point_tests {
             ),
             Err(BatchError::Outputs {
                 sinks: 1,
-                outputs: 1
+                outputs: 0
             })
         );
         Ok(())

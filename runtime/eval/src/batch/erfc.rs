@@ -20,8 +20,11 @@
 //! of `[-7, 28]` and the special values: at most 8e-16 relative where the result is a normal number.
 //! Why this and not `wide` or libm: `docs/notes/batch.md`.
 
-/// Lanes per block: enough independent Clenshaw chains for the out-of-order core to hide their latency.
-pub const LANES: usize = 16;
+/// Lanes per block: enough independent Clenshaw chains for the out-of-order core to hide their latency
+/// (each step waits for a multiply, an add and a subtract of the step before). 32 lanes are four AVX-512
+/// or eight AVX2 vectors; measured on the testbed's 1.44 M cells, one core: 8 lanes 12.5 ms, 16 lanes
+/// 11.9 ms, 32 lanes 10.2 ms (AVX2) and 9.2 ms (AVX-512) for the normal groups.
+pub const LANES: usize = 32;
 
 /// From here on `erfc` is 0 in f64 (libm's cut-off too).
 const A_MAX: f64 = 28.0;
@@ -148,9 +151,9 @@ pub fn erfc_lanes<const L: usize>(x: &[f64; L]) -> [f64; L] {
     result
 }
 
-/// `erfc` of every value, in place.
-#[inline(always)]
-pub fn erfc_slice_in_place(values: &mut [f64]) {
+/// `erfc` of every value, in place (the sweep test's way through the block path).
+#[cfg(test)]
+fn erfc_slice_in_place(values: &mut [f64]) {
     let mut blocks = values.chunks_exact_mut(LANES);
     for block in &mut blocks {
         let mut lanes = [0.0; LANES];
@@ -160,6 +163,31 @@ pub fn erfc_slice_in_place(values: &mut [f64]) {
     for value in blocks.into_remainder() {
         let [result] = erfc_lanes(&[*value]);
         *value = result;
+    }
+}
+
+/// The normal tail `0.5 erfc(|z| / sqrt 2)` of every `z`, into `tail` (as long as `z`), in one pass of
+/// lane blocks: the same operations as `|z| / sqrt 2`, `erfc` by blocks of [`LANES`] and `* 0.5` in turn.
+#[inline(always)]
+pub fn normal_tail_slice(z: &[f64], tail: &mut [f64]) {
+    let mut z_blocks = z.chunks_exact(LANES);
+    let mut tail_blocks = tail.chunks_exact_mut(LANES);
+    for (z_block, tail_block) in (&mut z_blocks).zip(&mut tail_blocks) {
+        let mut lanes = [0.0; LANES];
+        for (lane, z) in lanes.iter_mut().zip(z_block) {
+            *lane = z.abs() / std::f64::consts::SQRT_2;
+        }
+        for (tail, value) in tail_block.iter_mut().zip(erfc_lanes(&lanes)) {
+            *tail = value * 0.5;
+        }
+    }
+    for (tail, z) in tail_blocks
+        .into_remainder()
+        .iter_mut()
+        .zip(z_blocks.remainder())
+    {
+        let [value] = erfc_lanes(&[z.abs() / std::f64::consts::SQRT_2]);
+        *tail = value * 0.5;
     }
 }
 
@@ -214,6 +242,38 @@ mod tests {
         }
         println!("worst relative difference {:e} at {}", worst.0, worst.1);
         assert!(xs.len() > 3_000_000);
+    }
+
+    #[test]
+    fn the_fused_normal_tail_is_the_composition_bit_for_bit() {
+        // A length that leaves a remainder after the blocks, z of both signs, the tails, NaN and infinities.
+        let mut z: Vec<f64> = (0..10_007)
+            .map(|k| (k as f64 - 5_000.0) * 0.0123 * (1.0 + 0.001 * (k % 13) as f64))
+            .collect();
+        z.extend([
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            40.0,
+            -40.0,
+        ]);
+        let mut tail = vec![0.0; z.len()];
+        normal_tail_slice(&z, &mut tail);
+        let mut composed: Vec<f64> = z
+            .iter()
+            .map(|z| z.abs() / std::f64::consts::SQRT_2)
+            .collect();
+        erfc_slice_in_place(&mut composed);
+        // (A NaN's sign bit is whatever the instruction set leaves; NaN-ness is what must agree.)
+        for ((z, tail), composed) in z.iter().zip(&tail).zip(&composed) {
+            if tail.is_nan() {
+                assert!(composed.is_nan(), "z = {z}");
+            } else {
+                assert_eq!(tail.to_bits(), (composed * 0.5).to_bits(), "z = {z}");
+            }
+        }
     }
 
     #[test]

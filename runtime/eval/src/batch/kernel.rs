@@ -1,7 +1,8 @@
 //! The chunk kernel: one [`Plan`] over a range of cells, column by column.
 //!
 //! A chunk of at most [`CHUNK_LEN`] cells has one scratch column per slot (slot-major, so every loop
-//! below is a straight pass over a few kilobytes that stay in L1/L2). Per chunk, in order: the slots kept
+//! below is a straight pass over a few kilobytes that stay in L1). A task is a contiguous run of chunks,
+//! dispatched once to the instruction set and reusing one scratch for all its chunks. Per chunk, in order: the slots kept
 //! from an earlier evaluation are copied in (incremental re-evaluation), each selected normal group
 //! computes `z` and the tail `0.5 erfc(|z| / sqrt 2)` per threshold (vectorised `erfc`), its interval
 //! leaves are formed from the tails, generic leaves are filled by `Weight::fill`, the selected ops fold
@@ -10,14 +11,14 @@
 //! keep) are written into their slices of the output columns.
 //!
 //! The kernel is written as plain loops without branches per cell and is monomorphised by `pulp` for the
-//! best instruction set of the machine (SSE2, AVX2, AVX-512), chosen once per chunk at run time; since
+//! best instruction set of the machine (SSE2, AVX2, AVX-512), chosen once per task at run time; since
 //! no fused multiply-add is ever asked for, every instruction set gives the same bits.
 
 use super::erfc;
 use super::plan::{Operand, Plan, Selection};
 
 /// Cells per chunk: 16 slots of 1024 cells are 128 KiB, a core's share of L2.
-pub const CHUNK_LEN: usize = 1024;
+pub const CHUNK_LEN: usize = 64;
 
 /// What one output column receives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,8 +35,8 @@ pub enum Sink {
     Slot(u32),
 }
 
-/// Everything one chunk reads.
-pub struct ChunkJob<'a, 'c> {
+/// Everything one task reads: a contiguous run of cells, evaluated chunk after chunk.
+pub struct TaskJob<'a, 'c> {
     pub plan: &'c Plan,
     pub selection: &'c Selection,
     /// Full-length input columns.
@@ -43,20 +44,58 @@ pub struct ChunkJob<'a, 'c> {
     /// Full-length columns of slots kept from an earlier evaluation.
     pub restore: &'c [(u32, &'c [f64])],
     pub sinks: &'c [Sink],
+    /// The task's first cell and number of cells.
     pub start: usize,
     pub len: usize,
     pub scratch: &'a mut Vec<f64>,
     pub chunk_columns: &'a mut Vec<&'c [f64]>,
-    pub outputs: Vec<&'a mut [f64]>,
+    /// The task's slice (`len` long) of every output column, one per sink.
+    pub outputs: &'a mut [&'a mut [f64]],
 }
 
-impl pulp::WithSimd for ChunkJob<'_, '_> {
+impl pulp::WithSimd for TaskJob<'_, '_> {
     type Output = ();
 
+    /// One dispatch per task, so the whole loop over its chunks runs in the chosen instruction set.
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        run_chunk(self);
+        let needed = self.plan.n_slots * CHUNK_LEN;
+        if self.scratch.len() < needed {
+            self.scratch.resize(needed, 0.0);
+        }
+        let mut offset = 0;
+        while offset < self.len {
+            let len = CHUNK_LEN.min(self.len - offset);
+            run_chunk(
+                &Chunk {
+                    plan: self.plan,
+                    selection: self.selection,
+                    columns: self.columns,
+                    restore: self.restore,
+                    sinks: self.sinks,
+                    start: self.start + offset,
+                    len,
+                    offset,
+                },
+                self.scratch,
+                self.chunk_columns,
+                self.outputs,
+            );
+            offset += len;
+        }
     }
+}
+
+/// One chunk of a task: cells `start..start + len`, written at `offset..offset + len` of the outputs.
+struct Chunk<'c> {
+    plan: &'c Plan,
+    selection: &'c Selection,
+    columns: &'c [&'c [f64]],
+    restore: &'c [(u32, &'c [f64])],
+    sinks: &'c [Sink],
+    start: usize,
+    len: usize,
+    offset: usize,
 }
 
 /// A value of a chunk: a constant or one value per cell.
@@ -93,8 +132,13 @@ fn values_of<'a>(
 }
 
 #[inline(always)]
-fn run_chunk(job: ChunkJob<'_, '_>) {
-    let ChunkJob {
+fn run_chunk<'c>(
+    chunk: &Chunk<'c>,
+    scratch: &mut [f64],
+    chunk_columns: &mut Vec<&'c [f64]>,
+    outputs: &mut [&mut [f64]],
+) {
+    let &Chunk {
         plan,
         selection,
         columns,
@@ -102,14 +146,8 @@ fn run_chunk(job: ChunkJob<'_, '_>) {
         sinks,
         start,
         len,
-        scratch,
-        chunk_columns,
-        mut outputs,
-    } = job;
-    let needed = plan.n_slots * CHUNK_LEN;
-    if scratch.len() < needed {
-        scratch.resize(needed, 0.0);
-    }
+        offset,
+    } = chunk;
     let slot_range = |slot: u32| slot as usize * CHUNK_LEN..slot as usize * CHUNK_LEN + len;
     for (slot, column) in restore {
         if let (Some(target), Some(source)) = (
@@ -137,7 +175,11 @@ fn run_chunk(job: ChunkJob<'_, '_>) {
             let Some(z) = above.get_mut(..len) else {
                 continue;
             };
-            standardise(*threshold, mu, sigma, z);
+            if threshold.is_infinite() {
+                standardise_infinite(*threshold, mu, sigma, z);
+            } else {
+                standardise(*threshold, mu, sigma, z);
+            }
             let tail_start = slot_range(*tail_slot).start - z_start;
             let (z_part, tail_part) = above.split_at_mut(tail_start.min(above.len()));
             let (Some(z), Some(tail)) = (z_part.get(..len), tail_part.get_mut(..len)) else {
@@ -150,13 +192,7 @@ fn run_chunk(job: ChunkJob<'_, '_>) {
                 }
                 continue;
             }
-            for (tail, z) in tail.iter_mut().zip(z) {
-                *tail = z.abs() / std::f64::consts::SQRT_2;
-            }
-            erfc::erfc_slice_in_place(tail);
-            for tail in tail.iter_mut() {
-                *tail *= 0.5;
-            }
+            erfc::normal_tail_slice(z, tail);
         }
     }
     for (leaf_idx, leaf) in plan.normal_leaves.iter().enumerate() {
@@ -241,6 +277,9 @@ fn run_chunk(job: ChunkJob<'_, '_>) {
     }
     let scratch: &[f64] = scratch;
     for (sink, output) in sinks.iter().zip(outputs.iter_mut()) {
+        let Some(output) = output.get_mut(offset..offset + len) else {
+            continue;
+        };
         let root = |r: usize| {
             plan.roots
                 .get(r)
@@ -293,6 +332,30 @@ fn standardise(threshold: f64, mu: Values<'_>, sigma: Values<'_>, z: &mut [f64])
         _ => {
             for (cell, z) in z.iter_mut().enumerate() {
                 *z = (threshold - at(mu, cell)) / at(sigma, cell);
+            }
+        }
+    }
+}
+
+/// `z = (threshold - mu) / sigma` per cell for an infinite threshold, without the division: such a `z` is
+/// `+-inf` or NaN, and `d * copysign(1, sigma) + sigma * 0` with `d = threshold - mu` is the same value
+/// in every case (sign from `d` and `sigma`, `-0` included, as `+-0` added to an infinity leaves it; NaN
+/// for a NaN `d` or `sigma` and for an infinite `sigma`, where `inf / inf` is NaN and `inf * 0` is too). Only the sign and NaN-ness of
+/// these `z` are ever read, but they are equal as values, so a kept `z` column means the same.
+#[inline(always)]
+fn standardise_infinite(threshold: f64, mu: Values<'_>, sigma: Values<'_>, z: &mut [f64]) {
+    let quotient = |mu: f64, sigma: f64| (threshold - mu) * 1.0f64.copysign(sigma) + sigma * 0.0;
+    match (mu, sigma) {
+        (Values::Cells(mu), Values::Cells(sigma))
+            if mu.len() >= z.len() && sigma.len() >= z.len() =>
+        {
+            for ((z, mu), sigma) in z.iter_mut().zip(mu).zip(sigma) {
+                *z = quotient(*mu, *sigma);
+            }
+        }
+        _ => {
+            for (cell, z) in z.iter_mut().enumerate() {
+                *z = quotient(at(mu, cell), at(sigma, cell));
             }
         }
     }
@@ -443,5 +506,71 @@ fn divide_by_evidence(evidence: Values<'_>, output: &mut [f64]) {
         } else {
             f64::NAN
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn infinite_thresholds_standardise_as_the_division_does() {
+        let specials = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1.0e-310,
+            -1.0e-310,
+            1.0e308,
+            -1.0e308,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ];
+        let mut mu = Vec::new();
+        let mut sigma = Vec::new();
+        for m in specials {
+            for s in specials {
+                mu.push(m);
+                sigma.push(s);
+            }
+        }
+        for threshold in [f64::INFINITY, f64::NEG_INFINITY] {
+            let mut fast = vec![0.0; mu.len()];
+            standardise_infinite(
+                threshold,
+                Values::Cells(&mu),
+                Values::Cells(&sigma),
+                &mut fast,
+            );
+            let mut constant = vec![0.0; mu.len()];
+            standardise_infinite(
+                threshold,
+                Values::Const(2.0),
+                Values::Cells(&sigma),
+                &mut constant,
+            );
+            for cell in 0..mu.len() {
+                let divided = (threshold - mu[cell]) / sigma[cell];
+                let (m, s) = (mu[cell], sigma[cell]);
+                if divided.is_nan() {
+                    assert!(fast[cell].is_nan(), "({threshold} - {m}) / {s}");
+                } else {
+                    assert_eq!(
+                        fast[cell].to_bits(),
+                        divided.to_bits(),
+                        "({threshold} - {m}) / {s}"
+                    );
+                }
+                let divided = (threshold - 2.0) / sigma[cell];
+                assert_eq!(constant[cell].is_nan(), divided.is_nan());
+                if !divided.is_nan() {
+                    assert_eq!(constant[cell].to_bits(), divided.to_bits());
+                }
+            }
+        }
     }
 }

@@ -99,10 +99,21 @@ fn random_circuit(rng: &mut ChaCha8Rng, n_roots: usize) -> Circuit {
     to_ddnnf(&arena, &roots)
 }
 
-/// Inputs with the hard cases mixed in: NaN, sigma 0 and negative, means at +-1e12, tails far out
+/// Inputs with the hard cases mixed in: NaN, infinities, sigma +-0 and negative, means at +-1e12, tails far out
 /// (probabilities stay probabilities: out of [0, 1] the circuit's cancellations are ill-conditioned).
 fn random_columns(rng: &mut ChaCha8Rng, n_cells: usize) -> Vec<Vec<f64>> {
-    let special = [f64::NAN, 0.0, -1.0, 1.0e12, -1.0e12, 1.0e-300, 40.0];
+    let special = [
+        f64::NAN,
+        0.0,
+        -0.0,
+        -1.0,
+        1.0e12,
+        -1.0e12,
+        1.0e-300,
+        40.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     let probability_special = [f64::NAN, 0.0, 1.0, 1.0e-300];
     (0..8)
         .map(|column| {
