@@ -401,6 +401,50 @@ fn star_maps(text: &str) {
             "same on 1 thread",
         );
     }
+    // Re-sampling after one feature moved: the red one (an `over` layer) or the yellow one (the
+    // `distance` layer), against building the edited map's StaR Map anew.
+    let (map, config) = synthetic(2500);
+    let grid = Grid::new([0.0, 0.0, 10.0, 10.0], 300, 300).unwrap_or_else(|e| fail(e.to_string()));
+    let build = |map: &Map| {
+        starmap::build(map, &config, &grid, &prepared.keys, &SAMPLES, &|| {})
+            .unwrap_or_else(|e| fail(e.to_string()))
+    };
+    let old = pool(2).install(|| build(&map));
+    for (tag, feature) in [("red", 0), ("yellow", 2)] {
+        let mut moved = map.clone();
+        if let Some(Part::Polygon(rings)) = moved.features[feature].parts.first_mut() {
+            for point in rings.iter_mut().flatten() {
+                point[0] += 0.05;
+            }
+        }
+        let (resample, full) = pool(2).install(|| {
+            let resample = median(3, || {
+                let _ = old.resample_changed((&map, &config), (&moved, &config));
+            });
+            (resample, median(3, || drop(build(&moved))))
+        });
+        line(
+            &format!("starmap_resample_{tag}_2500_2t"),
+            resample,
+            full,
+            "full re-sample",
+        );
+    }
+    // The scanline fill of `over` alone on a map of 25,000 small polygons (a city block's worth of
+    // buildings per row), one thread: what the index of polygons by row saves.
+    let (city, city_config) = synthetic(25_000);
+    let over_keys: Vec<starmap::RelationKey> = prepared
+        .keys
+        .iter()
+        .filter(|key| key.relation == starmap::Relation::Over)
+        .cloned()
+        .collect();
+    let over = pool(1).install(|| {
+        median(3, || {
+            let _ = starmap::build(&city, &city_config, &grid, &over_keys, &SAMPLES, &|| {});
+        })
+    });
+    line("starmap_over_25000_1t", over, f64::NAN, "-");
 }
 
 /// The discrete testbed at one cell as a plain ProbLog program (the text `compare.sh` gives ProbLog):

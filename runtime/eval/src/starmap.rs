@@ -17,7 +17,11 @@
 mod buckets;
 pub mod file;
 mod raster;
+mod resample;
+mod row_bands;
 mod sample;
+
+pub use resample::Resampled;
 
 use crate::grid::Grid;
 use crate::map::{Map, MapConfig, MapError};
@@ -187,12 +191,19 @@ pub fn build_rows(
         .into_iter()
         .collect();
     let sampler = sample::Sampler::new(map, config, &tags)?;
+    let distances: Vec<bool> = tags
+        .iter()
+        .map(|tag| {
+            keys.iter()
+                .any(|key| key.tag == *tag && key.relation == Relation::Distance)
+        })
+        .collect();
     let copies: Vec<Vec<raster::TagGeometry>> = (0..sample_config.n_samples as u64)
         .into_par_iter()
         .map(|sample_idx| {
             let features = sampler.sample(sample_config.seed, sample_idx);
             (0..tags.len())
-                .map(|tag| raster::TagGeometry::new(&features, tag))
+                .map(|tag| raster::TagGeometry::new(&features, tag, distances[tag]))
                 .collect()
         })
         .collect();

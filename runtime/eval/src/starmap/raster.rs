@@ -5,15 +5,18 @@
 //! polygon (even-odd rule, so holes are outside), and the cells whose centres lie in `[x_start, x_end)`
 //! are inside. This is the crossing-number point-in-polygon test for every centre of the row at once, in
 //! time proportional to the edges that cross the row plus the cells covered. Polygons of one tag are
-//! filled one by one into the same row (their union), so overlapping features do not cancel.
+//! filled one by one into the same row (their union), so overlapping features do not cancel; only the
+//! polygons whose y extent can reach the row are visited, through an index of the polygons by height
+//! (`row_bands.rs`), so a row's work grows with the polygons near it, not with the whole map.
 //!
 //! `distance`: 0 inside a polygon of the tag, else the Euclidean distance from the cell centre to the
 //! nearest primitive of the tag (polygon edges, line segments, points). A tag with few primitives is
 //! searched by brute force; from [`INDEX_THRESHOLD`] on, a bucket grid over the primitives
-//! (`buckets.rs`) answers the nearest-neighbour query. `depth`: the depth property of the polygon under the cell centre (the largest
-//! where polygons overlap), 0 outside.
+//! (`buckets.rs`) answers the nearest-neighbour query. `depth`: the depth property of the polygon under
+//! the cell centre (the largest where polygons overlap), 0 outside.
 
 use super::buckets::BucketGrid;
+use super::row_bands::RowBands;
 use super::sample::SampledFeature;
 use crate::grid::Grid;
 use crate::map::Part;
@@ -60,6 +63,8 @@ struct Polygon {
 #[derive(Debug)]
 pub struct TagGeometry {
     polygons: Vec<Polygon>,
+    /// The polygons by height, for the scanline fill (`row_bands.rs`).
+    row_bands: RowBands,
     primitives: Vec<Primitive>,
     index: Option<BucketGrid>,
     segments: Segments,
@@ -120,8 +125,9 @@ impl Segments {
 }
 
 impl TagGeometry {
-    /// The geometry of the features with tag index `tag`.
-    pub fn new(features: &[SampledFeature], tag: usize) -> TagGeometry {
+    /// The geometry of the features with tag index `tag`; the primitives and their index for distances
+    /// only when `distances` are asked for (a tag read only through `over` or `depth` needs neither).
+    pub fn new(features: &[SampledFeature], tag: usize, distances: bool) -> TagGeometry {
         let mut polygons = Vec::new();
         let mut primitives = Vec::new();
         for feature in features.iter().filter(|feature| feature.tag == tag) {
@@ -134,7 +140,7 @@ impl TagGeometry {
                             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
                                 (lo.min(p[1]), hi.max(p[1]))
                             });
-                        for ring in rings {
+                        for ring in rings.iter().filter(|_| distances) {
                             let next = ring.iter().cycle().skip(1);
                             for (a, b) in ring.iter().zip(next) {
                                 primitives.push(Primitive::Segment(*a, *b));
@@ -147,6 +153,7 @@ impl TagGeometry {
                             depth: feature.depth.unwrap_or(0.0),
                         });
                     }
+                    Part::Line(_) | Part::Point(_) if !distances => {}
                     Part::Line(line) => {
                         for pair in line.windows(2) {
                             if let [a, b] = pair {
@@ -164,7 +171,9 @@ impl TagGeometry {
         } else {
             Segments::default()
         };
+        let extents: Vec<(f64, f64)> = polygons.iter().map(|p| (p.y_min, p.y_max)).collect();
         TagGeometry {
+            row_bands: RowBands::new(&extents),
             polygons,
             primitives,
             index,
@@ -190,39 +199,31 @@ impl TagGeometry {
         if let Some(depth) = depth.as_deref_mut() {
             depth.fill(0.0);
         }
-        let width = grid.cell_width();
+        let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
+        for &polygon in self.row_bands.candidates(y) {
+            if let Some(polygon) = self.polygons.get(polygon as usize) {
+                fill_polygon(polygon, grid, y, inside, depth.as_deref_mut(), crossings);
+            }
+        }
+    }
+
+    /// [`TagGeometry::fill_row`] through every polygon, without the row index (what the index must equal).
+    #[cfg(test)]
+    fn fill_row_every_polygon(
+        &self,
+        grid: &Grid,
+        iy: usize,
+        inside: &mut [bool],
+        mut depth: Option<&mut [f64]>,
+        crossings: &mut Vec<f64>,
+    ) {
+        inside.fill(false);
+        if let Some(depth) = depth.as_deref_mut() {
+            depth.fill(0.0);
+        }
         let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
         for polygon in &self.polygons {
-            if y < polygon.y_min || y > polygon.y_max {
-                continue;
-            }
-            crossings.clear();
-            for ring in &polygon.rings {
-                let next = ring.iter().cycle().skip(1);
-                for (a, b) in ring.iter().zip(next) {
-                    if (a[1] > y) != (b[1] > y) {
-                        crossings.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
-                    }
-                }
-            }
-            crossings.sort_by(f64::total_cmp);
-            for span in crossings.chunks_exact(2) {
-                let [x_start, x_end] = [span[0], span[1]];
-                let first = first_centre_at_or_after(x_start, grid.x_min, width, grid.n_x);
-                let end = first_centre_at_or_after(x_end, grid.x_min, width, grid.n_x);
-                if let Some(cells) = inside.get_mut(first..end) {
-                    cells.fill(true);
-                }
-                if let Some(cells) = depth.as_deref_mut().and_then(|d| d.get_mut(first..end)) {
-                    for cell in cells {
-                        *cell = if *cell == 0.0 {
-                            polygon.depth
-                        } else {
-                            cell.max(polygon.depth)
-                        };
-                    }
-                }
-            }
+            fill_polygon(polygon, grid, y, inside, depth.as_deref_mut(), crossings);
         }
     }
 
@@ -253,6 +254,49 @@ impl TagGeometry {
                 None => self.segments.nearest_2(point[0], &ry),
             };
             *value = distance_2.sqrt();
+        }
+    }
+}
+
+/// One polygon's spans on the row at height `y` into `inside` (and `depth`), unless `y` is outside its
+/// extent.
+fn fill_polygon(
+    polygon: &Polygon,
+    grid: &Grid,
+    y: f64,
+    inside: &mut [bool],
+    mut depth: Option<&mut [f64]>,
+    crossings: &mut Vec<f64>,
+) {
+    if y < polygon.y_min || y > polygon.y_max {
+        return;
+    }
+    let width = grid.cell_width();
+    crossings.clear();
+    for ring in &polygon.rings {
+        let next = ring.iter().cycle().skip(1);
+        for (a, b) in ring.iter().zip(next) {
+            if (a[1] > y) != (b[1] > y) {
+                crossings.push(a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+            }
+        }
+    }
+    crossings.sort_by(f64::total_cmp);
+    for span in crossings.chunks_exact(2) {
+        let [x_start, x_end] = [span[0], span[1]];
+        let first = first_centre_at_or_after(x_start, grid.x_min, width, grid.n_x);
+        let end = first_centre_at_or_after(x_end, grid.x_min, width, grid.n_x);
+        if let Some(cells) = inside.get_mut(first..end) {
+            cells.fill(true);
+        }
+        if let Some(cells) = depth.as_deref_mut().and_then(|d| d.get_mut(first..end)) {
+            for cell in cells {
+                *cell = if *cell == 0.0 {
+                    polygon.depth
+                } else {
+                    cell.max(polygon.depth)
+                };
+            }
         }
     }
 }
@@ -295,6 +339,7 @@ mod tests {
         let geometry = TagGeometry::new(
             &[feature(vec![Part::Polygon(vec![outer, hole])], Some(3.0))],
             0,
+            true,
         );
         let (mut inside, mut depth, mut distance) = (vec![false; 10], vec![0.0; 10], vec![0.0; 10]);
         let mut scratch = Vec::new();
@@ -321,7 +366,11 @@ mod tests {
     fn lines_points_and_the_index_agree_with_brute_force() -> Result<(), GridError> {
         let grid = grid()?;
         let line = Part::Line(vec![[0.0, 5.0], [10.0, 5.0]]);
-        let geometry = TagGeometry::new(&[feature(vec![line, Part::Point([1.0, 1.0])], None)], 0);
+        let geometry = TagGeometry::new(
+            &[feature(vec![line, Part::Point([1.0, 1.0])], None)],
+            0,
+            true,
+        );
         let inside = vec![false; 10];
         let mut distance = vec![0.0; 10];
         geometry.distance_row(&grid, 0, &inside, &mut distance);
@@ -335,7 +384,7 @@ mod tests {
                 feature(vec![Part::Polygon(vec![ring])], None)
             })
             .collect();
-        let indexed = TagGeometry::new(&squares, 0);
+        let indexed = TagGeometry::new(&squares, 0, true);
         assert!(indexed.index.is_some());
         for iy in 0..10 {
             indexed.distance_row(&grid, iy, &inside, &mut distance);
@@ -350,9 +399,81 @@ mod tests {
                 assert!((value - brute).abs() < 1e-12);
             }
         }
-        let empty = TagGeometry::new(&[], 0);
+        let empty = TagGeometry::new(&[], 0, true);
+        let mut empty_inside = vec![true; 10];
+        empty.fill_row(&grid, 3, &mut empty_inside, None, &mut Vec::new());
+        assert!(empty_inside.iter().all(|cell| !cell));
         empty.distance_row(&grid, 0, &inside, &mut distance);
         assert!(distance.iter().all(|d| d.is_infinite()));
+        Ok(())
+    }
+
+    #[test]
+    fn the_row_index_fills_what_every_polygon_fills() -> Result<(), GridError> {
+        // Small and tall polygons, overlapping, with negative and positive depths (their order matters
+        // where they overlap), one with a hole, one degenerate (a horizontal sliver), off-grid ones.
+        let grid = Grid::new([0.0, 0.0, 10.0, 10.0], 37, 41)?;
+        let mut features: Vec<SampledFeature> = (0..200)
+            .map(|k| {
+                let x = (k * 37 % 101) as f64 / 10.0 - 0.3;
+                let y = (k * 53 % 97) as f64 / 9.0 - 0.5;
+                let (w, h) = (0.2 + (k % 7) as f64 * 0.3, 0.1 + (k % 11) as f64 * 0.45);
+                let ring = vec![
+                    [x, y],
+                    [x + w, y + 0.1 * h],
+                    [x + 0.8 * w, y + h],
+                    [x, y + 0.9 * h],
+                ];
+                let depth = [1.0, -2.0, 3.5, 0.0, -0.5][k % 5];
+                feature(vec![Part::Polygon(vec![ring])], Some(depth))
+            })
+            .collect();
+        let outer = vec![[1.0, 1.0], [9.0, 1.0], [9.0, 9.0], [1.0, 9.0]];
+        let hole = vec![[3.0, 3.0], [7.0, 3.0], [7.0, 7.0], [3.0, 7.0]];
+        features.push(feature(vec![Part::Polygon(vec![outer, hole])], Some(-1.0)));
+        features.push(feature(
+            vec![Part::Polygon(vec![vec![
+                [0.0, 5.0],
+                [10.0, 5.0],
+                [5.0, 5.0],
+            ]])],
+            Some(2.0),
+        ));
+        features.push(feature(
+            vec![Part::Polygon(vec![vec![
+                [2.0, 20.0],
+                [3.0, 20.0],
+                [3.0, 21.0],
+            ]])],
+            None,
+        ));
+        let geometry = TagGeometry::new(&features, 0, true);
+        let over_only = TagGeometry::new(&features, 0, false);
+        assert!(over_only.primitives.is_empty() && over_only.index.is_none());
+        let n_x = grid.n_x;
+        let (mut inside, mut depth) = (vec![false; n_x], vec![0.0; n_x]);
+        let (mut inside_all, mut depth_all) = (vec![false; n_x], vec![0.0; n_x]);
+        let (mut crossings, mut filled) = (Vec::new(), 0);
+        for iy in 0..grid.n_y {
+            geometry.fill_row(&grid, iy, &mut inside, Some(&mut depth), &mut crossings);
+            geometry.fill_row_every_polygon(
+                &grid,
+                iy,
+                &mut inside_all,
+                Some(&mut depth_all),
+                &mut crossings,
+            );
+            assert_eq!(inside, inside_all, "row {iy}");
+            over_only.fill_row(&grid, iy, &mut inside_all, None, &mut crossings);
+            assert_eq!(inside, inside_all, "row {iy} without distances");
+            let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&depth), bits(&depth_all), "row {iy}");
+            filled += inside.iter().filter(|cell| **cell).count();
+            // Fewer polygons are visited than there are.
+            let y = grid.y_min + (iy as f64 + 0.5) * grid.cell_height();
+            assert!(geometry.row_bands.candidates(y).len() < geometry.polygons.len());
+        }
+        assert!(filled > 100);
         Ok(())
     }
 }
