@@ -6,6 +6,9 @@
 #    `Landscape::update` of velocity(z) and StaR Maps of 25..2,500 features, each beside its baseline
 #    measured in the same process (the previous kernel, a full re-evaluation, one thread), and writes the
 #    testbed StaR Map's columns for the peers.
+#    Then `compare -- stages`: where the time of the 1.44 M-cell landscape goes, with the scheduler's
+#    on-core and waiting times (how much of a figure was other processes' work) and one idle core's time
+#    estimated from short runs. COMPARE_QUIET_WAIT=N waits up to N s for a quiet machine first.
 # 2. Resin (pyresin), when importable by $RESIN_PYTHON (default /tmp/resinvenv/bin/python; make it with
 #    `python3 -m venv /tmp/resinvenv && /tmp/resinvenv/bin/pip install pyresin numpy`), runs the same
 #    constitution on those columns (bench/resin_testbed.py): `full_update`, the discrete variant, and its
@@ -25,8 +28,27 @@ export CARGO_INCREMENTAL=0
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
+# With COMPARE_QUIET_WAIT=N, wait up to N seconds for a quiet moment first: two consecutive 5-second
+# windows in which the cores were at least 80% idle (/proc/stat), so that thread scaling can be judged.
+idle_percent() {
+    read -r _ u1 n1 s1 i1 w1 q1 sq1 st1 _ </proc/stat
+    sleep 5
+    read -r _ u2 n2 s2 i2 w2 q2 sq2 st2 _ </proc/stat
+    busy=$(((u2 - u1) + (n2 - n1) + (s2 - s1) + (q2 - q1) + (sq2 - sq1) + (st2 - st1)))
+    idle=$(((i2 - i1) + (w2 - w1)))
+    echo $((100 * idle / (busy + idle + 1)))
+}
+if [ "${COMPARE_QUIET_WAIT:-0}" -gt 0 ]; then
+    waited=0 quiet=0
+    while [ "$waited" -lt "$COMPARE_QUIET_WAIT" ] && [ "$quiet" -lt 2 ]; do
+        if [ "$(idle_percent)" -ge 80 ]; then quiet=$((quiet + 1)); else quiet=0; fi
+        waited=$((waited + 5))
+    done
+    [ "$quiet" -ge 2 ] && echo "(waited ${waited} s for a quiet moment)" || echo "(no quiet moment within ${waited} s: running anyway)"
+fi
+
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//' || echo unknown)
-echo "machine: $(uname -sr), $cpu, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "machine: $(uname -sr), $cpu, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) before"
 echo
 
 cargo bench -q -p coco-eval --bench compare --no-run >/dev/null 2>&1 || cargo bench -p coco-eval --bench compare --no-run
@@ -34,6 +56,8 @@ COCO_COMPARE_EXPORT="$work" cargo bench -q -p coco-eval --bench compare -- table
     cat "$work/coco.err" >&2
     exit 1
 }
+cargo bench -q -p coco-eval --bench compare -- stages >"$work/stages.tsv" 2>>"$work/coco.err"
+load_after_coco=$(cut -d' ' -f1-3 /proc/loadavg)
 
 resin_python=${RESIN_PYTHON:-/tmp/resinvenv/bin/python}
 : >"$work/resin.tsv"
@@ -90,11 +114,24 @@ while IFS=$'\t' read -r measure coco baseline baseline_name; do
     row "$measure" "$coco" "$baseline" "$baseline_name"
     base=${measure%_[12]t}
     case "$measure" in
-        circuit_90k_2t | circuit_1440k_2t | discrete_1440k_2t) row "$measure" "$coco" "$(peer "$base" "$work/resin.tsv")" "Resin full_update" ;;
+        circuit_90k_2t | circuit_1440k_2t | discrete_1440k_2t)
+            [ "$baseline_name" = "previous kernel" ] || continue
+            row "$measure" "$coco" "$(peer "$base" "$work/resin.tsv")" "Resin full_update" ;;
         update_velocity_90k_2t) row "$measure" "$coco" "$(peer update_velocity_90k "$work/resin.tsv")" "Resin update()" ;;
         point_discrete) row "$measure" "$coco" "$(peer point_discrete "$work/problog.tsv")" "ProbLog 2" ;;
     esac
 done <"$work/coco.tsv"
+
+echo
+echo "load average after the CoCo measures: $load_after_coco"
+echo
+echo "Where the time of circuit_1440k goes (compare -- stages; wall = median, fastest = best run; on core"
+echo "and waiting = the process's threads' time on a core and waiting for one, from the scheduler; the"
+echo "idle_core rows: one core, every 16,384-cell slice's fastest of 15 runs, summed):"
+echo
+echo "| stage                          | threads |    wall   |  fastest  |  on core  |  waiting  |"
+echo "|--------------------------------|---------|-----------|-----------|-----------|-----------|"
+awk -F'\t' '{ printf "| %-30s | %7s | %6.2f ms | %6.2f ms | %6.2f ms | %6.2f ms |\n", $1, $2, $3 * 1000, $4 * 1000, $5 * 1000, $6 * 1000 }' "$work/stages.tsv"
 
 echo
 echo "Scaling (one process per row; StaR Map of the three testbed relations, 25 samples):"
@@ -107,3 +144,5 @@ for spec in "150 250" "300 250" "600 250" "1200 250" "300 25" "300 2500"; do
     /usr/bin/time -f '%M' -o "$work/mem" "$bench_binary" scale "$1" "$2" >"$work/scale" 2>/dev/null
     awk -F'\t' -v mem="$(cat "$work/mem")" '{ printf "| %4s x %-4s | %8s | %7.3f s | %8.2f ms | %8.0f MB |\n", $2, $2, $3, $4, $5 * 1000, mem / 1024 }' "$work/scale"
 done
+echo
+echo "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"

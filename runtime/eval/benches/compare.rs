@@ -11,7 +11,15 @@
 //! - `discrete_1440k_2t`: the discrete variant (`rule_2` on `over(X, yellow)`, no normal CDF).
 //! - `update_velocity_90k_2t`: `Landscape::update("velocity(z)", normal(0.5, 0.1))` re-evaluating its cone
 //!   (the baseline: evaluating the whole landscape again), and `update_compile` the recompilation.
+//! - `circuit_*_2t` once more against `same on 1 thread`: the thread scaling.
 //! - `starmap_features_{25,250,2500}_{1,2}t`: StaR Maps of K small squares at 300 x 300 with 25 samples.
+//! - `starmap_resample_{red,yellow}_2500_2t`: `StarMap::resample_changed` after one square of that tag
+//!   moved, against building the edited map's StaR Map anew.
+//! - `starmap_over_25000_1t`: the `over` layers alone of 25,000 squares (the scanline fill).
+//!
+//! `compare -- stages` (`compare/stages.rs`) cuts circuit_1440k into its stages, with the scheduler's
+//! on-core and waiting times and a load-independent estimate of one idle core's time; `compare -- digest`
+//! hashes the bits of the testbed landscape with hostile inputs, to check a kernel change keeps them.
 //!
 //! `cargo bench -p coco-eval --bench compare -- scale N K` prints one line for an N x N grid and K features
 //! (`compare.sh` runs it under GNU time for the peak memory): StaR Map and landscape seconds.
@@ -243,6 +251,7 @@ fn circuits(text: &str) {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         eprintln!("{name}: largest difference from the previous kernel {worst:e}");
+        let mut one_thread = f64::NAN;
         for threads in [1, 2] {
             let pool = pool(threads);
             let coco = pool.install(|| {
@@ -261,6 +270,11 @@ fn circuits(text: &str) {
                 baseline,
                 "previous kernel",
             );
+            if threads == 1 {
+                one_thread = coco;
+            } else {
+                line(&format!("{name}_2t"), coco, one_thread, "same on 1 thread");
+            }
         }
     }
     // The discrete variant: no normal CDF in the circuit.
