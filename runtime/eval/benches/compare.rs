@@ -11,7 +11,15 @@
 //! - `discrete_1440k_2t`: the discrete variant (`rule_2` on `over(X, yellow)`, no normal CDF).
 //! - `update_velocity_90k_2t`: `Landscape::update("velocity(z)", normal(0.5, 0.1))` re-evaluating its cone
 //!   (the baseline: evaluating the whole landscape again), and `update_compile` the recompilation.
+//! - `circuit_*_2t` once more against `same on 1 thread`: the thread scaling.
 //! - `starmap_features_{25,250,2500}_{1,2}t`: StaR Maps of K small squares at 300 x 300 with 25 samples.
+//! - `starmap_resample_{red,yellow}_2500_2t`: `StarMap::resample_changed` after one square of that tag
+//!   moved, against building the edited map's StaR Map anew.
+//! - `starmap_over_25000_1t`: the `over` layers alone of 25,000 squares (the scanline fill).
+//!
+//! `compare -- stages` (`compare/stages.rs`) cuts circuit_1440k into its stages, with the scheduler's
+//! on-core and waiting times and a load-independent estimate of one idle core's time; `compare -- digest`
+//! hashes the bits of the testbed landscape with hostile inputs, to check a kernel change keeps them.
 //!
 //! `cargo bench -p coco-eval --bench compare -- scale N K` prints one line for an N x N grid and K features
 //! (`compare.sh` runs it under GNU time for the peak memory): StaR Map and landscape seconds.
@@ -27,6 +35,9 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
+
+#[path = "compare/stages.rs"]
+mod stages;
 
 const SAMPLES: SampleConfig = SampleConfig {
     n_samples: 25,
@@ -55,6 +66,64 @@ fn median(runs: usize, mut f: impl FnMut()) -> f64 {
         .collect();
     times.sort_by(f64::total_cmp);
     times[times.len() / 2]
+}
+
+/// Nanoseconds the process's threads have run on a core, and waited for one (the kernel's scheduler
+/// statistics, `/proc/self/task/*/schedstat`): on a shared machine the waiting time says how much of a
+/// wall-clock figure was other people's work. Zeros where the file does not exist.
+pub fn scheduler_times() -> (f64, f64) {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return (0.0, 0.0);
+    };
+    let mut totals = (0.0, 0.0);
+    for task in tasks.flatten() {
+        let Ok(text) = std::fs::read_to_string(task.path().join("schedstat")) else {
+            continue;
+        };
+        let mut fields = text
+            .split_whitespace()
+            .map(|f| f.parse::<f64>().unwrap_or(0.0));
+        totals.0 += fields.next().unwrap_or(0.0) * 1e-9;
+        totals.1 += fields.next().unwrap_or(0.0) * 1e-9;
+    }
+    totals
+}
+
+/// Medians over `runs` runs (after one warm-up) of the wall time, the time on a core and the time spent
+/// waiting for a core (summed over the process's threads), in seconds.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    pub wall: f64,
+    /// The fastest run: the closest to an idle machine's figure when others share the cores.
+    pub fastest: f64,
+    pub on_core: f64,
+    pub waiting: f64,
+}
+
+pub fn timing(runs: usize, mut f: impl FnMut()) -> Timing {
+    f();
+    let mut walls = Vec::with_capacity(runs);
+    let mut cores = Vec::with_capacity(runs);
+    let mut waits = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let (core_0, wait_0) = scheduler_times();
+        let started = Instant::now();
+        f();
+        walls.push(started.elapsed().as_secs_f64());
+        let (core_1, wait_1) = scheduler_times();
+        cores.push(core_1 - core_0);
+        waits.push(wait_1 - wait_0);
+    }
+    let mid = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    Timing {
+        fastest: walls.iter().copied().fold(f64::INFINITY, f64::min),
+        wall: mid(walls),
+        on_core: mid(cores),
+        waiting: mid(waits),
+    }
 }
 
 fn example(name: &str) -> std::path::PathBuf {
@@ -182,6 +251,7 @@ fn circuits(text: &str) {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         eprintln!("{name}: largest difference from the previous kernel {worst:e}");
+        let mut one_thread = f64::NAN;
         for threads in [1, 2] {
             let pool = pool(threads);
             let coco = pool.install(|| {
@@ -200,6 +270,11 @@ fn circuits(text: &str) {
                 baseline,
                 "previous kernel",
             );
+            if threads == 1 {
+                one_thread = coco;
+            } else {
+                line(&format!("{name}_2t"), coco, one_thread, "same on 1 thread");
+            }
         }
     }
     // The discrete variant: no normal CDF in the circuit.
@@ -340,6 +415,50 @@ fn star_maps(text: &str) {
             "same on 1 thread",
         );
     }
+    // Re-sampling after one feature moved: the red one (an `over` layer) or the yellow one (the
+    // `distance` layer), against building the edited map's StaR Map anew.
+    let (map, config) = synthetic(2500);
+    let grid = Grid::new([0.0, 0.0, 10.0, 10.0], 300, 300).unwrap_or_else(|e| fail(e.to_string()));
+    let build = |map: &Map| {
+        starmap::build(map, &config, &grid, &prepared.keys, &SAMPLES, &|| {})
+            .unwrap_or_else(|e| fail(e.to_string()))
+    };
+    let old = pool(2).install(|| build(&map));
+    for (tag, feature) in [("red", 0), ("yellow", 2)] {
+        let mut moved = map.clone();
+        if let Some(Part::Polygon(rings)) = moved.features[feature].parts.first_mut() {
+            for point in rings.iter_mut().flatten() {
+                point[0] += 0.05;
+            }
+        }
+        let (resample, full) = pool(2).install(|| {
+            let resample = median(3, || {
+                let _ = old.resample_changed((&map, &config), (&moved, &config));
+            });
+            (resample, median(3, || drop(build(&moved))))
+        });
+        line(
+            &format!("starmap_resample_{tag}_2500_2t"),
+            resample,
+            full,
+            "full re-sample",
+        );
+    }
+    // The scanline fill of `over` alone on a map of 25,000 small polygons (a city block's worth of
+    // buildings per row), one thread: what the index of polygons by row saves.
+    let (city, city_config) = synthetic(25_000);
+    let over_keys: Vec<starmap::RelationKey> = prepared
+        .keys
+        .iter()
+        .filter(|key| key.relation == starmap::Relation::Over)
+        .cloned()
+        .collect();
+    let over = pool(1).install(|| {
+        median(3, || {
+            let _ = starmap::build(&city, &city_config, &grid, &over_keys, &SAMPLES, &|| {});
+        })
+    });
+    line("starmap_over_25000_1t", over, f64::NAN, "-");
 }
 
 /// The discrete testbed at one cell as a plain ProbLog program (the text `compare.sh` gives ProbLog):
@@ -400,6 +519,8 @@ fn main() {
         ["updates"] => updates(&text),
         ["starmaps"] => star_maps(&text),
         ["point"] => point(),
+        ["stages"] => stages::stages(&text),
+        ["digest"] => stages::digest(&text),
         [] | ["table"] => {
             circuits(&text);
             updates(&text);
