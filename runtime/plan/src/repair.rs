@@ -35,7 +35,8 @@ use coco_eval::grid::Grid;
 pub enum RepairOutcome {
     /// The nominal track stays at or above the minimum compliance.
     Clear,
-    /// The track still drops below it and no path cell near the drop can be forbidden.
+    /// The track still drops below it and nothing near the drops can be penalised without closing
+    /// every way.
     Stuck,
     /// The last round's track still drops below it.
     OutOfRounds,
@@ -90,8 +91,6 @@ struct Drop {
     speed_idx: usize,
     heading_class: usize,
     compliance: f64,
-    /// The compliance the drone had to keep there: the threshold times its set-point path's.
-    required: f64,
     /// The distance from the drone to the nearest waypoint of its path.
     off_path: f64,
 }
@@ -161,13 +160,11 @@ fn drops(
                 if on_path > 0.0 {
                     lowest = lowest.min(compliance / on_path);
                 }
-                let required = threshold * on_path;
-                (compliance < required).then_some(Drop {
+                (compliance < threshold * on_path).then_some(Drop {
                     sample,
                     speed_idx,
                     heading_class: class_of_heading(heading),
                     compliance,
-                    required,
                     off_path,
                 })
             })
@@ -239,7 +236,7 @@ fn plan_over(
     Ok((graph, plan))
 }
 
-/// What the loop needs to forbid states around a drop.
+/// What the loop needs to penalise states around a drop.
 struct Surroundings<'a> {
     grid: &'a Grid,
     /// The landscapes as calibrated.
@@ -249,10 +246,10 @@ struct Surroundings<'a> {
 }
 
 impl Surroundings<'_> {
-    /// Forbids, for the drop's speed, the set-point cells within a lag of the drop that lie within
+    /// Penalises, for the drop's speed, the set-point cells within a lag of the drop that lie within
     /// `off_path` plus a cell diagonal of ground as non-compliant as where the drone went (see the
-    /// module comment); returns how many states it closed.
-    fn forbid_around(&self, drop: &Drop, layers: &mut [Vec<Vec<f64>>]) -> usize {
+    /// module comment); returns how many states it penalised.
+    fn penalise_around(&self, drop: &Drop, layers: &mut [Vec<Vec<f64>>]) -> usize {
         let grid = self.grid;
         let position = drop.sample.position;
         let speed = drop.sample.speed;
@@ -261,13 +258,6 @@ impl Surroundings<'_> {
             (self.check.dynamics_of)(speed).map_or(0.0, |dynamics| dynamics.steady_lag(speed));
         let limit = lag.max(diagonal);
         let calibrated = &self.original[drop.speed_idx][drop.heading_class];
-        // How far the drone must move to reach the required compliance.
-        let mut depth = limit;
-        for_cells_within(grid, position, limit, |cell, distance| {
-            if distance < depth && calibrated[cell] >= drop.required {
-                depth = distance;
-            }
-        });
         let margin = drop.off_path.min(limit) + diagonal;
         let reach = lag + margin;
         let mut as_bad = Vec::new();
@@ -316,7 +306,7 @@ fn settle(
 }
 
 /// Plans from `start` to `goal` over per-speed, per-heading `layers` and re-plans until the nominal
-/// track is compliant (see the module comment). When forbidding around every drop of a round closes
+/// track is compliant (see the module comment). When penalising around every drop of a round closes
 /// every way, the drops are taken one by one, worst first, and a drop whose states would close every
 /// way is accepted as it is (the track is not cleared there, and the loop ends Stuck or OutOfRounds).
 pub fn plan_clear_of_cut_corners(
@@ -329,7 +319,7 @@ pub fn plan_clear_of_cut_corners(
     check: &TrackingCheck,
 ) -> Result<RepairedPlan, PlanError> {
     // The drops are read, and the margins measured, on the landscapes as calibrated: the states the
-    // loop forbids are closed to the set point, not to the drone.
+    // loop penalises are costly for the set point, not for the drone.
     let original = layers.clone();
     let surroundings = Surroundings {
         grid,
@@ -382,7 +372,7 @@ pub fn plan_clear_of_cut_corners(
         let before = layers.clone();
         let closed: usize = found
             .iter()
-            .map(|drop| surroundings.forbid_around(drop, &mut layers))
+            .map(|drop| surroundings.penalise_around(drop, &mut layers))
             .sum();
         current = match plan_over(grid, speeds, &layers, config, start, goal) {
             Ok(next) => {
@@ -396,7 +386,7 @@ pub fn plan_clear_of_cut_corners(
                 let mut next = None;
                 for drop in &found {
                     let mut trial = layers.clone();
-                    let closed = surroundings.forbid_around(drop, &mut trial);
+                    let closed = surroundings.penalise_around(drop, &mut trial);
                     match plan_over(grid, speeds, &trial, config, start, goal) {
                         Ok(planned) if closed > 0 => {
                             layers = trial;
