@@ -114,7 +114,8 @@
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
     "sum_list" "max_list" "min_list"
-    "call" "once" "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
+    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all"
+    "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
     "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
 
 ; The distribution of a distributional clause; any other name is not a distribution.
