@@ -333,7 +333,9 @@ pub fn plan_clear_of_cut_corners(
     let mut current = plan_over(grid, speeds, &layers, config, start, goal)?;
     // The plan whose nominal track came closest to the threshold: the answer when none reaches it.
     let mut best: Option<(PlanGraph, Plan, f64)> = None;
-    for round in 1.. {
+    let mut round = 0;
+    loop {
+        round += 1;
         let (graph, plan) = current;
         let path = Path::from_plan(&graph, &plan);
         let track = nominal_track(&path, check.dynamics_of, check.time_step);
@@ -374,6 +376,10 @@ pub fn plan_clear_of_cut_corners(
             .iter()
             .map(|drop| surroundings.penalise_around(drop, &mut layers))
             .sum();
+        if closed == 0 {
+            // Nothing near the drops is left to penalise: the next plan would be this one.
+            return Ok(settle(kept, round, penalised_states, RepairOutcome::Stuck));
+        }
         current = match plan_over(grid, speeds, &layers, config, start, goal) {
             Ok(next) => {
                 penalised_states += closed;
@@ -406,12 +412,6 @@ pub fn plan_clear_of_cut_corners(
             }
             Err(error) => return Err(error),
         };
-        if closed == 0 {
-            return Ok(settle(kept, round, penalised_states, RepairOutcome::Stuck));
-        }
         best = Some(kept);
     }
-    Err(PlanError::Config(
-        "the repair loop ran out of rounds".to_string(),
-    ))
 }
