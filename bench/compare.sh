@@ -15,8 +15,10 @@
 #    reactive `update()` after a new velocity distribution.
 # 3. ProbLog 2 ($PROBLOG_PYTHON, default /tmp/plvenv/bin/python with problog and pysdd) answers the
 #    discrete testbed at one cell; CoCo's figure for it is compiling plus evaluating that cell.
-# 4. ProMis ($PROMIS_PYTHON, default /tmp/promisvenv/bin/python) is only reported as found or not: its
-#    landscapes take minutes at 300 x 300 (see BRIEF.md), so it is not run here.
+# 4. ProMis ($PROMIS_PYTHON, default /tmp/promisvenv/bin/python; `pip install promis`, about 6 GB with
+#    its CUDA torch wheels) samples the testbed's StaR Map (bench/promis_testbed.py) at the grids in
+#    $COMPARE_PROMIS_GRIDS (default "50 100"; 300 x 300 takes minutes), beside two whole `coco eval`
+#    processes of the same map and grid; the grid means of both fields are printed to show they agree.
 # 5. The scaling table: grids 150..1200 (250 features) and 25..2,500 features (300 x 300), StaR Map and
 #    landscape seconds and peak memory (GNU time), one fresh process per row.
 #
@@ -93,9 +95,54 @@ else
     problog_note="ProbLog: not installed (no 'import problog' in $problog_python)"
 fi
 
+# ProMis: its StaR Map of the testbed (bench/promis_testbed.py) beside CoCo's whole `coco eval` process
+# (StaR Map, compile and landscape) of the same map and grid, for the two relations it reads. ProMis's
+# landscape step needs DC-ProbLog, which no PyPI release ships (see the script), so it is not timed.
 promis_python=${PROMIS_PYTHON:-/tmp/promisvenv/bin/python}
-if [ -x "$promis_python" ] && "$promis_python" -c 'import promis' 2>/dev/null; then
-    promis_note="ProMis: installed, not run (minutes per 300 x 300 landscape)"
+promis_grids=${COMPARE_PROMIS_GRIDS:-50 100}
+: >"$work/promis.tsv"
+if [ -x "$promis_python" ] && "$promis_python" -c 'import importlib.metadata as m; m.version("promis")' 2>/dev/null; then
+    "$promis_python" bench/promis_testbed.py examples/testbed/testbed.geojson 25 $promis_grids >"$work/promis.tsv" 2>"$work/promis.err" || {
+        cat "$work/promis.err" >&2
+        exit 1
+    }
+    promis_note="ProMis $("$promis_python" -c 'import importlib.metadata as m; print(m.version("promis"))') (StaR Map only)"
+    cargo build -q --release -p coco-cli
+    printf 'constitution(X, _) :- over(X, red).\n' >"$work/red.coco"
+    printf 'constitution(X, _) :- distance(X, yellow) > 0.1.\n' >"$work/far.coco"
+    : >"$work/coco_promis.tsv"
+    for n in $promis_grids; do
+        times=()
+        for _ in 1 2 3; do
+            start=$(date +%s.%N)
+            for q in red far; do
+                target/release/coco eval "$work/$q.coco" --map examples/testbed/testbed.geojson --grid "${n}x${n}" -q -o "$work/$q.csv"
+            done
+            times+=("$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.6f", b - a }')")
+        done
+        median=$(printf '%s\n' "${times[@]}" | sort -g | sed -n 2p)
+        mean() { awk -F, 'NR > 1 { s += $3; n++ } END { printf "%.6f", s / n }' "$1"; }
+        printf 'starmap_testbed_%s\t%s\t%s\t%s\n' "$n" "$median" "$(mean "$work/red.csv")" "$(mean "$work/far.csv")" >>"$work/coco_promis.tsv"
+    done
+    # The doubt step: ProMis's apply_doubt (bench/promis_doubt.py; its flow trained briefly on samples of
+    # CoCo's bundled doubt model) beside `coco eval --doubt --doubt-method mc` with as many samples.
+    doubt_grid=${COMPARE_PROMIS_DOUBT_GRID:-100} doubt_samples=100
+    theta=controller=tuning_0,velocity=0.5,heading=0
+    model=examples/testbed/doubt/doubt.safetensors
+    target/release/coco eval examples/testbed/testbed.coco --map examples/testbed/testbed.geojson \
+        --grid "${doubt_grid}x${doubt_grid}" -q -o "$work/landscape.csv"
+    target/release/coco doubt sample "$model" --theta "$theta" -n 2000 -o "$work/errors.csv" >/dev/null
+    "$promis_python" bench/promis_doubt.py "$work/landscape.csv" "$work/errors.csv" "$doubt_samples" \
+        "$work/promis_doubt.csv" >"$work/promis_doubt.tsv" 2>>"$work/promis.err"
+    times=()
+    for _ in 1 2 3; do
+        start=$(date +%s.%N)
+        target/release/coco eval examples/testbed/testbed.coco --map examples/testbed/testbed.geojson \
+            --grid "${doubt_grid}x${doubt_grid}" --doubt "$model" --theta "$theta" --doubt-method mc \
+            --doubt-samples "$doubt_samples" -q -o "$work/coco_doubt.csv"
+        times+=("$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.6f", b - a }')")
+    done
+    coco_doubt=$(printf '%s\n' "${times[@]}" | sort -g | sed -n 2p)
 else
     promis_note="ProMis: not installed"
 fi
@@ -121,6 +168,30 @@ while IFS=$'\t' read -r measure coco baseline baseline_name; do
         point_discrete) row "$measure" "$coco" "$(peer point_discrete "$work/problog.tsv")" "ProbLog 2" ;;
     esac
 done <"$work/coco.tsv"
+
+if [ -s "$work/promis.tsv" ]; then
+    echo
+    echo "The testbed's StaR Map (25 samples; over red, distance to yellow) beside ProMis: CoCo's figure is two whole"
+    echo "\`coco eval\` processes (StaR Map, compile, landscape, writing the CSV), ProMis's its StaRMap.sample alone."
+    echo "The means over the grid show both computed the same field (ProMis's sampling is unseeded):"
+    echo
+    echo "| measure                    |          CoCo | ProMis                             |    ratio | mean P(over red) CoCo / ProMis | mean P(distance > 0.1) CoCo / ProMis |"
+    echo "|----------------------------|---------------|------------------------------------|----------|------------------|------------------|"
+    join -t $'\t' <(sort "$work/coco_promis.tsv") <(sort "$work/promis.tsv") | sort -t_ -k3 -g |
+        awk -F'\t' '{ printf "| %-26s | %10.3f ms | %-34s | %7.0fx | %.4f / %.4f | %.4f / %.4f |\n", $1, $2 * 1000, sprintf("StaRMap.sample %.3f s", $5), $5 / $2, $3, $6, $4, $7 }'
+    echo
+    echo "The doubt step over ${doubt_grid} x ${doubt_grid} cells, ${doubt_samples} error samples per cell: CoCo's figure is a whole"
+    echo "\`coco eval --doubt --doubt-method mc\` process (StaR Map, landscape and calibration), ProMis's its"
+    echo "ConstitutionalController.apply_doubt alone on CoCo's landscape. Both are ${doubt_samples}-sample Monte Carlo"
+    echo "estimates with their own samples, so single cells differ by sampling noise; the grid means agree:"
+    echo
+    paste -d, <(cut -d, -f3 "$work/coco_doubt.csv") <(cut -d, -f3 "$work/promis_doubt.csv") | awk -F, -v c="$coco_doubt" -v p="$(cut -f2 "$work/promis_doubt.tsv")" -v n="$doubt_grid" '
+        NR > 1 { d = $1 - $2; s += (d < 0 ? -d : d); a += $1; b += $2; k++ }
+        END {
+            print "| measure                    |          CoCo | ProMis                             |    ratio | mean P CoCo / ProMis | mean abs difference |"
+            print "|----------------------------|---------------|------------------------------------|----------|----------------------|---------------------|"
+            printf "| doubt_mc_%-17s | %10.3f ms | %-34s | %7.0fx | %.4f / %.4f | %.4f |\n", n, c * 1000, sprintf("apply_doubt %.3f s", p), p / c, a / k, b / k, s / k }'
+fi
 
 echo
 echo "load average after the CoCo measures: $load_after_coco"

@@ -19,13 +19,14 @@ without reading the result: this script is the oracle, CoCo's own output is neve
 """
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
 from problog import get_evaluatable
 from problog.errors import InconsistentEvidenceError, InvalidValue
 from problog.eval_nodes import NegativeCycle
-from problog.logic import Constant, Term, Var
+from problog.logic import Clause, Constant, Term, Var
 from problog.program import PrologString
 
 
@@ -52,17 +53,23 @@ def is_instance(general, specific):
 
 
 def query_terms(text):
-    """The arguments of the `query/1` directives, in file order."""
+    """The arguments of the `query/1` directives and query rules, in file order."""
     queries = []
     for clause in PrologString(text):
+        # A query given by a rule, `query(p(X)) :- item(X).`, stands at its place like `query/1`.
+        if isinstance(clause, Clause):
+            clause = clause.head
         if isinstance(clause, Term) and clause.functor == "query" and clause.arity == 1:
             queries.append(clause.args[0])
     return queries
 
 
 def atom_text(term):
-    """The atom as CoCo prints it: no spaces after commas in arguments and lists."""
-    return str(term).replace(", ", ",")
+    """The atom as CoCo prints it: no spaces after commas in arguments and lists, and no quotes around
+    an atom that needs none (ProbLog's `csv_load/2` makes its text values quoted atoms, `'alice'`,
+    which unify with `alice` and are the same atom to CoCo)."""
+    text = str(term).replace(", ", ",")
+    return re.sub(r"'([a-z][a-zA-Z0-9_]*)'", r"\1", text)
 
 
 def probability_text(probability):

@@ -8,7 +8,9 @@
 #   graph_20_17 bench/programs/graph_20_17.pl (20 edges on 8 nodes with cycles, 17 rules, 7 queries);
 #   noisy_or_K  K = 10 .. 10^4 independent causes of one atom;
 #   chain_K     K = 10^3 .. 10^5 rules `cI :- cJ, fI.` in a row, each step with its own fact;
-#   disj_K      K = 10^3 .. 1.6 * 10^4 rules `q :- xI, xJ.` (J = I + 1): one long connected disjunction.
+#   disj_K      K = 10^3 .. 1.6 * 10^4 rules `q :- xI, xJ.` (J = I + 1): one long connected disjunction;
+#   nl_*_K      non-linear transitive closure from one source over plain edges (chain, ring, random);
+#   edges_40_*  reachability over 40 probabilistic edges on 10 nodes: one pair, and all 100 pairs.
 # ProbLog is $PROBLOG, else `problog` on the PATH, else /tmp/plvenv/bin/problog (make it with
 # `python3 -m venv /tmp/plvenv && /tmp/plvenv/bin/pip install problog pysdd`); without it its columns say
 # "skipped". Every run is cut at $BENCH_TIMEOUT seconds (default 300) and then shows "> T s".
@@ -74,12 +76,41 @@ disjunction() {
     echo "$file"
 }
 
+# Non-linear transitive closure (`path(X,Y) :- path(X,Z), path(Z,Y).`, two self calls) from one source, on
+# plain edges (grounding only: every formula is true): a chain of K nodes, a ring of K nodes (every call
+# variant in one cycle) and a seeded random digraph of K nodes and 3K edges.
+nonlinear() {
+    local shape=$1 k=$2 file="$work/nl_$1_$2.pl"
+    awk -v k="$k" -v shape="$shape" 'BEGIN {
+        if (shape == "chain") for (i = 0; i < k; i++) print "edge(n" i ", n" i + 1 ")."
+        if (shape == "ring") for (i = 0; i < k; i++) print "edge(n" i ", n" (i + 1) % k ")."
+        if (shape == "rand") { s = 12345; for (e = 0; e < 3 * k; e++) {
+            s = (s * 1103515245 + 12345) % 2147483648; a = int(s / 65536) % k
+            s = (s * 1103515245 + 12345) % 2147483648; b = int(s / 65536) % k
+            if (a != b) print "edge(n" a ", n" b ")." } }
+        print "path(X, Y) :- edge(X, Y)."; print "path(X, Y) :- path(X, Z), path(Z, Y)."; print "query(path(n0, Y))." }' >"$file"
+    echo "$file"
+}
+
+# Reachability over 40 probabilistic edges on 10 nodes (node i to i+1, i+2, i+3, i+7 mod 10): one pair
+# (`query(path(n0, n5))`) and all 100 pairs (`query(path(X, Y))`: ten cyclic components, one per target).
+edges40() {
+    local which=$1 query=$2 file="$work/edges_40_$1.pl"
+    awk -v query="$query" 'BEGIN { for (i = 0; i < 10; i++) { split("1 2 3 7", steps, " "); for (s = 1; s <= 4; s++) print "0.5::edge(n" i ", n" (i + steps[s]) % 10 ")." }
+             print "path(X, Y) :- edge(X, Y)."; print "path(X, Y) :- edge(X, Z), path(Z, Y)."; print "query(" query ")." }' >"$file"
+    echo "$file"
+}
+
 programs=()
 for n in 3 4 5 6 7; do programs+=("$(grid "$n")"); done
 programs+=("$root/bench/programs/graph_20_17.pl")
 for k in 10 100 1000 10000; do programs+=("$(noisy_or "$k")"); done
 for k in 1000 10000 100000; do programs+=("$(chain "$k")"); done
 for k in 1000 2000 4000 16000; do programs+=("$(disjunction "$k")"); done
+for k in 100 200; do programs+=("$(nonlinear chain "$k")"); done
+for k in 50 100; do programs+=("$(nonlinear ring "$k")"); done
+for k in 100 200; do programs+=("$(nonlinear rand "$k")"); done
+programs+=("$(edges40 one 'path(n0, n5)')" "$(edges40 all 'path(X, Y)')")
 
 # Prints "seconds peak_MB status" for one run; status is ok, timeout or error.
 measure() {
@@ -156,6 +187,7 @@ budget_programs=(
     "$(reproducer lists 'l([]).\nl([a|T]) :- l(T).\nquery(l(X)).\n')"
     "$(reproducer count 'count(0).\ncount(N) :- count(M), N is M+1.\nquery(count(X)).\n')"
     "$(reproducer between3 'a :- between(1,1000,X), between(1,1000,Y), between(1,1000,Z).\nquery(a).\n')"
+    "$(reproducer between3_open 'a(X,Y,Z) :- between(1,1000,X), between(1,1000,Y), between(1,1000,Z).\nquery(a(X,Y,Z)).\n')"
 )
 edges="$work/edges_40.pl"
 awk 'BEGIN { for (i = 0; i < 10; i++) { split("1 2 3 7", steps, " "); for (s = 1; s <= 4; s++) print "0.5::edge(n" i ", n" (i + steps[s]) % 10 ")." }

@@ -93,6 +93,19 @@ fn main() {
             reliability::run(&case).map_err(Failed::from)
         }));
     }
+    for depth in reliability::depth::DEPTHS {
+        let doors: [(&str, DepthDoor); 3] = [
+            ("compiled", reliability::depth::compiled),
+            ("repl", reliability::depth::repl),
+            ("language_server", reliability::depth::language_server),
+        ];
+        for (door, check) in doors {
+            trials.push(Trial::test(
+                format!("reliability/depth/{door}/{depth}"),
+                move || check(depth).map_err(Failed::from),
+            ));
+        }
+    }
     trials.push(Trial::test("reliability/diagnostic_flood", || {
         diagnostic_flood().map_err(Failed::from)
     }));
@@ -187,6 +200,9 @@ fn diagnostics(path: &Path) -> Result<(), String> {
 fn program_answers(path: &Path) -> Result<(), String> {
     programs::answers(path, &display_name(path))
 }
+
+/// One way into the toolchain that the depth reliability cases go through (compiled, REPL, server).
+type DepthDoor = fn(usize) -> Result<(), String>;
 
 /// An example or stdlib file: checks without any diagnostic.
 fn checks_clean(path: &Path) -> Result<(), String> {

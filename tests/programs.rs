@@ -92,7 +92,8 @@ enum Outcome {
 /// Compiles and answers the program; `Err` is a failure unrelated to the expectation (an unreadable file).
 fn run(path: &Path, name: &str) -> Result<(Outcome, Option<CompiledProgram>), String> {
     let text = crate::files::read(path)?;
-    let sources = coco_grammar::SourceMap::single(name, text);
+    let mut sources = coco_grammar::SourceMap::single(name, text);
+    coco_eval::load::load_files(&mut sources, path);
     let (compiled, diagnostics) = query::compile(&sources, &QueryRequest::default());
     let errors: Vec<_> = diagnostics
         .iter()

@@ -8,6 +8,9 @@
 //! instead of the machine-sized defaults, so each case stops within a few seconds in a debug build; the
 //! defaults are measured on the same programs with the release binary in bench/README.md.
 
+pub mod depth;
+mod shapes;
+
 use coco_compiler::Limits;
 use coco_eval::query::{self, QueryRequest};
 use coco_grammar::SourceMap;
@@ -100,12 +103,24 @@ pub fn cases() -> Vec<Case> {
             mentions: "",
             max_rounds: Some(10_000),
         },
+        // The variables are read by nothing after their goal, so grounding keeps one partial solution per
+        // goal (ground/tables.rs) and answers at once.
         Case {
             name: "nested_between",
             source: "a :- between(1, 1000, X), between(1, 1000, Y), between(1, 1000, Z).\nquery(a).\n"
                 .to_string(),
+            expected: None,
+            mentions: "",
+            max_rounds: None,
+        },
+        // The same goals with every variable in the head: 10^9 answers, stopped while the working states
+        // are built.
+        Case {
+            name: "nested_between_answers",
+            source: "a(X, Y, Z) :- between(1, 1000, X), between(1, 1000, Y), between(1, 1000, Z).\nquery(a(X, Y, Z)).\n"
+                .to_string(),
             expected: Some("E0406"),
-            mentions: "a clause of `a/0` has more than",
+            mentions: "a clause of `a/3` has more than",
             max_rounds: None,
         },
         Case {

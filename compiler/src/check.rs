@@ -11,6 +11,7 @@
 mod arith;
 mod doubt;
 pub(crate) mod graph;
+pub(crate) mod negative_heads;
 mod numeric;
 mod resolve;
 mod safety;
@@ -32,7 +33,8 @@ use coco_grammar::{ast, Diagnostic};
 /// What the caller needs from the check.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CheckConfig {
-    /// A missing `constitution/2` entry clause is an error (for `coco eval`), not warning W0401.
+    /// A missing `constitution/2` entry clause in a program without a query is an error (for `coco
+    /// eval`), not warning W0401.
     pub require_constitution: bool,
 }
 

@@ -72,6 +72,8 @@ pub struct CompileConfig {
     /// default [`DEFAULT_NODE_BUDGET`]. Past it, compilation stops with an error naming the largest
     /// predicates instead of running out of memory.
     pub node_budget: Option<usize>,
+    /// Set from outside to stop grounding and compilation early, with E0413 (`cancel.rs`).
+    pub cancel: crate::Cancel,
 }
 
 impl CompiledProgram {
@@ -109,19 +111,64 @@ pub fn compile(
     builtins: &BTreeMap<(String, usize), BuiltinKind>,
     config: &CompileConfig,
 ) -> (Option<CompiledProgram>, Vec<Diagnostic>) {
+    let (program, mut diagnostics) = ground_file(file, builtins, config);
+    let Some(program) = program else {
+        return (None, diagnostics);
+    };
+    let sampling = continuous::SamplingConfig {
+        n_samples: config.samples.unwrap_or(DEFAULT_SAMPLES).max(1),
+        seed: config.seed.unwrap_or(0),
+        first_input: program.inputs.len() as u32,
+    };
+    let node_budget = config.node_budget.unwrap_or(DEFAULT_NODE_BUDGET).max(16);
+    let compiled = compile_ground(
+        &program,
+        sampling,
+        node_budget,
+        &config.cancel,
+        &mut diagnostics,
+    );
+    (compiled, diagnostics)
+}
+
+/// The relevant ground program of a checked file, for its queries (or `config.queries`) and evidence
+/// (with `config.evidence`): lowering, the instances of queries given by rules, grounding. Shared by
+/// exact inference and the world modes (`worlds.rs`). `None` when an error prevents a correct result.
+pub(crate) fn ground_file(
+    file: &ast::SourceFile,
+    builtins: &BTreeMap<(String, usize), BuiltinKind>,
+    config: &CompileConfig,
+) -> (Option<GroundProgram>, Vec<Diagnostic>) {
     let mut interner = Interner::default();
     let mut lowerer = Lowerer {
         interner: &mut interner,
     };
     let mut clauses: Vec<LoweredClause> = Vec::new();
     let mut queries = Vec::new();
+    // Queries given by rules: (position among the queries, the `'$query'(Q)` term, negated).
+    let mut rule_queries = Vec::new();
     let mut evidence: Vec<(ground::term::T, bool, Span)> = Vec::new();
     for item in &file.items {
         match item {
             Item::Clause(clause) => clauses.push(lowerer.clause(clause)),
+            Item::Query(query) if config.queries.is_empty() && query.rule => {
+                let rule_head = ast::Term::new(
+                    ast::TermKind::Compound(
+                        ast::QUERY_RULE_HEAD.to_string(),
+                        vec![query.written()],
+                    ),
+                    query.span,
+                );
+                let (term, _) = lowerer.standalone(&rule_head);
+                rule_queries.push((queries.len(), term, query.span, query.negated));
+            }
             Item::Query(query) if config.queries.is_empty() => {
-                let (term, n_vars) = lowerer.standalone(&query.atom);
-                queries.push((term, n_vars, query.span));
+                let (term, _) = lowerer.standalone(&query.atom);
+                queries.push(ground::QueryInput {
+                    term,
+                    span: query.span,
+                    negated: query.negated,
+                });
             }
             Item::Evidence(item) => {
                 let (term, _) = lowerer.standalone(&item.atom);
@@ -131,8 +178,12 @@ pub fn compile(
         }
     }
     for query in &config.queries {
-        let (term, n_vars) = lowerer.standalone(query);
-        queries.push((term, n_vars, query.span));
+        let (term, _) = lowerer.standalone(query);
+        queries.push(ground::QueryInput {
+            term,
+            span: query.span,
+            negated: false,
+        });
     }
     for (atom, value) in &config.evidence {
         let (term, _) = lowerer.standalone(atom);
@@ -155,29 +206,107 @@ pub fn compile(
     if !diagnostics.is_empty() {
         return (None, diagnostics);
     }
+    let limits = config.limits.unwrap_or_default();
+    if !rule_queries.is_empty() {
+        match rule_query_instances(
+            &clauses,
+            builtins,
+            limits,
+            &config.cancel,
+            &rule_queries,
+            interner,
+        ) {
+            Ok((instances, kept)) => {
+                interner = kept;
+                // Inserted from the back, so the earlier positions stay right.
+                for (position, expanded) in instances.into_iter().rev() {
+                    queries.splice(position..position, expanded);
+                }
+            }
+            Err(errors) => return (None, errors),
+        }
+    }
     let input = GroundInput {
         clauses: &clauses,
         builtins,
         queries,
         evidence,
-        limits: config.limits.unwrap_or_default(),
+        limits,
+        cancel: config.cancel.clone(),
     };
     let (program, ground_diagnostics) = ground::ground(&input, interner);
     diagnostics.extend(ground_diagnostics);
-    let Some(program) = program else {
-        return (None, diagnostics);
-    };
     if coco_grammar::diagnostic::has_errors(&diagnostics) {
         return (None, diagnostics);
     }
-    let sampling = continuous::SamplingConfig {
-        n_samples: config.samples.unwrap_or(DEFAULT_SAMPLES).max(1),
-        seed: config.seed.unwrap_or(0),
-        first_input: program.inputs.len() as u32,
+    (program, diagnostics)
+}
+
+/// The queries that rules give: every instance of `'$query'(Q)` that grounding finds possible (ProbLog
+/// queries them whatever their probability), as ground queries sorted by their text, each at the
+/// position of its rule among the queries. Errors of that grounding are returned as they are.
+#[allow(clippy::type_complexity)]
+fn rule_query_instances(
+    clauses: &[LoweredClause],
+    builtins: &BTreeMap<(String, usize), BuiltinKind>,
+    limits: Limits,
+    cancel: &crate::Cancel,
+    rule_queries: &[(usize, ground::term::T, Span, bool)],
+    interner: Interner,
+) -> Result<(Vec<(usize, Vec<ground::QueryInput>)>, Interner), Vec<Diagnostic>> {
+    let input = GroundInput {
+        clauses,
+        builtins,
+        queries: rule_queries
+            .iter()
+            .map(|(_, term, span, _)| ground::QueryInput {
+                term: term.clone(),
+                span: *span,
+                negated: false,
+            })
+            .collect(),
+        evidence: Vec::new(),
+        limits,
+        cancel: cancel.clone(),
     };
-    let node_budget = config.node_budget.unwrap_or(DEFAULT_NODE_BUDGET).max(16);
-    let compiled = compile_ground(&program, sampling, node_budget, &mut diagnostics);
-    (compiled, diagnostics)
+    let (program, diagnostics) = ground::ground(&input, interner);
+    let Some(program) = program else {
+        return Err(diagnostics);
+    };
+    if coco_grammar::diagnostic::has_errors(&diagnostics) {
+        return Err(diagnostics);
+    }
+    let mut out = Vec::new();
+    for ((position, _, span, negated), result) in rule_queries.iter().zip(&program.queries) {
+        let mut instances: Vec<(String, ground::term::T)> = result
+            .answers
+            .iter()
+            .filter_map(|&atom| program.atoms.get(atom as usize))
+            .filter_map(|term| term.args().first().cloned())
+            .filter_map(|written| {
+                // The rule's head holds the query as written: strip the `\+` of a negated one.
+                let atom = if *negated {
+                    written.args().first().cloned()?
+                } else {
+                    written
+                };
+                atom.is_ground()
+                    .then(|| (ground::term::term_text(&program.interner, &atom), atom))
+            })
+            .collect();
+        instances.sort_by(|a, b| a.0.cmp(&b.0));
+        instances.dedup_by(|a, b| a.0 == b.0);
+        let expanded = instances
+            .into_iter()
+            .map(|(_, term)| ground::QueryInput {
+                term,
+                span: *span,
+                negated: *negated,
+            })
+            .collect();
+        out.push((*position, expanded));
+    }
+    Ok((out, program.interner))
 }
 
 /// The variables that read a sample column (inputs from `first_input` on), when there are samples.
@@ -243,6 +372,7 @@ fn compile_ground(
     program: &GroundProgram,
     sampling: continuous::SamplingConfig,
     node_budget: usize,
+    cancel: &crate::Cancel,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<CompiledProgram> {
     let mut arena = FormulaArena::new();
@@ -294,6 +424,7 @@ fn compile_ground(
     let sampled_vars: std::collections::BTreeSet<crate::logic::VarId> =
         arena_sampled_vars(&arena, first_sample_input, samples.is_some());
     let mut builder = formula::FormulaBuilder::new(program, arena, continuous, node_budget);
+    builder.cancel = cancel.clone();
     // Exactness per query: a formula is first built with the exact forms of the comparisons that are only
     // sampled because they share a random variable with an inexact one; only when it still needs a draw
     // (an inexact comparison) is it rebuilt with every entangled comparison sampled, so the draws see the
@@ -327,7 +458,7 @@ fn compile_ground(
             .answers
             .iter()
             .any(|atom| program.rules.contains_key(atom) || program.input_facts.contains_key(atom));
-        if !derivable {
+        if !derivable && !query.negated {
             diagnostics.push(
                 Diagnostic::new(
                     Code::QueryMatchesNothing,
@@ -341,24 +472,37 @@ fn compile_ground(
         let mut answers: Vec<(String, ground::AtomId)> = query
             .answers
             .iter()
-            .map(|&atom| (program.atom_text(atom), atom))
+            .map(|&atom| (query.instance_text(program, atom), atom))
             .collect();
         // Instances of one query in a stable order: by their text, as ProbLog prints them.
         answers.sort();
         answers.dedup();
-        for (_, atom) in answers {
+        for (text, atom) in answers {
+            let signed = |builder: &mut formula::FormulaBuilder<'_>| {
+                let formula = builder.atom(atom);
+                if query.negated {
+                    builder.arena.not(formula)
+                } else {
+                    formula
+                }
+            };
             builder.set_exact_mode(try_exact);
-            let formula = builder.atom(atom);
+            // An instance of an open query whose formula is false (a negation that fails once its
+            // table is complete) has no derivation: ProbLog's grounding never lists it.
+            if query.open && builder.atom(atom) == builder.arena.fls() {
+                continue;
+            }
+            let formula = signed(&mut builder);
             let mut joint = builder.arena.and([formula, evidence_formula]);
             let mut estimated = mentions_any(&builder.arena, joint, &sampled_vars);
             if try_exact && estimated {
                 builder.set_exact_mode(false);
-                let formula = builder.atom(atom);
+                let formula = signed(&mut builder);
                 joint = builder.arena.and([formula, sampled_evidence]);
                 estimated = mentions_any(&builder.arena, joint, &sampled_vars);
             }
             queries.push(CompiledQuery {
-                text: program.atom_text(atom),
+                text,
                 root: roots.len(),
                 span: query.span,
                 estimated,
@@ -372,6 +516,11 @@ fn compile_ground(
         roots.push(evidence_formula);
         Some(roots.len() - 1)
     };
+    let query_span = program.queries.first().map_or(Span::default(), |q| q.span);
+    if cancel.is_set() {
+        diagnostics.push(crate::cancel::cancelled(query_span, "compilation"));
+        return None;
+    }
     if let Some(atoms) = &builder.over_budget {
         diagnostics.push(over_budget(
             program,
@@ -381,9 +530,15 @@ fn compile_ground(
         ));
         return None;
     }
-    let Some(circuit) = crate::knowledge::to_ddnnf_within(&builder.arena, &roots, node_budget)
-    else {
-        diagnostics.push(over_budget(program, &[], node_budget, "the circuit"));
+    let solved = builder.solved_diagrams();
+    let compiled =
+        crate::knowledge::to_ddnnf_solved(&builder.arena, &roots, node_budget, cancel, solved);
+    let Some(circuit) = compiled.filter(|_| !cancel.is_set()) else {
+        diagnostics.push(if cancel.is_set() {
+            crate::cancel::cancelled(query_span, "compilation")
+        } else {
+            over_budget(program, &[], node_budget, "the circuit")
+        });
         return None;
     };
     Some(CompiledProgram {

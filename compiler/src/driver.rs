@@ -20,6 +20,7 @@
 
 use crate::check::{self, CheckConfig, Symbols};
 use crate::compile::{self, CompileConfig, CompiledProgram};
+use crate::library;
 use crate::stdlib;
 use coco_grammar::ast::{self, Item};
 use coco_grammar::diagnostic::has_errors;
@@ -29,8 +30,8 @@ use std::collections::BTreeSet;
 /// What the caller asks of the front end.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrontConfig {
-    /// A missing `constitution/2` entry clause is an error (evaluating a landscape needs one) rather than
-    /// warning W0401.
+    /// A missing `constitution/2` entry clause in a program without a query is an error (evaluating a
+    /// landscape needs something to evaluate) rather than warning W0401.
     pub require_constitution: bool,
     /// For a landscape: the atom that stands for the evaluated cell. A query whose first argument (the
     /// location) is a variable gets that variable replaced by this atom before checking, since the
@@ -45,6 +46,9 @@ pub struct Analysis {
     pub diagnostics: Vec<Diagnostic>,
     pub symbols: Symbols,
     program: ast::SourceFile,
+    /// The library clauses the program calls (`library.rs`): checked with it, kept apart so that the
+    /// program and its symbols show only what the user wrote; compilation gets both.
+    library: Vec<Item>,
 }
 
 /// A program that parsed and checked without errors: the only input compilation takes.
@@ -69,8 +73,10 @@ impl Analysis {
         if has_errors(&self.diagnostics) {
             return (None, self.diagnostics);
         }
+        let mut program = self.program;
+        program.items.extend(self.library);
         let checked = Checked {
-            program: self.program,
+            program,
             symbols: self.symbols,
         };
         (Some(checked), self.diagnostics)
@@ -144,6 +150,13 @@ pub fn add_flag_sources(sources: &mut SourceMap, flags: &Flags) {
     }
 }
 
+/// The files that the `consult/1` and `csv_load/2` directives of source `file` name, for a front end to
+/// read (`coco_compiler::load`); none for an id of another map.
+pub fn load_requests(sources: &SourceMap, file: FileId) -> Vec<crate::load::Request> {
+    let (parsed, _) = coco_grammar::parse(file, sources.text(file));
+    crate::load::requests(&parsed)
+}
+
 /// Parses every source, merges them into one program, and checks it.
 pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
     let mut diagnostics = Vec::new();
@@ -154,7 +167,7 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
     let mut retracted = Vec::new();
     for (file, source) in sources.iter() {
         match source.kind {
-            SourceKind::File | SourceKind::ReplLine => {
+            SourceKind::File | SourceKind::ReplLine | SourceKind::Consulted => {
                 let (parsed, parse_diagnostics) = coco_grammar::parse(file, &source.text);
                 diagnostics.extend(parse_diagnostics);
                 program.items.extend(parsed.items);
@@ -176,7 +189,12 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
                 diagnostics.extend(atom_diagnostics);
                 if let Some(atom) = atom {
                     let span = atom.span;
-                    flag_queries.push(Item::Query(ast::Query { atom, span }));
+                    flag_queries.push(Item::Query(ast::Query {
+                        atom,
+                        negated: false,
+                        rule: false,
+                        span,
+                    }));
                 }
             }
             SourceKind::Evidence(value) => {
@@ -189,7 +207,7 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
             SourceKind::Retract => {
                 retracted.push(retract_key(file, &source.text, &mut diagnostics))
             }
-            SourceKind::Stdlib => {}
+            SourceKind::Stdlib | SourceKind::Csv => {}
         }
     }
     for (name, arity) in retracted.into_iter().flatten() {
@@ -209,17 +227,50 @@ pub fn analyse(sources: &SourceMap, config: &FrontConfig) -> Analysis {
         bind_locations(&mut program, location_atom);
     }
 
+    crate::load::resolve(&mut program, sources, &mut diagnostics);
+    check::negative_heads::rewrite(&mut program, &mut diagnostics);
+    library::add_called(&mut program);
     let check_config = CheckConfig {
         require_constitution: config.require_constitution,
     };
     let report = check::check(&program, &check_config);
-    diagnostics.extend(report.diagnostics);
+    let unknown_fails = program.items.iter().any(|item| {
+        matches!(item, Item::Directive(term)
+            if term.functor() == Some(("unknown", 1))
+                && matches!(&term.args()[0].kind, ast::TermKind::Atom(mode) if mode == "fail"))
+    });
+    diagnostics.extend(
+        report
+            .diagnostics
+            .into_iter()
+            .filter(|diagnostic| !library::is_about_library(diagnostic))
+            .map(|diagnostic| {
+                // ProbLog's `:- unknown(fail).`: an undefined predicate's calls fail (the grounder
+                // finds no clause for them); still said, as a warning.
+                if unknown_fails && diagnostic.code == Code::UnknownPredicate {
+                    let mut warning = diagnostic
+                        .with_severity(coco_grammar::Severity::Warning)
+                        .with_note("`:- unknown(fail).` is given: the call fails");
+                    warning.code = Code::UnknownPredicateFails;
+                    warning
+                } else {
+                    diagnostic
+                }
+            }),
+    );
     sort_diagnostics(&mut diagnostics);
     cap_per_source(&mut diagnostics);
+    let (library, items): (Vec<Item>, Vec<Item>) = std::mem::take(&mut program.items)
+        .into_iter()
+        .partition(|item| item.span().file == library::LIBRARY_FILE);
+    program.items = items;
+    let mut symbols = report.symbols;
+    library::forget_library_places(&mut symbols);
     Analysis {
         diagnostics,
-        symbols: report.symbols,
+        symbols,
         program,
+        library,
     }
 }
 

@@ -36,7 +36,7 @@ use lower::{ClauseHead, Goal, LoweredClause};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use term::{variant_key, Interner, Subst, Sym, T};
 
-pub use budget::{Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
+pub use budget::{bytes_text, Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
 pub use program::{
     AtomId, BuiltinKind, Choice, CompareOpKey, Comparison, Dist, GroundProgram, InputSpec,
     InputStat, Lit, Param, QueryResult, RandomVar, Rule,
@@ -46,9 +46,20 @@ pub use program::{
 pub struct GroundInput<'a> {
     pub clauses: &'a [LoweredClause],
     pub builtins: &'a BTreeMap<(String, usize), BuiltinKind>,
-    pub queries: Vec<(T, u32, Span)>,
+    pub queries: Vec<QueryInput>,
     pub evidence: Vec<(T, bool, Span)>,
     pub limits: Limits,
+    /// Checked where the budget is (`budget.rs`): a set flag stops grounding with E0413.
+    pub cancel: crate::Cancel,
+}
+
+/// One query to ground: its atom (possibly with variables: every derivable instance is answered).
+#[derive(Clone, Debug)]
+pub struct QueryInput {
+    pub term: T,
+    pub span: Span,
+    /// `query(\+ a)`: answered with the probability that the atom is false.
+    pub negated: bool,
 }
 
 /// A recorded rule: body, choice, and the clause's span; a set of them dedupes instances.
@@ -58,6 +69,8 @@ struct Table {
     call: T,
     n_vars: u32,
     answers: Vec<AtomId>,
+    /// When each answer came (the grounder's answer clock), increasing along `answers`.
+    stamps: Vec<u64>,
     answer_set: BTreeSet<AtomId>,
     /// The pass in which the table was last evaluated (0: never).
     evaluated_pass: usize,
@@ -65,14 +78,13 @@ struct Table {
     on_stack: bool,
 }
 
-/// One semi-naive run of a clause over the answers of `table` (those from `start` on are new): its
-/// self call at position `new_at` reads only the new answers, the self calls before it only the old ones,
-/// those after it all of them; over the runs `new_at = 0 .. n`, every combination with at least one new
-/// answer is joined exactly once (the textbook rule for non-linear recursion).
+/// One semi-naive run of a clause: its self call at position `new_at` reads only the answers new since
+/// the previous round (stamped from `since` on) of whichever table it resolves to, the self calls before
+/// it only the older ones, those after it all of them; over the runs `new_at = 0 .. n`, every combination
+/// with at least one new answer is joined exactly once (the textbook rule for non-linear recursion).
 #[derive(Clone, Copy, Debug)]
 struct Delta {
-    table: usize,
-    start: usize,
+    since: u64,
     clause: usize,
     new_at: usize,
     /// What the call being solved reads (set per call goal).
@@ -128,6 +140,8 @@ struct Grounder<'a> {
     delta: Option<Delta>,
     /// Tables that gained answers in the current pass.
     grew_in_pass: BTreeSet<usize>,
+    /// Answers added so far, over all tables: the stamp of the next answer (semi-naive windows).
+    answer_clock: u64,
 }
 
 /// Grounds the program for its queries and evidence. Errors are diagnostics; the result is `None` when
@@ -160,17 +174,18 @@ pub fn ground(
         diagnostics: Vec::new(),
         reported: BTreeSet::new(),
         overflow: false,
-        budget: budget::Budget::new(input.limits),
+        budget: budget::Budget::new(input.limits, input.cancel.clone()),
         pass: 0,
         self_calls: Vec::new(),
         delta: None,
         grew_in_pass: BTreeSet::new(),
+        answer_clock: 0,
     };
     grounder.index();
     let query_tables: Vec<usize> = input
         .queries
         .iter()
-        .map(|(term, _, _)| grounder.table_for(term))
+        .map(|query| grounder.table_for(&query.term))
         .collect();
     // Evidence atoms are grounded like queries; their truth is read from the rules afterwards.
     for (term, _, _) in &input.evidence {
@@ -215,7 +230,8 @@ pub fn ground(
     }
 
     let mut queries = Vec::new();
-    for ((term, _, span), &table) in input.queries.iter().zip(&query_tables) {
+    for (query, &table) in input.queries.iter().zip(&query_tables) {
+        let term = &query.term;
         let mut answers = grounder
             .tables
             .get(table)
@@ -226,8 +242,10 @@ pub fn ground(
             answers.push(grounder.intern_atom(term.clone()));
         }
         queries.push(QueryResult {
-            span: *span,
+            span: query.span,
             answers,
+            negated: query.negated,
+            open: !term.is_ground(),
         });
     }
     let mut evidence = Vec::new();
@@ -235,7 +253,7 @@ pub fn ground(
         let atom = grounder.intern_atom(term.clone());
         evidence.push((atom, *value, *span));
     }
-    let rules = std::mem::take(&mut grounder.rules)
+    let rules: BTreeMap<AtomId, Vec<Rule>> = std::mem::take(&mut grounder.rules)
         .into_iter()
         .map(|(atom, rules)| {
             let rules = rules
@@ -245,7 +263,7 @@ pub fn ground(
             (atom, rules)
         })
         .collect();
-    let random_vars = std::mem::take(&mut grounder.random_vars)
+    let random_vars: BTreeMap<AtomId, RandomVar> = std::mem::take(&mut grounder.random_vars)
         .into_iter()
         .map(|(atom, (dist, condition, span))| {
             (
@@ -259,6 +277,19 @@ pub fn ground(
             )
         })
         .collect();
+    // An instance of a non-ground query that an earlier pass found possible but the last pass gave no
+    // rule (a negation that only failed once its table was complete) has no derivation: ProbLog does
+    // not list it, so neither does CoCo. A ground query is answered either way (with 0).
+    let derivable = |atom: &AtomId| {
+        rules.contains_key(atom)
+            || grounder.input_facts.contains_key(atom)
+            || random_vars.contains_key(atom)
+    };
+    for (result, query) in queries.iter_mut().zip(&input.queries) {
+        if !query.term.is_ground() {
+            result.answers.retain(derivable);
+        }
+    }
     let program = GroundProgram {
         interner: grounder.interner,
         atoms: grounder.atoms,
@@ -313,8 +344,15 @@ impl Grounder<'_> {
     /// E0406 at the first clause of the predicate that grew (the query is a second label): what went
     /// over, how much that predicate held, and how to get further.
     fn over_limit_diagnostic(&self) -> Diagnostic {
-        let query_span = self.input.queries.first().map_or(Span::default(), |q| q.2);
-        let (label, held) = self.budget.explain(&self.interner);
+        let query_span = self
+            .input
+            .queries
+            .first()
+            .map_or(Span::default(), |q| q.span);
+        if self.budget.was_cancelled() {
+            return crate::cancel::cancelled(query_span, "grounding");
+        }
+        let (label, held, help) = self.budget.explain(&self.interner);
         let predicate = self.budget.exceeded.and_then(|(_, predicate)| predicate);
         let clause_span = predicate
             .and_then(|key| self.by_predicate.get(&key))
@@ -336,9 +374,7 @@ impl Grounder<'_> {
             budget::bytes_text(limits.max_bytes),
             limits.max_term_depth
         ))
-        .with_help(
-            "a recursive clause that builds ever larger terms or counts without an end never stops: bound it (e.g. `N < 100`), or raise `--memory-budget` for a program that is just large",
-        );
+        .with_help(help);
         if clause_span.is_some_and(|span| span != query_span) {
             diagnostic = diagnostic.with_secondary(query_span, "grounding this query");
         }

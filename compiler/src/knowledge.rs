@@ -40,12 +40,15 @@
 mod components;
 mod condition;
 mod diagram;
+mod solved;
 
-use std::collections::HashMap;
+pub(crate) use solved::{SolvedDiagram, SolvedDiagrams};
+
 use std::rc::Rc;
 
 use crate::circuit::{Circuit, CircuitBuilder, NodeId};
 use crate::logic::{Formula, FormulaArena, FormulaId, RandomVar, VarId};
+use crate::Cancel;
 use condition::VarSets;
 
 /// Compiles all roots into one circuit (roots in the given order). The arena is cloned, so the caller's
@@ -61,8 +64,32 @@ pub fn to_ddnnf_within(
     roots: &[FormulaId],
     node_budget: usize,
 ) -> Option<Circuit> {
-    // A noisy-or compiles to about eight nodes per formula node; a guess, only to spare rehashing.
-    let mut builder = CircuitBuilder::with_capacity(arena.vars().to_vec(), 8 * arena.n_formulas());
+    to_ddnnf_until(arena, roots, node_budget, &Cancel::default())
+}
+
+/// [`to_ddnnf_within`] that also gives up once `cancel` is set (looked at with the budget).
+pub(crate) fn to_ddnnf_until(
+    arena: &FormulaArena,
+    roots: &[FormulaId],
+    node_budget: usize,
+    cancel: &Cancel,
+) -> Option<Circuit> {
+    to_ddnnf_solved(arena, roots, node_budget, cancel, SolvedDiagrams::default())
+}
+
+/// [`to_ddnnf_until`] that writes the formulas of solved cyclic components straight from their decision
+/// diagrams (`knowledge/solved.rs`).
+pub(crate) fn to_ddnnf_solved(
+    arena: &FormulaArena,
+    roots: &[FormulaId],
+    node_budget: usize,
+    cancel: &Cancel,
+    solved: SolvedDiagrams,
+) -> Option<Circuit> {
+    // A guess, only to spare the first rehashings: two nodes per formula node. Eight (what a noisy-or
+    // takes) reserved 9 M entries for the 1.1 M formulas of a 40-edge all-pairs reachability, whose
+    // scattered inserts then touched most of those pages (its circuit has 1.3 M nodes).
+    let mut builder = CircuitBuilder::with_capacity(arena.vars().to_vec(), 2 * arena.n_formulas());
     let one = builder.constant(1.0);
     let root_context = Context {
         on_true: one,
@@ -71,12 +98,19 @@ pub fn to_ddnnf_within(
     let mut compiler = Compiler {
         arena: arena.clone(),
         builder,
-        memo: HashMap::with_capacity(2 * arena.n_formulas()),
+        memo: rustc_hash::FxHashMap::with_capacity_and_hasher(
+            2 * arena.n_formulas(),
+            Default::default(),
+        ),
         var_sets: VarSets::default(),
         one,
         root_context,
         node_budget,
         over_budget: false,
+        cancel: cancel.clone(),
+        solved,
+        supports: Vec::new(),
+        solved_memo: rustc_hash::FxHashMap::default(),
     };
     let mut root_nodes: Vec<NodeId> = Vec::with_capacity(roots.len());
     for root in roots {
@@ -117,7 +151,7 @@ struct Compiled {
 struct Compiler {
     arena: FormulaArena,
     builder: CircuitBuilder,
-    memo: HashMap<(FormulaId, Context), Compiled>,
+    memo: rustc_hash::FxHashMap<(FormulaId, Context), Compiled>,
     var_sets: VarSets,
     one: NodeId,
     root_context: Context,
@@ -125,6 +159,13 @@ struct Compiler {
     /// Set once the circuit went over the budget; from then on every branching is the zero node, so the
     /// compilation unwinds quickly and its result is thrown away.
     over_budget: bool,
+    /// Looked at with the budget: once set, the compilation unwinds as if over budget.
+    cancel: Cancel,
+    /// The cyclic components' diagrams, their nodes' supports (made on first use) and the circuit of
+    /// each node written out per context.
+    solved: SolvedDiagrams,
+    supports: Vec<Option<solved::Supports>>,
+    solved_memo: rustc_hash::FxHashMap<(u32, crate::compile::bdd::BddNode, Context), NodeId>,
 }
 
 impl Compiler {
@@ -142,7 +183,10 @@ impl Compiler {
                 if let Some(done) = self.memo.get(&(formula, context)) {
                     return *done;
                 }
-                let compiled = self.compile_uncached(formula, context);
+                let compiled = match self.solved.node_of_formula.get(&formula) {
+                    Some(&(component, node)) => self.solved_node(component, node, context),
+                    None => self.compile_uncached(formula, context),
+                };
                 self.memo.insert((formula, context), compiled);
                 compiled
             }
@@ -158,6 +202,9 @@ impl Compiler {
                 }
             }
             Formula::Or(children) => {
+                if let Some((var, residuals)) = self.if_then_else(&children) {
+                    return self.decide_within_budget(formula, var, &residuals, context);
+                }
                 match components::components(&self.arena, &mut self.var_sets, &children) {
                     Some(groups) => self.junction(groups, false, context),
                     None => self.connected(formula, children.len(), context),
@@ -319,15 +366,93 @@ impl Compiler {
         }
     }
 
+    /// `(v & H) | (!v & L)` over a Boolean `v` that neither `H` nor `L` mentions (a decision diagram's node,
+    /// as `compile/fixpoint.rs` writes a cyclic component's least fixpoint): `v` and the residuals
+    /// `[L, H]`, which are what conditioning on `v` gives, found without conditioning, taking components or
+    /// rebuilding anything. `None` for any other shape.
+    fn if_then_else(&mut self, children: &[FormulaId]) -> Option<(VarId, [FormulaId; 2])> {
+        let [first, second] = children else {
+            return None;
+        };
+        let (Formula::And(first), Formula::And(second)) =
+            (self.arena.formula(*first), self.arena.formula(*second))
+        else {
+            return None;
+        };
+        let literal = |arena: &FormulaArena, id: FormulaId| match arena.formula(id) {
+            Formula::Value(var, value)
+                if *value < 2 && arena.var(*var).map(RandomVar::n_values) == Some(2) =>
+            {
+                Some((*var, *value))
+            }
+            _ => None,
+        };
+        let (var, value, position) = first.iter().enumerate().find_map(|(position, id)| {
+            literal(&self.arena, *id).map(|(var, value)| (var, value, position))
+        })?;
+        let complement = second
+            .iter()
+            .position(|id| literal(&self.arena, *id) == Some((var, 1 - value)))?;
+        let rest = |children: &[FormulaId], skip: usize| -> Vec<FormulaId> {
+            children
+                .iter()
+                .enumerate()
+                .filter(|(idx, _)| *idx != skip)
+                .map(|(_, id)| *id)
+                .collect()
+        };
+        let (on_value, on_other) = (rest(first, position), rest(second, complement));
+        let on_value = self.arena.and(on_value);
+        let on_other = self.arena.and(on_other);
+        for residual in [on_value, on_other] {
+            if self
+                .var_sets
+                .of(&self.arena, residual)
+                .binary_search(&var.0)
+                .is_ok()
+            {
+                return None;
+            }
+        }
+        Some(if value == 1 {
+            (var, [on_other, on_value])
+        } else {
+            (var, [on_value, on_other])
+        })
+    }
+
+    /// The zero node once the circuit is over its budget or the compilation was cancelled (then the
+    /// compilation unwinds quickly and its result is thrown away).
+    fn stopped(&mut self) -> Option<Compiled> {
+        if self.over_budget || self.builder.n_nodes() > self.node_budget || self.cancel.is_set() {
+            self.over_budget = true;
+            return Some(Compiled {
+                node: self.root_context.on_false,
+                pad: self.one,
+            });
+        }
+        None
+    }
+
+    /// [`Self::decide`] unless the circuit is over its budget or the compilation was cancelled.
+    fn decide_within_budget(
+        &mut self,
+        formula: FormulaId,
+        var: VarId,
+        residuals: &[FormulaId],
+        context: Context,
+    ) -> Compiled {
+        if let Some(stopped) = self.stopped() {
+            return stopped;
+        }
+        self.decide(formula, var, residuals, context)
+    }
+
     /// `sum_k [var = k] * compile(f | var = k)` on the branching variable, each child padded for the
     /// variables of `f` that its residual lost.
     fn branch(&mut self, formula: FormulaId, context: Context) -> Compiled {
-        if self.over_budget || self.builder.n_nodes() > self.node_budget {
-            self.over_budget = true;
-            return Compiled {
-                node: self.root_context.on_false,
-                pad: self.one,
-            };
+        if let Some(stopped) = self.stopped() {
+            return stopped;
         }
         let Some(var) = condition::most_frequent_var(&self.arena, &mut self.var_sets, formula)
         else {
@@ -338,13 +463,29 @@ impl Compiler {
             };
         };
         let n_values = self.arena.var(var).map_or(0, RandomVar::n_values);
-        let mut residual_vars: Vec<Rc<[u32]>> = Vec::with_capacity(n_values as usize);
-        let mut compiled: Vec<Compiled> = Vec::with_capacity(n_values as usize);
-        for value in 0..n_values {
-            let residual =
-                condition::condition(&mut self.arena, &mut self.var_sets, formula, var, value);
-            compiled.push(self.compile(residual, context));
-            residual_vars.push(self.var_sets.of(&self.arena, residual));
+        let residuals: Vec<FormulaId> = (0..n_values)
+            .map(|value| {
+                condition::condition(&mut self.arena, &mut self.var_sets, formula, var, value)
+            })
+            .collect();
+        self.decide(formula, var, &residuals, context)
+    }
+
+    /// The decision on `var` whose residual for each value is given (`formula | var = k`):
+    /// `sum_k [var = k] * compile(residual_k)`, each child padded for the variables it lost.
+    fn decide(
+        &mut self,
+        formula: FormulaId,
+        var: VarId,
+        residuals: &[FormulaId],
+        context: Context,
+    ) -> Compiled {
+        let n_values = u32::try_from(residuals.len()).unwrap_or(u32::MAX);
+        let mut residual_vars: Vec<Rc<[u32]>> = Vec::with_capacity(residuals.len());
+        let mut compiled: Vec<Compiled> = Vec::with_capacity(residuals.len());
+        for residual in residuals {
+            compiled.push(self.compile(*residual, context));
+            residual_vars.push(self.var_sets.of(&self.arena, *residual));
         }
         let own = self.var_sets.of(&self.arena, formula);
         let mut children: Vec<NodeId> = Vec::with_capacity(compiled.len());

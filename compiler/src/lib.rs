@@ -4,17 +4,21 @@
 //! previous phase's output (AST -> checked program -> ground program -> formulas -> circuit); problems are
 //! returned as `Diagnostic`s with spans into the source.
 
+mod cancel;
 mod check;
 mod circuit;
 mod compile;
 pub mod driver;
 mod ground;
 mod knowledge;
+pub mod library;
+pub mod load;
 mod logic;
 pub mod stdlib;
 
 // The compiler's surface: the driver, the checked program's symbols (for the language server), the
 // compiled program and its circuit, and the stdlib's builtin declarations. Everything else is internal.
+pub use cancel::Cancel;
 pub use check::{
     BuiltinSymbol, CheckConfig, DoubtFeatureSymbol, PredicateKey, PredicateKind, PredicateSymbol,
     SymbolAt, Symbols, Use, UseSite,
@@ -30,7 +34,9 @@ pub use driver::{
     FrontConfig,
 };
 pub use ground::worlds::{most_probable_explanation, sample_worlds, Explanation};
-pub use ground::{InputSpec, InputStat, Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH};
+pub use ground::{
+    bytes_text, InputSpec, InputStat, Limits, DEFAULT_GROUNDING_BYTES, MAX_TERM_DEPTH,
+};
 pub use logic::{Distribution, InputId, RandomVar, Scalar, VarId, Weight};
 pub use stdlib::MapRelation;
 

@@ -17,6 +17,15 @@ pub const PRELUDE: &str = include_str!("../../stdlib/prelude.coco");
 /// Spatial relations from a StaR Map: `over/2`, `distance/2`, `depth/2`.
 pub const SPATIAL: &str = include_str!("../../stdlib/spatial.coco");
 
+/// The clause library (ProbLog's `library(lists)` and `library(apply)`, `crate::library`): Prolog
+/// clauses, not declarations, so it is not one of [`FILES`].
+pub const LISTS: &str = include_str!("../../stdlib/lists.pl");
+
+/// The clause library parsed, its spans in `file`.
+pub(crate) fn parse_library(file: coco_grammar::FileId) -> (ast::SourceFile, Vec<Diagnostic>) {
+    coco_grammar::parse(file, LISTS)
+}
+
 /// Every stdlib file as (path relative to the repository root, text).
 pub const FILES: &[(&str, &str)] = &[
     ("stdlib/prelude.coco", PRELUDE),

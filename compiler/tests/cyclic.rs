@@ -266,3 +266,90 @@ fn a_compilation_over_its_node_budget_names_the_largest_predicates() {
         testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
     assert!(compiled.is_some());
 }
+
+/// All pairs of a dense cyclic digraph at once (`query(path(X, Y))`: one cyclic component per target,
+/// every pair's formula written out from its component's diagram, `knowledge/solved.rs`), against
+/// enumerating every subset of the edges, with and without evidence.
+#[test]
+fn all_pairs_reachability_matches_enumeration() {
+    // A circulant digraph: node i has edges to i+1, i+2 and i+5 (mod 6), each with its own probability.
+    let n_nodes = 6;
+    let edges: Vec<(usize, usize, f64)> = (0..n_nodes)
+        .flat_map(|i| {
+            [1, 2, 5]
+                .into_iter()
+                .enumerate()
+                .map(move |(k, step)| (i, (i + step) % n_nodes, 0.2 + 0.1 * ((i + k) % 6) as f64))
+        })
+        .collect();
+    let mut source = String::new();
+    for (from, to, p) in &edges {
+        source.push_str(&format!("{p}::edge(n{from},n{to}).\n"));
+    }
+    source.push_str(
+        "path(X,Y) :- edge(X,Y).\npath(X,Y) :- edge(X,Z), path(Z,Y).\nquery(path(X,Y)).\n",
+    );
+    let graph = Graph {
+        n_nodes,
+        edges: edges.clone(),
+        undirected: false,
+        source: 0,
+        target: 0,
+        evidence: None,
+        nonlinear: false,
+    };
+    for evidence in [None, Some((3usize, 1usize, true)), Some((2, 2, false))] {
+        let mut program = source.clone();
+        if let Some((a, b, value)) = evidence {
+            program.push_str(&format!("evidence(path(n{a},n{b}), {value}).\n"));
+        }
+        let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), &program);
+        assert!(diagnostics.is_empty(), "{diagnostics:?}");
+        let (compiled, diagnostics) =
+            testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
+        let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
+        coco_compiler::Circuit::check_properties(&compiled.circuit).unwrap();
+        let values = compiled.circuit.evaluate(&[]);
+        let probabilities = compiled.probabilities(&values);
+        assert_eq!(compiled.queries.len(), n_nodes * n_nodes);
+        // The oracle: P(path(a, b) | evidence) for every pair, over all 2^18 worlds.
+        let mut joint = vec![0.0; n_nodes * n_nodes];
+        let mut evidence_mass = 0.0;
+        for world in 0..(1u64 << edges.len()) {
+            let on: Vec<bool> = (0..edges.len()).map(|i| world >> i & 1 == 1).collect();
+            if let Some((a, b, value)) = evidence {
+                if reaches(&graph, &on, a, b) != value {
+                    continue;
+                }
+            }
+            let weight: f64 = edges
+                .iter()
+                .zip(&on)
+                .map(|((_, _, p), &is_on)| if is_on { *p } else { 1.0 - p })
+                .product();
+            evidence_mass += weight;
+            for a in 0..n_nodes {
+                for b in 0..n_nodes {
+                    if reaches(&graph, &on, a, b) {
+                        joint[a * n_nodes + b] += weight;
+                    }
+                }
+            }
+        }
+        for (query, actual) in compiled.queries.iter().zip(&probabilities) {
+            let pair: Vec<usize> = query
+                .text
+                .trim_start_matches("path(")
+                .trim_end_matches(')')
+                .split(',')
+                .map(|node| node.trim_start_matches('n').parse().unwrap())
+                .collect();
+            let expected = joint[pair[0] * n_nodes + pair[1]] / evidence_mass;
+            assert!(
+                (expected - actual).abs() < 1e-9,
+                "{}: expected {expected}, got {actual} (evidence {evidence:?})",
+                query.text
+            );
+        }
+    }
+}

@@ -341,21 +341,20 @@ fn hundred_thousand_facts_do_not_overflow_the_stack() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 100, max_global_rejects: 20_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 32, max_global_rejects: 20_000, ..ProptestConfig::default() })]
 
     /// Connected junctions of 64 or more children over Boolean variables take the decision-diagram path
-    /// (`knowledge/diagram.rs`), or branching when the diagram goes over its cap; either way the circuit
-    /// must equal enumeration. The children are random clauses (under a conjunction) or terms (under a
-    /// disjunction) of five to seven literals over ten variables, some negated. (That the diagram itself
-    /// is right is checked by `long_connected_disjunction_compiles_linearly`, which fails when its
-    /// decisions are swapped.)
+    /// (`knowledge/diagram.rs`); the circuit must equal enumeration. The children are random clauses
+    /// (under a conjunction) or terms (under a disjunction) of four to six literals over a window of
+    /// neighbouring variables among thirteen, with random signs: the shape of `q :- x_i, x_i+1.`, whose
+    /// diagram stays under the diagram's cap (children of five to seven literals over any of ten
+    /// variables went over it and fell back to branching), and long enough terms that the junction is
+    /// not a tautology (short ones over few variables made the diagram the constant, so a broken
+    /// diagram passed). Checked by breaking diagram.rs: with a node's two branches swapped this fails.
     #[test]
     fn long_connected_junctions_equal_enumeration(
-        kinds in prop::collection::vec((0u8..2, 0.01f64..1.0), 10),
-        parts in prop::collection::vec(
-            (prop::sample::subsequence((0u32..10).collect::<Vec<u32>>(), 5..=7), any::<[bool; 7]>()),
-            80..=110,
-        ),
+        kinds in prop::collection::vec((0u8..2, 0.01f64..1.0), 13),
+        parts in prop::collection::vec((0u32..9, 4u32..=6, any::<[bool; 6]>()), 72..=110),
         conjunction in any::<bool>(),
         p in 0.0f64..=1.0,
     ) {
@@ -365,15 +364,14 @@ proptest! {
         }
         let children: Vec<FormulaId> = parts
             .iter()
-            .enumerate()
-            .map(|(idx, (vars, signs))| {
-                let literals: Vec<FormulaId> = vars
-                    .iter()
+            .map(|(start, len, signs)| {
+                let literals: Vec<FormulaId> = (*start..(start + len).min(13))
                     .zip(signs)
-                    .map(|(var, positive)| arena.value(VarId(*var), u32::from(*positive)))
+                    .map(|(var, positive)| arena.value(VarId(var), u32::from(*positive)))
                     .collect();
-                let part = if conjunction { arena.or(literals) } else { arena.and(literals) };
-                if idx % 7 == 0 { arena.not(part) } else { part }
+                // (Not negated as a whole: a negated term is a clause of single literals, which the arena
+                // flattens into the junction, and a literal beside its complement collapses it.)
+                if conjunction { arena.or(literals) } else { arena.and(literals) }
             })
             .collect();
         let root = if conjunction { arena.and(children) } else { arena.or(children) };

@@ -2,9 +2,13 @@
 //! annotated disjunctions, rules with positive recursion and stratified negation, evidence) evaluated by the
 //! whole pipeline (parse, ground, compile, circuit) and by a brute-force oracle that enumerates every
 //! possible world of the choices and computes each world's stratified least model directly from the
-//! generated structure. The two must agree to 1e-9. A third of the body literals are written as meta-calls
-//! (`call(a3)`, `\+ call(a3)`), which must mean the same. A second property compares the most probable
-//! explanation (`coco mpe`) with the best world of the same enumeration.
+//! generated structure. The two must agree to 1e-9. The same program is written in several ProbLog forms
+//! that must mean the same: a fifth of the body literals are meta-calls (`call(a3)`, `\+ call(a3)`), a
+//! fifth all-solutions tests (`findall(x, a3, [_ | _])` for `a3`, `findall(x, a3, [])` for `\+ a3`, which
+//! hold in the same worlds whatever the number of proofs), a third of the facts are non-ground facts
+//! called with a constant (`0.3::f2(_).` and `a1 :- f2(7).`), and a quarter of the rules have a head
+//! argument that the caller binds (`r4(Y) :- a0.` and `a2 :- r4(4).`). A second property compares the most
+//! probable explanation (`coco mpe`) with the best world of the same enumeration, on the plain form.
 
 // Benchmarks and tests may do IO; the crate itself may not (compiler/clippy.toml).
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
@@ -82,10 +86,17 @@ fn program() -> impl Strategy<Value = Program> {
         })
 }
 
-fn text(program: &Program) -> String {
+/// The program's text; `variants` writes some facts, rules and literals in the other ProbLog forms (module
+/// documentation), the plain form otherwise.
+fn text(program: &Program, variants: bool) -> String {
+    let acyclic = acyclic_atoms(program);
     let mut out = String::new();
-    for source in &program.sources {
+    for (idx, source) in program.sources.iter().enumerate() {
         match source {
+            // A non-ground probabilistic fact, grounded for the one constant its caller passes.
+            Source::Fact(a, p) if variants && idx % 3 == 1 => {
+                out.push_str(&format!("{p}::f{idx}(_).\na{a} :- f{idx}({}).\n", idx + 5))
+            }
             Source::Fact(a, p) => out.push_str(&format!("{p}::a{a}.\n")),
             Source::Disjunction(choices) => {
                 let parts: Vec<String> =
@@ -97,21 +108,34 @@ fn text(program: &Program) -> String {
                     .iter()
                     .enumerate()
                     .map(|(position, (a, positive))| {
-                        // Some literals go through a meta-call, which must mean the same.
-                        let goal = if (head + position + a) % 3 == 0 {
-                            format!("call(a{a})")
-                        } else {
-                            format!("a{a}")
+                        // Some literals go through a meta-call or `findall/3`, which must mean the same.
+                        // `findall/3` only over an atom with finitely many proofs (CoCo refuses to
+                        // collect the proofs of a cyclic one, E0103).
+                        let form = match (head + position + a) % 5 {
+                            1 if !acyclic[*a] => 4,
+                            form if variants => form,
+                            _ => 4,
                         };
-                        if *positive {
-                            goal
-                        } else {
-                            format!("\\+ {goal}")
+                        match (form, *positive) {
+                            (0, true) => format!("call(a{a})"),
+                            (0, false) => format!("\\+ call(a{a})"),
+                            (1, true) => format!("findall(x, a{a}, [_ | _])"),
+                            (1, false) => format!("findall(x, a{a}, [])"),
+                            (_, true) => format!("a{a}"),
+                            (_, false) => format!("\\+ a{a}"),
                         }
                     })
                     .collect();
                 let prefix = p.map(|p| format!("{p}::")).unwrap_or_default();
-                out.push_str(&format!("{prefix}a{head} :- {}.\n", lits.join(", ")));
+                if variants && idx % 4 == 2 {
+                    // A head argument that only the caller binds.
+                    out.push_str(&format!(
+                        "{prefix}r{idx}(Y) :- {}.\na{head} :- r{idx}({idx}).\n",
+                        lits.join(", ")
+                    ));
+                } else {
+                    out.push_str(&format!("{prefix}a{head} :- {}.\n", lits.join(", ")));
+                }
             }
         }
     }
@@ -120,6 +144,32 @@ fn text(program: &Program) -> String {
         out.push_str(&format!("evidence(a{atom}, {value}).\n"));
     }
     out
+}
+
+/// The atoms from which no cycle of the rules' dependencies can be reached: their proofs are finite.
+fn acyclic_atoms(program: &Program) -> [bool; N_ATOMS] {
+    let mut reach = [[false; N_ATOMS]; N_ATOMS];
+    for source in &program.sources {
+        if let Source::Rule(head, _, body) = source {
+            for (atom, _) in body {
+                reach[*head][*atom] = true;
+            }
+        }
+    }
+    for k in 0..N_ATOMS {
+        for i in 0..N_ATOMS {
+            for j in 0..N_ATOMS {
+                reach[i][j] = reach[i][j] || (reach[i][k] && reach[k][j]);
+            }
+        }
+    }
+    // Cyclic: reaches itself. Acyclic: cyclic itself nor reaches a cyclic atom.
+    let mut acyclic = [true; N_ATOMS];
+    for (atom, flag) in acyclic.iter_mut().enumerate() {
+        *flag = (0..N_ATOMS)
+            .all(|other| !(reach[atom][other] || atom == other) || !reach[other][other]);
+    }
+    acyclic
 }
 
 /// The oracle: P(query | evidence) by enumerating the worlds of all choices.
@@ -251,7 +301,7 @@ proptest! {
 
     #[test]
     fn circuit_equals_brute_force(program in program()) {
-        let source = text(&program);
+        let source = text(&program, true);
         let expected = brute_force(&program);
         let actual = pipeline(&source).map_err(|e| TestCaseError::fail(format!("{e}\n{source}")))?;
         match (expected, actual) {
@@ -344,7 +394,7 @@ proptest! {
                 .collect(),
             ..program
         };
-        let mut source = text(&program);
+        let mut source = text(&program, false);
         for atom in 0..N_ATOMS {
             source.push_str(&format!("query(a{atom}).\n"));
         }

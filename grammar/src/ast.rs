@@ -391,11 +391,35 @@ impl Term {
     }
 }
 
-/// `query(Atom).`
+/// `query(Atom).`, `query(\+ Atom).`, or a query given by a rule, `query(p(X)) :- item(X).`
 #[derive(Clone, Debug, PartialEq)]
 pub struct Query {
+    /// The queried atom (without the `\+` of a negated query).
     pub atom: Term,
+    /// `query(\+ Atom)`: the probability that the atom is false, printed as `\+atom`.
+    pub negated: bool,
+    /// A query given by a rule: its instances are the solutions of the clause with head
+    /// `QUERY_RULE_HEAD(Atom)` the classifier put beside it (ProbLog grounds the body: every instance
+    /// that can be derived is queried, whatever its probability).
+    pub rule: bool,
     pub span: Span,
+}
+
+/// The predicate that holds the queries given by rules: `query(p(X)) :- item(X).` becomes the clause
+/// `'$query'(p(X)) :- item(X).` and a [`Query`] with `rule` set. A name no program can write unquoted.
+pub const QUERY_RULE_HEAD: &str = "$query";
+
+impl Query {
+    /// The term as written in the directive: `\+ atom` for a negated query.
+    pub fn written(&self) -> Term {
+        if !self.negated {
+            return self.atom.clone();
+        }
+        Term {
+            kind: TermKind::Compound("\\+".to_string(), vec![self.atom.clone()]),
+            span: self.atom.span,
+        }
+    }
 }
 
 /// `evidence(Atom, true|false).` or `evidence(Atom).` (meaning true).

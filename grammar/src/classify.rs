@@ -7,7 +7,7 @@
 
 use crate::ast::{
     Body, BodyKind, BuiltinDecl, Choice, Clause, CompareOp, DoubtDomain, DoubtFeature, Evidence,
-    Head, Item, Query, SourceFile, Term, TermKind,
+    Head, Item, Query, SourceFile, Term, TermKind, QUERY_RULE_HEAD,
 };
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -24,7 +24,9 @@ pub(crate) fn classify(
     for term in terms {
         let doc = doc_before(doc_comments, previous_end, term.span.start);
         previous_end = term.span.end;
-        if let Some(item) = classify_clause(term, doc, diagnostics) {
+        if let Some(query_rule) = classify_query_rule(&term, diagnostics) {
+            items.extend(query_rule);
+        } else if let Some(item) = classify_clause(term, doc, diagnostics) {
             items.push(item);
         }
     }
@@ -71,8 +73,8 @@ fn classify_clause(
         if let Some(item) = classify_fact_directive(&head_term, span, diagnostics) {
             return item;
         }
-    } else if let Some((name @ ("query" | "evidence"), _)) = head_term.functor() {
-        // ProbLog's `query(p(X)) :- a(X).`: one query per solution of the body. Not supported yet.
+    } else if let Some((name @ "evidence", _)) = head_term.functor() {
+        // ProbLog's `evidence(a) :- b.`: not supported yet (`query` rules are, above).
         diagnostics.push(
             Diagnostic::new(
                 Code::Unsupported,
@@ -87,12 +89,69 @@ fn classify_clause(
         return None;
     }
     let head = classify_head(&head_term, diagnostics)?;
+    if let (Head::Atom { prob: None, atom }, None) = (&head, &body) {
+        if negated(atom).is_some() {
+            // ProbLog refuses it too ("Unexpected fact"): a certain negative fact says nothing.
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::InvalidHead,
+                    atom.span,
+                    "a negative fact without a probability",
+                )
+                .with_label("`\\+ a.` alone is not a clause")
+                .with_help("give it a probability (`0.3::\\+ a.`) or a body (`\\+ a :- b.`)"),
+            );
+            return None;
+        }
+    }
     Some(Item::Clause(Clause {
         head,
         body,
         doc,
         span,
     }))
+}
+
+/// ProbLog's `query(Q) :- Body.`: one query per instance of `Q` the body can derive. It becomes the
+/// clause `'$query'(Q) :- Body.` (checked like any clause) and a query with `rule` set, which grounding
+/// answers for every derivable instance. `None`: not a query rule.
+fn classify_query_rule(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option<Vec<Item>> {
+    let [head, body] = compound(term, ":-", 2)? else {
+        return None;
+    };
+    let [written] = compound(head, "query", 1)? else {
+        return None;
+    };
+    let (atom, negated) = match negated(written) {
+        Some(inner) => (inner, true),
+        None => (written, false),
+    };
+    let atom = callable(atom, "query", diagnostics);
+    let body = classify_body(body, diagnostics);
+    let (Some(atom), Some(body)) = (atom, body) else {
+        return Some(Vec::new());
+    };
+    let clause_head = Term {
+        kind: TermKind::Compound(QUERY_RULE_HEAD.to_string(), vec![written.clone()]),
+        span: head.span,
+    };
+    Some(vec![
+        Item::Clause(Clause {
+            head: Head::Atom {
+                prob: None,
+                atom: clause_head,
+            },
+            body: Some(body),
+            doc: None,
+            span: term.span,
+        }),
+        Item::Query(Query {
+            atom,
+            negated,
+            rule: true,
+            span: term.span,
+        }),
+    ])
 }
 
 /// `query/1`, `evidence/1,2` and `doubt_feature/2` written as facts. `None`: not a directive.
@@ -104,23 +163,20 @@ fn classify_fact_directive(
     let (name, arity) = term.functor()?;
     let args = term.args();
     match (name, arity) {
-        ("query", 1) if negated(&args[0]).is_some() => {
-            diagnostics.push(
-                Diagnostic::new(
-                    Code::Unsupported,
-                    args[0].span,
-                    "a query of a negation (`query(\\+ G)`) is not supported",
-                )
-                .with_label("a negated query")
-                .with_help(
-                    "query an atom defined by the negation: `not_g :- \\+ g. query(not_g).`",
-                ),
-            );
-            Some(None)
+        ("query", 1) => {
+            let (atom, negated) = match negated(&args[0]) {
+                Some(inner) => (inner, true),
+                None => (&args[0], false),
+            };
+            Some(callable(atom, "query", diagnostics).map(|atom| {
+                Item::Query(Query {
+                    atom,
+                    negated,
+                    rule: false,
+                    span,
+                })
+            }))
         }
-        ("query", 1) => Some(
-            callable(&args[0], "query", diagnostics).map(|atom| Item::Query(Query { atom, span })),
-        ),
         // ProbLog's `evidence(\+ a)` is `evidence(a, false)`.
         ("evidence", 1) => {
             let (atom, value) = match negated(&args[0]) {
@@ -393,6 +449,15 @@ fn classify_head(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option<Head>
 }
 
 fn head_atom(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option<Term> {
+    // ProbLog's negative head `p::\\+ a :- body.`: kept as the term `\\+(a)`; the driver rewrites the
+    // program once every source is merged (`compiler/src/check/negative_heads.rs`).
+    if let Some(inner) = negated(term) {
+        let inner = head_atom(inner, diagnostics)?;
+        return Some(Term {
+            kind: TermKind::Compound("\\+".to_string(), vec![inner]),
+            span: term.span,
+        });
+    }
     let invalid = match term.functor() {
         Some((name, 2)) if is_control(name) => true,
         Some((name, 1)) if name == "\\+" || name == ":-" => true,

@@ -61,6 +61,7 @@ codes! {
     ArityMismatch = "E0102", Error, "a predicate is used with a number of arguments that no definition has";
     Unsupported = "E0103", Error, "a Prolog construct outside the supported fragment (`bagof`, `assert`, cut, if-then-else, ...)";
     BuiltinRedefined = "E0104", Error, "a clause defines a predicate that is a builtin of the runtime";
+    LoadFailed = "E0105", Error, "a file named by `consult/1` or `csv_load/2` that cannot be read, or a CSV row that gives no fact (the message names the file and row)";
 
     // Typing and safety: E02xx.
     UnsafeHeadVariable = "E0201", Error, "a head variable that no positive body goal binds (the clause is not range-restricted)";
@@ -90,7 +91,9 @@ codes! {
     ContradictoryEvidence = "E0408", Error, "the same atom given as evidence both true and false";
     MapInputMisplaced = "E0409", Error, "a map relation that a landscape cannot provide: read at another location than the cell, or with a tag that is not an atom";
     NegationCycleUndecided = "W0412", Warning, "predicates that depend on their own negation: the ground program decides (E0402 only when a ground atom depends on its own negation)";
+    UnknownPredicateFails = "W0414", Warning, "a call of a predicate nothing defines, under `:- unknown(fail).`: it fails instead of being an error";
     LandscapeQuery = "E0410", Error, "a landscape query that is not one ground instance with the location as its first argument";
+    Cancelled = "E0413", Error, "the compilation was cancelled before it finished (Ctrl-C at the REPL)";
 
     // Lints: W05xx.
     UnusedPredicate = "W0501", Warning, "a predicate that no query, entry clause or other clause uses";

@@ -286,6 +286,16 @@ fn parse_diagnostic(
             )
         }
         ParseError::UnrecognizedToken {
+            token: (start, Tok::Colon, end),
+            ..
+        } => Diagnostic::new(
+            Code::Unsupported,
+            Span::in_file(file, start, end),
+            "ProbLog's scopes (`Scope:Goal`, the `:` operator) are not supported",
+        )
+        .with_label("a scope")
+        .with_help("give the scoped predicates names of their own (`s1_a` for `s1:a`)"),
+        ParseError::UnrecognizedToken {
             token: (start, tok, end),
             expected,
         } => {

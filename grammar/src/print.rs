@@ -29,7 +29,7 @@ pub fn item_text(item: &Item) -> String {
                 out.push_str(&body_text(body));
             }
         }
-        Item::Query(query) => out.push_str(&format!("query({})", term(&query.atom))),
+        Item::Query(query) => out.push_str(&format!("query({})", term(&query.written()))),
         Item::Evidence(evidence) => out.push_str(&format!(
             "evidence({}, {})",
             term(&evidence.atom),

@@ -26,6 +26,13 @@ pub enum SourceKind {
     Retract,
     /// One of the embedded `stdlib/*.coco` files.
     Stdlib,
+    /// A program file named by a `:- consult(File).` directive, read by the front end: its clauses join
+    /// the program's. Its name is the path as the driver resolves it (`coco_compiler::load`).
+    Consulted,
+    /// The text of a CSV file named by a `:- csv_load(File, Predicate).` directive, read by the front
+    /// end; the driver turns its rows into facts (spans point into this text, so a bad row is shown
+    /// at its line).
+    Csv,
 }
 
 /// One source: its name (the label diagnostics show), its text and its kind.

@@ -83,6 +83,9 @@ pub enum Tok {
     Neck,
     #[token("::")]
     ProbSep,
+    /// ProbLog's scope operator (`Scope:Goal`): lexed so that the parser can refuse it by name.
+    #[token(":")]
+    Colon,
     #[token(";")]
     Semicolon,
     #[token("->")]
@@ -375,6 +378,7 @@ fn symbol_text(tok: &Tok) -> &'static str {
         Tok::Dot => ".",
         Tok::Neck => ":-",
         Tok::ProbSep => "::",
+        Tok::Colon => ":",
         Tok::Semicolon => ";",
         Tok::Arrow => "->",
         Tok::SoftArrow => "*->",

@@ -5,14 +5,20 @@
 //! relations a program reads (or, without a program, `over` and `distance` of every tag and `depth`
 //! where a feature has the depth property), with the GIL released. `layer(relation, tag)` gives a
 //! relation's per-cell mean and variance as `(n_y, n_x)` arrays.
+//!
+//! A sampled StaR Map keeps the map and config it came from, so `resample(new_map)` can re-sample only
+//! the layers of the tags whose features or uncertainty changed (`StarMap::resample_changed`: equal bit
+//! for bit to sampling the new map from scratch); `resampled_tags` says which were. A StaR Map read
+//! from a `.star` file does not hold its map, so it cannot be re-sampled that way.
 
 use crate::landscape::{self, GridRequest, MapOptions};
 use crate::program::warn_all;
 use crate::source;
 use coco_eval::atomic::write_file_atomically;
+use coco_eval::map::{Map, MapConfig};
 use coco_eval::starmap::{self, Relation, RelationKey};
 use numpy::PyArray2;
-use pyo3::exceptions::{PyKeyError, PyOSError, PyTypeError};
+use pyo3::exceptions::{PyKeyError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -24,6 +30,28 @@ type MeanAndVariance<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>
 #[pyclass(frozen, module = "coco")]
 pub struct StarMap {
     pub star_map: starmap::StarMap,
+    /// What it was sampled from (`None` when read from a `.star` file).
+    source: Option<Source>,
+    /// The tags `resample` sampled anew (empty for a StaR Map sampled or loaded whole).
+    resampled_tags: Vec<String>,
+}
+
+/// The map a StaR Map was sampled from: its file, the options it was read with, and what was read.
+struct Source {
+    path: PathBuf,
+    options: MapOptions,
+    map: Map,
+    config: MapConfig,
+}
+
+impl StarMap {
+    pub fn loaded(star_map: starmap::StarMap) -> StarMap {
+        StarMap {
+            star_map,
+            source: None,
+            resampled_tags: Vec::new(),
+        }
+    }
 }
 
 /// The map options of the keyword arguments.
@@ -94,7 +122,14 @@ impl StarMap {
             force,
         };
         let result = py.detach(|| {
-            let (map, config) = landscape::load_map(&map, &options)?;
+            let (map_read, config) = landscape::load_map(&map, &options)?;
+            let source = Source {
+                path: map,
+                options,
+                map: map_read,
+                config,
+            };
+            let (map, config) = (&source.map, &source.config);
             let missing: Vec<String> = match &keys {
                 Some(keys) => keys
                     .iter()
@@ -103,12 +138,72 @@ impl StarMap {
                     .collect(),
                 None => Vec::new(),
             };
-            let keys = keys.unwrap_or_else(|| starmap::all_keys(&map, &config));
-            landscape::sample(&map, &config, &keys, &request).map(|star_map| (star_map, missing))
+            let keys = keys.unwrap_or_else(|| starmap::all_keys(map, config));
+            let star_map = landscape::sample(map, config, &keys, &request)?;
+            Ok((star_map, missing, source))
         });
-        let (star_map, missing) = result.map_err(|failure| failure.into_py_err(py))?;
+        let (star_map, missing, source) =
+            result.map_err(|failure: landscape::Failure| failure.into_py_err(py))?;
         warn_all(py, &missing)?;
-        Ok(StarMap { star_map })
+        Ok(StarMap {
+            star_map,
+            source: Some(source),
+            resampled_tags: Vec::new(),
+        })
+    }
+
+    /// This StaR Map for an edited map (same grid, samples and seed): only the layers of the tags whose
+    /// features or uncertainty changed are sampled anew, the others are kept. `map` defaults to the
+    /// file it was sampled from (read again, e.g. after an edit); the map is read with the options of
+    /// `sample`, except `map_config` and `sigma` when given. `resampled_tags` of the result names the
+    /// tags that were re-sampled.
+    #[pyo3(signature = (map = None, *, map_config = None, sigma = None))]
+    fn resample(
+        &self,
+        py: Python<'_>,
+        map: Option<PathBuf>,
+        map_config: Option<PathBuf>,
+        sigma: Option<BTreeMap<String, f64>>,
+    ) -> PyResult<StarMap> {
+        let Some(source) = &self.source else {
+            return Err(PyValueError::new_err(
+                "this StaR Map was read from a .star file, which does not hold its map: \
+                 sample it with StarMap.sample to re-sample only what changed",
+            ));
+        };
+        let mut options = source.options.clone();
+        options.map_config = map_config.or(options.map_config);
+        options.sigma = sigma.unwrap_or(options.sigma);
+        let path = map.unwrap_or_else(|| source.path.clone());
+        let result = py.detach(|| {
+            let (map, config) = landscape::load_map(&path, &options)?;
+            let resampled = self
+                .star_map
+                .resample_changed((&source.map, &source.config), (&map, &config))
+                .map_err(|error| landscape::Failure::Input(error.message))?;
+            Ok((
+                resampled,
+                Source {
+                    path,
+                    options,
+                    map,
+                    config,
+                },
+            ))
+        });
+        let (resampled, source) =
+            result.map_err(|failure: landscape::Failure| failure.into_py_err(py))?;
+        Ok(StarMap {
+            star_map: resampled.star_map,
+            source: Some(source),
+            resampled_tags: resampled.resampled_tags,
+        })
+    }
+
+    /// The tags the `resample` that made this StaR Map sampled anew (sorted).
+    #[getter]
+    fn resampled_tags(&self) -> Vec<String> {
+        self.resampled_tags.clone()
     }
 
     /// Reads a `.star` file (from `StarMap.save` or `coco starmap`).
@@ -117,7 +212,7 @@ impl StarMap {
         let star_map = py
             .detach(|| landscape::read_star(&path))
             .map_err(|failure| failure.into_py_err(py))?;
-        Ok(StarMap { star_map })
+        Ok(StarMap::loaded(star_map))
     }
 
     /// Writes the StaR Map to a `.star` file, atomically.

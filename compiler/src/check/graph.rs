@@ -10,6 +10,24 @@ use std::collections::VecDeque;
 
 /// The component id of every node; two nodes share an id exactly when each reaches the other.
 /// Every id in `successors` must be below `successors.len()`.
+/// The successor list of every node from `(from, to)` edges, each successor once, in the order of its first
+/// edge. A set of the pairs seen, not a scan of the list: one atom with 10^5 rules has 10^5 successors.
+pub(crate) fn successor_lists(
+    n_nodes: usize,
+    edges: impl IntoIterator<Item = (usize, usize)>,
+) -> Vec<Vec<usize>> {
+    let mut successors = vec![Vec::new(); n_nodes];
+    let mut seen: std::collections::HashSet<(usize, usize)> = std::collections::HashSet::new();
+    for (from, to) in edges {
+        if let Some(list) = successors.get_mut(from) {
+            if seen.insert((from, to)) {
+                list.push(to);
+            }
+        }
+    }
+    successors
+}
+
 pub(crate) fn strongly_connected_components(successors: &[Vec<usize>]) -> Vec<usize> {
     const UNVISITED: usize = usize::MAX;
     let n_nodes = successors.len();

@@ -48,6 +48,10 @@ const UNSUPPORTED: &[(&str, &str)] = &[
         "changing the program while it runs is outside the supported fragment",
     ),
     ("ignore", "meta-calls are outside the supported fragment"),
+    (
+        "subquery",
+        "ProbLog's `subquery` (an inference inside the program) is outside the supported fragment",
+    ),
     ("apply", "meta-calls are outside the supported fragment"),
     ("!", "the cut is outside the supported fragment"),
     ("->", "if-then-else is outside the supported fragment"),
@@ -106,12 +110,26 @@ pub(crate) fn check(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut
             _ => {}
         }
     }
-    for (key, used) in &symbols.unresolved {
-        // A clause the parser skipped may define it: after a syntax error, say nothing rather than guess.
-        if file.unparsed_names.contains(&key.name) {
-            continue;
-        }
-        diagnostics.push(unresolved(key, used.span, symbols));
+    // The "did you mean" is an edit distance to every known predicate, so it is computed only for the
+    // calls that can be shown: the driver shows the first MAX_DIAGNOSTICS_PER_SOURCE diagnostics of a
+    // source by position, and a call with that many unresolved calls before it in its source is never
+    // among them (a 1 MB line of 120,000 unknown goals spent most of its 2-6 s here).
+    // A clause the parser skipped may define a name: after a syntax error, say nothing rather than guess.
+    let mut reported: Vec<&(PredicateKey, super::symbols::Use)> = symbols
+        .unresolved
+        .iter()
+        .filter(|(key, _)| !file.unparsed_names.contains(&key.name))
+        .collect();
+    reported.sort_by_key(|(_, used)| (used.span.file, used.span.start, used.span.end));
+    let mut per_source: Option<(coco_grammar::FileId, usize)> = None;
+    for (key, used) in reported {
+        let count = match per_source {
+            Some((current, count)) if current == used.span.file => count + 1,
+            _ => 1,
+        };
+        per_source = Some((used.span.file, count));
+        let shown = count <= crate::driver::MAX_DIAGNOSTICS_PER_SOURCE;
+        diagnostics.push(unresolved(key, used.span, symbols, shown));
     }
 }
 
@@ -169,10 +187,25 @@ fn check_variable_goals(body: &ast::Body, diagnostics: &mut Vec<Diagnostic>) {
     });
 }
 
+/// ProbLog's libraries that CoCo provides: `lists` and `apply` as clauses (`stdlib/lists.pl`), the
+/// all-solutions builtins of `aggregate` and `collect`.
+/// `db` is there for `csv_load/2` (its `sqlite_load/1` is refused by name).
+const PROVIDED_LIBRARIES: &[&str] = &["lists", "apply", "aggregate", "collect", "db"];
+
 fn check_directive(term: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
-    // Libraries are builtin: `:- use_module(library(lists)).` from a ProbLog program is harmless.
-    if term.functor().is_some_and(|(name, _)| name == "use_module") {
+    if let (Some(("use_module", 1)), [module]) = (term.functor(), term.args()) {
+        check_use_module(module, diagnostics);
         return;
+    }
+    // `:- consult(File).` and `:- csv_load(File, Predicate).`: the driver checks them (`load.rs`).
+    if matches!(term.functor(), Some(("consult", 1)) | Some(("csv_load", 2))) {
+        return;
+    }
+    // `:- unknown(fail).`: calls of undefined predicates fail (the driver turns E0101 into W0414).
+    if let (Some(("unknown", 1)), [mode]) = (term.functor(), term.args()) {
+        if matches!(&mode.kind, ast::TermKind::Atom(m) if m == "fail" || m == "error") {
+            return;
+        }
     }
     let shown = PredicateKey::of(term).map_or_else(
         || "directive".to_string(),
@@ -189,7 +222,50 @@ fn check_directive(term: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
     );
 }
 
-fn unresolved(key: &PredicateKey, span: coco_grammar::Span, symbols: &Symbols) -> Diagnostic {
+/// `:- use_module(library(lists)).` is harmless; a Python module (ProbLog's `extern` predicates) or a
+/// library that needs Python (`db` for `sqlite_load`, `string`, ...) is refused here, naming it.
+fn check_use_module(module: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
+    let (name, in_library) = match (&module.kind, module.functor()) {
+        (_, Some(("library", 1))) => match &module.args()[0].kind {
+            ast::TermKind::Atom(name) => (name.clone(), true),
+            _ => return,
+        },
+        (ast::TermKind::Atom(name), _) => (name.clone(), false),
+        _ => return,
+    };
+    if in_library && PROVIDED_LIBRARIES.contains(&name.as_str()) {
+        return;
+    }
+    let (message, label) = if name.ends_with(".py") {
+        (
+            format!("Python module `{name}`: ProbLog's `extern` predicates are not supported"),
+            "predicates written in Python",
+        )
+    } else if in_library {
+        (
+            format!("`library({name})` is not provided"),
+            "CoCo provides library(lists), library(apply), library(aggregate), library(collect) and library(db) for csv_load/2",
+        )
+    } else {
+        (
+            format!("loading module `{name}` is not supported"),
+            "a module file",
+        )
+    };
+    diagnostics.push(
+        Diagnostic::new(Code::Unsupported, module.span, message)
+            .with_label(label)
+            .with_note(FRAGMENT_NOTE),
+    );
+}
+
+/// The diagnostic of an unresolved call; `suggest_name` computes its "did you mean".
+fn unresolved(
+    key: &PredicateKey,
+    span: coco_grammar::Span,
+    symbols: &Symbols,
+    suggest_name: bool,
+) -> Diagnostic {
     if let Some((_, what)) = UNSUPPORTED.iter().find(|(name, _)| *name == key.name) {
         return Diagnostic::new(Code::Unsupported, span, format!("`{key}` is not supported"))
             .with_label(*what)
@@ -224,7 +300,10 @@ fn unresolved(key: &PredicateKey, span: coco_grammar::Span, symbols: &Symbols) -
         format!("unknown predicate `{key}`"),
     )
     .with_label("no clause or builtin defines it");
-    match suggest(key, symbols.known_keys()) {
+    match suggest_name
+        .then(|| suggest(key, symbols.known_keys()))
+        .flatten()
+    {
         Some(candidate) => diagnostic.with_help(format!("did you mean `{candidate}`?")),
         None => diagnostic,
     }

@@ -39,8 +39,9 @@ fn check_entry(
         .items
         .iter()
         .any(|item| matches!(item, ast::Item::Builtin(_)));
-    // A plain ProbLog program names its entry points with `query/1`; `coco check` asks for the
-    // constitution only of a file that has neither (it would evaluate nothing). `coco eval` always does.
+    // A plain ProbLog program names its entry points with `query/1`, and a landscape evaluates the
+    // program's query (its own or `--query`'s) when it has one: the constitution is asked for only when
+    // there is neither (`coco check` would evaluate nothing, `coco eval` has nothing to evaluate).
     let has_queries = file
         .items
         .iter()
@@ -49,11 +50,7 @@ fn check_entry(
     // A skipped clause (after a syntax error) may be the entry clause or a query.
     let maybe_skipped =
         file.unparsed_names.contains(ENTRY_NAME) || file.unparsed_names.contains("query");
-    if is_library
-        || maybe_skipped
-        || symbols.predicates.contains_key(&entry)
-        || (has_queries && !config.require_constitution)
-    {
+    if is_library || maybe_skipped || symbols.predicates.contains_key(&entry) || has_queries {
         return;
     }
     let mut diagnostic = Diagnostic::new(Code::MissingConstitution, Span::new(0, 0), "no `constitution/2` entry clause")
@@ -97,14 +94,8 @@ fn check_stratification(symbols: &Symbols, diagnostics: &mut Vec<Diagnostic>) {
             });
         }
     }
-    let mut successors = vec![Vec::new(); keys.len()];
-    for edge in &edges {
-        if let Some(list) = successors.get_mut(edge.from) {
-            if !list.contains(&edge.to) {
-                list.push(edge.to);
-            }
-        }
-    }
+    let successors =
+        graph::successor_lists(keys.len(), edges.iter().map(|edge| (edge.from, edge.to)));
     let component = graph::strongly_connected_components(&successors);
     for edge in edges.iter().filter(|edge| edge.negated) {
         let (Some(from_component), Some(to_component)) =
@@ -170,6 +161,7 @@ fn check_unused(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut Vec
         // A clause redefining a builtin is reported as E0104 already; a clause the parser skipped may use
         // the predicate.
         if *key == entry
+            || key.name == coco_grammar::ast::QUERY_RULE_HEAD
             || file.unparsed_names.contains(&key.name)
             || symbols.builtins.contains_key(key)
             || symbol

@@ -345,12 +345,48 @@ fn add_use(term: &ast::Term, negated: bool, site: UseSite, symbols: &mut Symbols
             }
         }
     }
+    if let Some((extra, negative)) = closure_extra_arguments(&key) {
+        // `maplist(double, L, M)` calls `double/2`: the closure with the extra arguments appended.
+        if let Some(closure) = term.args().first() {
+            let operator = |name: &str| {
+                GOAL_OPERATORS.contains(&name)
+                    || matches!(name, "," | ";" | "\\+" | "not" | "==" | "=..")
+                    || name.starts_with('@')
+            };
+            if let Some((name, arity)) = closure.functor().filter(|(name, _)| !operator(name)) {
+                let called = PredicateKey::new(name, arity + extra);
+                let used = Use {
+                    span: name_span(closure),
+                    term_span: closure.span,
+                    site: site.clone(),
+                    negated: negated || negative,
+                };
+                push_use(called, used, symbols);
+            }
+        }
+    }
     let used = Use {
         span: name_span(term),
         term_span: term.span,
         site,
         negated,
     };
+    push_use(key, used, symbols);
+}
+
+/// For a meta-predicate whose first argument is a closure (`call/2..8` and the apply library's), how many
+/// arguments it appends when it calls the closure, and whether it also calls it under a negation.
+fn closure_extra_arguments(key: &PredicateKey) -> Option<(usize, bool)> {
+    Some(match (key.name.as_str(), key.arity) {
+        ("call" | "maplist", 2..=8) => (key.arity - 1, false),
+        ("include" | "exclude", 3) | ("partition", 4) => (1, true),
+        ("convlist", 3) => (2, true),
+        ("foldl", 4..=6) => (key.arity - 1, false),
+        _ => return None,
+    })
+}
+
+fn push_use(key: PredicateKey, used: Use, symbols: &mut Symbols) {
     if let Some(symbol) = symbols.predicates.get_mut(&key) {
         symbol.uses.push(used);
     } else if let Some(symbol) = symbols.builtins.get_mut(&key) {

@@ -256,21 +256,15 @@ fn missing_constitution_is_an_error_when_required() {
         find(&required, Code::MissingConstitution).map(|d| d.severity),
         Some(coco_grammar::Severity::Error)
     );
-    // With a query: no warning for `coco check`, still an error when a landscape needs the entry.
+    // With a query: neither `coco check` nor a landscape needs the entry (the landscape evaluates the
+    // query).
     let with_query = "a.\nquery(a).\n";
-    let config = |require_constitution| CheckConfig {
-        require_constitution,
-    };
-    assert!(find(
-        &check_text(with_query, &config(false)),
-        Code::MissingConstitution
-    )
-    .is_none());
-    assert!(find(
-        &check_text(with_query, &config(true)),
-        Code::MissingConstitution
-    )
-    .is_some());
+    for required in [false, true] {
+        let config = CheckConfig {
+            require_constitution: required,
+        };
+        assert!(find(&check_text(with_query, &config), Code::MissingConstitution).is_none());
+    }
 }
 
 #[test]

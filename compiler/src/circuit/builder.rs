@@ -10,7 +10,9 @@
 //! memory. Smoothness is the knowledge compiler's job; it knows each node's variables from the formula the
 //! node was compiled from and passes explicit padding factors.
 
-use std::collections::HashMap;
+// FxHash: the keys are short lists of node ids, and SipHash on them was a tenth of compiling all 100
+// pairs of a 40-edge reachability (bench/scale.sh, `edges_40_all`).
+use rustc_hash::FxHashMap as HashMap;
 
 use super::{Circuit, Node, NodeId};
 use crate::logic::{RandomVar, VarId};
@@ -37,7 +39,7 @@ impl CircuitBuilder {
         CircuitBuilder {
             vars,
             nodes: Vec::with_capacity(n_nodes),
-            index: HashMap::with_capacity(n_nodes),
+            index: HashMap::with_capacity_and_hasher(n_nodes, Default::default()),
         }
     }
 

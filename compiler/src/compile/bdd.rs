@@ -53,7 +53,12 @@ pub(crate) struct BddManager {
     /// [`WORK_PER_BUDGET_NODE`] times the node budget, so garbage collection cannot turn a blow-up into
     /// an endless run that stays under the budget.
     made: usize,
+    /// Looked at every [`MADE_PER_CANCEL_CHECK`] nodes made: once set, making a node fails as over budget.
+    pub cancel: crate::Cancel,
 }
+
+/// Nodes made between two looks at the cancellation flag (a few hundred microseconds of work).
+const MADE_PER_CANCEL_CHECK: usize = 4096;
 
 /// Nodes a manager may make in all, per node of its budget (the grid 6 x 6 makes 19 M nodes, of which
 /// under a million are live at a time; its budget on the command line is 14.6 M).
@@ -72,6 +77,7 @@ impl BddManager {
             computed: HashMap::default(),
             node_budget,
             made: 0,
+            cancel: crate::Cancel::default(),
         }
     }
 
@@ -148,9 +154,21 @@ impl BddManager {
         renumbered
     }
 
-    /// Forgets the computed table (after a fixpoint: its entries are never asked again).
+    /// Forgets the computed table (its entries are never asked again).
     pub fn clear_computed(&mut self) {
         self.computed = HashMap::default();
+    }
+
+    /// After a fixpoint: keeps only what `roots` reach and drops both tables (the diagrams are only read
+    /// from now on, node by node). A solved component then holds its answers' diagrams, not the garbage
+    /// of its iteration nor the hash tables (which take more bytes than the nodes themselves); returns
+    /// the new ids, as [`Self::collect_garbage`].
+    pub fn freeze(&mut self, roots: &[BddNode]) -> Vec<BddNode> {
+        let renumbered = self.collect_garbage(roots);
+        self.unique = HashMap::default();
+        self.computed = HashMap::default();
+        self.nodes.shrink_to_fit();
+        renumbered
     }
 
     fn make(
@@ -168,6 +186,7 @@ impl BddManager {
         }
         if self.nodes.len() >= self.node_budget
             || self.made >= self.node_budget.saturating_mul(WORK_PER_BUDGET_NODE)
+            || (self.made.is_multiple_of(MADE_PER_CANCEL_CHECK) && self.cancel.is_set())
         {
             return Err(BddBudgetExceeded);
         }

@@ -103,6 +103,39 @@ impl SolvedComponent {
         self.node_formula(arena, root)
     }
 
+    /// The component's diagram for the knowledge compiler (`knowledge/solved.rs`) and the formula of
+    /// each node converted so far, when every leaf is a Boolean variable (`None` otherwise: then its
+    /// formulas are compiled like any other).
+    pub fn diagram(
+        &self,
+        arena: &FormulaArena,
+    ) -> Option<(crate::knowledge::SolvedDiagram, Vec<(FormulaId, BddNode)>)> {
+        let mut var_of_level = Vec::with_capacity(self.leaf_of_level.len());
+        for leaf in &self.leaf_of_level {
+            match arena.formula(*leaf) {
+                Formula::Value(var, 1) if arena.var(*var).map(|v| v.n_values()) == Some(2) => {
+                    var_of_level.push(*var)
+                }
+                _ => return None,
+            }
+        }
+        let triples = (0..self.manager.n_nodes())
+            .map(|node| self.manager.triple(node as BddNode))
+            .collect();
+        let formulas = self
+            .converted
+            .iter()
+            .map(|(node, formula)| (*formula, *node))
+            .collect();
+        Some((
+            crate::knowledge::SolvedDiagram {
+                triples,
+                var_of_level,
+            },
+            formulas,
+        ))
+    }
+
     fn node_formula(&self, arena: &FormulaArena, node: BddNode) -> FormulaId {
         match node {
             BDD_FALSE => arena.fls(),
@@ -253,6 +286,7 @@ pub(crate) fn solve(
         .map(|(level, leaf)| (*leaf, u32::try_from(level).unwrap_or(u32::MAX)))
         .collect();
     let mut manager = BddManager::new(node_budget);
+    manager.cancel = builder.cancel.clone();
     let mut rules: Vec<Vec<ComponentRule>> = Vec::with_capacity(atoms.len());
     for atom_rules in &raw_rules {
         let mut compiled = Vec::with_capacity(atom_rules.len());
@@ -365,7 +399,13 @@ pub(crate) fn solve(
             worklist.insert(priority_of(*caller));
         }
     }
-    manager.clear_computed();
+    let renumbered = manager.freeze(&values);
+    for value in &mut values {
+        *value = renumbered
+            .get(*value as usize)
+            .copied()
+            .unwrap_or(BDD_FALSE);
+    }
     Ok(SolvedComponent {
         manager,
         roots: atoms.iter().copied().zip(values).collect(),

@@ -32,6 +32,8 @@ pub(crate) struct FormulaBuilder<'a> {
     pub bdd_node_budget: usize,
     /// The atoms of the first component whose fixpoint went over the budget.
     pub over_budget: Option<Vec<AtomId>>,
+    /// Passed to each cyclic component's diagram manager (stops it like its node budget does).
+    pub cancel: crate::Cancel,
     /// The memo and the solved components of the other comparison mode (`set_exact_mode`).
     other_mode: (HashMap<AtomId, FormulaId>, Vec<Option<SolvedComponent>>),
 }
@@ -57,6 +59,7 @@ impl<'a> FormulaBuilder<'a> {
             solved,
             bdd_node_budget,
             over_budget: None,
+            cancel: crate::Cancel::default(),
             other_mode: (HashMap::new(), other_solved),
         }
     }
@@ -70,6 +73,27 @@ impl<'a> FormulaBuilder<'a> {
             std::mem::swap(&mut self.memo, &mut self.other_mode.0);
             std::mem::swap(&mut self.solved, &mut self.other_mode.1);
         }
+    }
+
+    /// The solved cyclic components of both comparison modes whose leaves are Boolean variables, for
+    /// the knowledge compiler to write out straight from their diagrams. A formula of two components
+    /// (equal functions in both modes) keeps the first.
+    pub fn solved_diagrams(&self) -> crate::knowledge::SolvedDiagrams {
+        let mut solved = crate::knowledge::SolvedDiagrams::default();
+        for component in self.solved.iter().chain(&self.other_mode.1).flatten() {
+            let Some((diagram, formulas)) = component.diagram(&self.arena) else {
+                continue;
+            };
+            let index = u32::try_from(solved.diagrams.len()).unwrap_or(u32::MAX);
+            for (formula, node) in formulas {
+                solved
+                    .node_of_formula
+                    .entry(formula)
+                    .or_insert((index, node));
+            }
+            solved.diagrams.push(diagram);
+        }
+        solved
     }
 
     /// The formula of a ground atom.

@@ -206,7 +206,7 @@ impl SampleSpec {
                     if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
                         return Err("uniform with lo >= hi".to_string());
                     }
-                    let uniform = Uniform::new(lo, hi);
+                    let uniform = Uniform::new(lo, hi).map_err(|e| e.to_string())?;
                     (0..n_samples).map(|_| uniform.sample(&mut rng)).collect()
                 }
                 SampledDist::Beta(a, b) => {

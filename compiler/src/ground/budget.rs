@@ -94,6 +94,8 @@ pub(super) enum Reason {
     Rounds,
     /// A table's answers grew larger in every round, for more rounds than the depth limit.
     Growing,
+    /// Cancelled from outside (`cancel.rs`): not a limit, reported as E0413.
+    Cancelled,
 }
 
 /// What one table's local fixpoint has done so far (`Budget::admit_round`).
@@ -114,6 +116,8 @@ struct Growth {
 
 pub(super) struct Budget {
     limits: Limits,
+    /// Looked at beside the limits: once set, every check fails with [`Reason::Cancelled`].
+    cancel: crate::Cancel,
     /// Bytes of the atoms and tables (kept for the whole grounding).
     kept_bytes: usize,
     /// Bytes of the current pass's rules.
@@ -128,9 +132,10 @@ pub(super) struct Budget {
 }
 
 impl Budget {
-    pub(super) fn new(limits: Limits) -> Budget {
+    pub(super) fn new(limits: Limits, cancel: crate::Cancel) -> Budget {
         Budget {
             limits,
+            cancel,
             kept_bytes: 0,
             rule_bytes: 0,
             per_predicate: BTreeMap::new(),
@@ -152,6 +157,20 @@ impl Budget {
         self.limits.max_bytes.saturating_sub(self.used())
     }
 
+    /// True (and the reason recorded) once grounding was cancelled.
+    fn cancelled(&mut self) -> bool {
+        if self.cancel.is_set() {
+            self.exceed(Reason::Cancelled, self.current);
+            return true;
+        }
+        false
+    }
+
+    /// True when grounding stopped because it was cancelled, not at a limit.
+    pub(super) fn was_cancelled(&self) -> bool {
+        matches!(self.exceeded, Some((Reason::Cancelled, _)))
+    }
+
     fn exceed(&mut self, reason: Reason, predicate: Option<(Sym, usize)>) {
         if self.exceeded.is_none() {
             self.exceeded = Some((reason, predicate));
@@ -166,6 +185,9 @@ impl Budget {
         interner: &Interner,
         is_table: bool,
     ) -> bool {
+        if self.cancelled() {
+            return false;
+        }
         let predicate = term.functor();
         let cap = self.left() / NODE_BYTES + 1;
         let nodes = match measure(term, cap, self.limits.max_term_depth) {
@@ -227,6 +249,9 @@ impl Budget {
         n_lits: usize,
         first: bool,
     ) -> bool {
+        if self.cancelled() {
+            return false;
+        }
         let bytes = RULE_OVERHEAD
             + if first { FIRST_RULE_OVERHEAD } else { 0 }
             + n_lits * std::mem::size_of::<super::Lit>();
@@ -250,6 +275,9 @@ impl Budget {
     /// Whether `n_states` working states of `state_bytes` each fit in what is left.
     pub(super) fn admit_states(&mut self, n_states: usize, state_bytes: usize) -> bool {
         let bytes = n_states.saturating_mul(state_bytes) / 2 * STATES_SLACK_NUMERATOR;
+        if self.cancelled() {
+            return false;
+        }
         if bytes <= self.left() {
             return true;
         }
@@ -268,6 +296,9 @@ impl Budget {
         new_answers: impl Iterator<Item = &'t T>,
     ) -> bool {
         watch.rounds += 1;
+        if self.cancelled() {
+            return false;
+        }
         if watch.rounds > self.limits.max_rounds {
             let current = self.current;
             self.exceed(Reason::Rounds, current);
@@ -306,8 +337,10 @@ impl Budget {
             .map(|(key, _)| *key)
     }
 
-    /// The label and the note of the E0406 diagnostic: what grew, and how large it was.
-    pub(super) fn explain(&self, interner: &Interner) -> (String, String) {
+    /// The label, the note and the help of the E0406 diagnostic: what grew, how large it was, and what
+    /// to do, which depends on the cause: only the byte limits have a flag (`--memory-budget`); the
+    /// round, growth, depth and count limits stop recursions that do not terminate.
+    pub(super) fn explain(&self, interner: &Interner) -> (String, String, String) {
         let (reason, predicate) = self.exceeded.unwrap_or((Reason::Passes, self.largest()));
         let name = predicate.map_or("the program".to_string(), |(sym, arity)| {
             format!("`{}/{arity}`", interner.name(sym))
@@ -349,6 +382,7 @@ impl Budget {
                 "{name} still gained answers after {} rounds of its recursion",
                 self.limits.max_rounds
             ),
+            Reason::Cancelled => format!("cancelled while grounding {name}"),
             Reason::Growing => format!(
                 "{name} gained a larger answer in each of {} rounds in a row (a term that grows without end)",
                 self.limits.max_term_depth
@@ -358,7 +392,41 @@ impl Budget {
                 bytes_text(self.limits.max_bytes)
             ),
         };
-        (label, held)
+        let endless = "a recursion without a base case that is reached (`count(N) :- count(M), N is M + 1` with no bound, \
+             `p(X) :- p(s(X))`) does not terminate: bound it (e.g. `N < 100`, a depth argument)";
+        let help = match reason {
+            Reason::Bytes => format!(
+                "raise `--memory-budget` (now {}) for a program that is just large; {endless}",
+                bytes_text(self.limits.max_bytes)
+            ),
+            Reason::States(_) => format!(
+                "the goals of one body multiply their solutions (nested `between/3`, a join of large relations): \
+                 bind variables earlier or split the clause, or raise `--memory-budget` (now {})",
+                bytes_text(self.limits.max_bytes)
+            ),
+            Reason::Rounds => format!(
+                "{name} does not reach a fixpoint: each round derives new answers, as a count without an upper \
+                 bound does (`N is M + 1` and no `N < 100`); bound the recursion (no flag raises the limit of \
+                 {} rounds)",
+                self.limits.max_rounds
+            ),
+            Reason::Growing => format!(
+                "{name} does not terminate: each round derives a larger term (a list one cell longer, a deeper \
+                 `s(...)`); bound its size, e.g. with a length or depth argument (no flag raises this limit)"
+            ),
+            Reason::Depth => format!(
+                "terms deeper than {} levels are refused throughout the toolchain (no flag raises it): a clause \
+                 that wraps its argument in every call (`p(X) :- p(s(X))`) does not terminate",
+                self.limits.max_term_depth
+            ),
+            Reason::Atoms | Reason::Tables | Reason::Passes => format!(
+                "{endless}; a program that is just this large has to query a smaller part (the limits of atoms, \
+                 tables and passes have no flag)"
+            ),
+            // Never shown: a cancelled grounding is reported as E0413 (`cancel.rs`), not E0406.
+            Reason::Cancelled => "the compilation was cancelled".to_string(),
+        };
+        (label, held, help)
     }
 }
 
@@ -424,8 +492,8 @@ fn shallow_text(term: &T, interner: &Interner, levels: usize, out: &mut String) 
     }
 }
 
-/// Bytes as `12 KiB`, `3.4 MiB`, `1.0 GiB`.
-pub(super) fn bytes_text(bytes: usize) -> String {
+/// Bytes as `12 KiB`, `3.4 MiB`, `1.0 GiB`: how every budget message of the toolchain prints a size.
+pub fn bytes_text(bytes: usize) -> String {
     let value = bytes as f64;
     if bytes >= 1 << 30 {
         format!("{:.1} GiB", value / f64::from(1u32 << 30))

@@ -135,6 +135,22 @@ pub struct QueryResult {
     pub span: Span,
     /// The ground instances found, in order of discovery.
     pub answers: Vec<AtomId>,
+    /// `query(\+ a)`: each instance is answered with the probability that it is false.
+    pub negated: bool,
+    /// The query has variables: only its derivable instances are answered.
+    pub open: bool,
+}
+
+impl QueryResult {
+    /// How an instance is printed: the atom, or `\+atom` for a negated query (as ProbLog prints it).
+    pub fn instance_text(&self, program: &GroundProgram, atom: AtomId) -> String {
+        let text = program.atom_text(atom);
+        if self.negated {
+            format!("\\+{text}")
+        } else {
+            text
+        }
+    }
 }
 
 /// The relevant ground program.

@@ -112,15 +112,7 @@ impl Grounder<'_> {
         if new_rule && !self.budget.admit_rule(ground_head.functor(), n_lits, first) {
             self.overflow = true;
         }
-        let Some(table) = self.tables.get_mut(table_idx) else {
-            return false;
-        };
-        if table.answer_set.insert(atom) {
-            table.answers.push(atom);
-            true
-        } else {
-            false
-        }
+        self.add_answer(table_idx, atom)
     }
 
     pub(super) fn choice(

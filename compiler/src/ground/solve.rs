@@ -138,7 +138,7 @@ impl Grounder<'_> {
         }
     }
 
-    /// Under a semi-naive run, what the call goal at `span` reads of the re-evaluated table: the new
+    /// Under a semi-naive run, what the call goal at `span` reads of the table it resolves to: the new
     /// answers at the run's self call, the old ones before it, all of them after it (and elsewhere).
     fn set_window(&mut self, span: Span) {
         let Some(delta) = self.delta else {
@@ -325,25 +325,7 @@ impl Grounder<'_> {
             self.evaluate(table_idx);
             self.delta = saved_delta;
         }
-        let window = match self.delta {
-            Some(delta) if delta.table == table_idx => match delta.window {
-                Window::All => 0..usize::MAX,
-                Window::Old => 0..delta.start,
-                Window::New => delta.start..usize::MAX,
-            },
-            _ => 0..usize::MAX,
-        };
-        let answers = self
-            .tables
-            .get(table_idx)
-            .map(|t| {
-                let end = window.end.min(t.answers.len());
-                t.answers
-                    .get(window.start.min(end)..end)
-                    .unwrap_or(&[])
-                    .to_vec()
-            })
-            .unwrap_or_default();
+        let answers = self.windowed_answers(table_idx);
         let mut out = Vec::new();
         // The last answer takes the state itself: a body of n goals with one answer each then costs O(n),
         // not O(n^2) for copying its growing literals at every goal.

@@ -32,14 +32,7 @@ pub(super) fn negative_cycle(program: &GroundProgram) -> Option<Diagnostic> {
             }
         }
     }
-    let mut successors = vec![Vec::new(); n_atoms];
-    for edge in &edges {
-        if let Some(list) = successors.get_mut(edge.from) {
-            if !list.contains(&edge.to) {
-                list.push(edge.to);
-            }
-        }
-    }
+    let successors = graph::successor_lists(n_atoms, edges.iter().map(|edge| (edge.from, edge.to)));
     let component = graph::strongly_connected_components(&successors);
     let edge = edges.iter().find(|edge| {
         edge.negated

@@ -1,9 +1,12 @@
 //! The tables of the grounder: one per call variant of a user predicate. `index` builds the first-argument
 //! clause index; `table_for` finds or creates the table of a call; `evaluate` runs a table's clauses to a
-//! fixpoint, semi-naively for clauses that call their own predicate once (only the new answers are joined).
+//! fixpoint, semi-naively for clauses that call their own predicate (each join takes at least one answer
+//! new since the previous round). Every answer is stamped by a clock over all tables, so "new since the
+//! round began" is one number that holds for every table a call can reach, not only the evaluated one.
 
 use super::solve::count_vars;
 use super::*;
+use std::collections::HashSet;
 
 impl Grounder<'_> {
     pub(super) fn index(&mut self) {
@@ -79,6 +82,7 @@ impl Grounder<'_> {
             call: key.clone(),
             n_vars,
             answers: Vec::new(),
+            stamps: Vec::new(),
             answer_set: BTreeSet::new(),
             evaluated_pass: 0,
             on_stack: false,
@@ -87,10 +91,48 @@ impl Grounder<'_> {
         self.tables.len() - 1
     }
 
-    /// Re-evaluates one table against the current answers; true when it gained answers.
-    /// Evaluates one table to a local fixpoint: once in full, then again (semi-naively: a clause that calls
-    /// its own predicate once joins only the answers new since the previous round) while it gains answers.
-    /// A recursive predicate thus closes within one pass instead of gaining one level per pass.
+    /// Adds an answer to a table, stamped with the answer clock; true when it is new there.
+    pub(super) fn add_answer(&mut self, table_idx: usize, atom: AtomId) -> bool {
+        let Some(table) = self.tables.get_mut(table_idx) else {
+            return false;
+        };
+        if !table.answer_set.insert(atom) {
+            return false;
+        }
+        table.answers.push(atom);
+        table.stamps.push(self.answer_clock);
+        self.answer_clock += 1;
+        true
+    }
+
+    /// The answers of a table a call reads under the current semi-naive window (all of them outside a
+    /// semi-naive run): the stamps increase along the answers, so a window is a contiguous range.
+    pub(super) fn windowed_answers(&self, table_idx: usize) -> Vec<AtomId> {
+        let Some(table) = self.tables.get(table_idx) else {
+            return Vec::new();
+        };
+        let boundary = |since: u64| table.stamps.partition_point(|&stamp| stamp < since);
+        let range = match self.delta {
+            Some(Delta {
+                since,
+                window: Window::Old,
+                ..
+            }) => 0..boundary(since),
+            Some(Delta {
+                since,
+                window: Window::New,
+                ..
+            }) => boundary(since)..table.answers.len(),
+            _ => 0..table.answers.len(),
+        };
+        table.answers.get(range).unwrap_or(&[]).to_vec()
+    }
+
+    /// Evaluates one table to a local fixpoint: once in full, then again while it gains answers,
+    /// semi-naively: a clause that calls its own predicate runs once per such call, that call reading
+    /// only the answers that came since the previous round began, whichever table (call variant) it
+    /// resolves to (`Delta`). A recursive predicate thus closes within one pass instead of gaining one
+    /// level per pass, and non-linear recursion does not repeat its old joins every round.
     pub(super) fn evaluate(&mut self, table_idx: usize) -> bool {
         let Some(table) = self.tables.get_mut(table_idx) else {
             return false;
@@ -101,11 +143,12 @@ impl Grounder<'_> {
         // The working states of this table's clauses are charged to its predicate.
         let saved_current = std::mem::replace(&mut self.budget.current, table.call.functor());
         let mut gained_any = false;
-        let mut delta_start = None;
+        let mut since = None;
         let mut watch = super::budget::RoundWatch::default();
         loop {
             let before = self.tables.get(table_idx).map_or(0, |t| t.answers.len());
-            let gained = self.evaluate_once(table_idx, delta_start);
+            let round_start = self.answer_clock;
+            let gained = self.evaluate_once(table_idx, since);
             gained_any |= gained;
             if !gained || self.overflow {
                 break;
@@ -122,7 +165,7 @@ impl Grounder<'_> {
                 self.overflow = true;
                 break;
             }
-            delta_start = Some(before);
+            since = Some(round_start);
         }
         self.delta = saved_delta;
         self.budget.current = saved_current;
@@ -135,9 +178,9 @@ impl Grounder<'_> {
         gained_any
     }
 
-    /// One round over the clauses. With `delta_start`, only clauses that call their own predicate run,
-    /// semi-naively: every join uses at least one of this table's answers from `delta_start` on.
-    pub(super) fn evaluate_once(&mut self, table_idx: usize, delta_start: Option<usize>) -> bool {
+    /// One round over the clauses. With `since`, only clauses that call their own predicate run,
+    /// semi-naively: every join uses at least one answer stamped from `since` on.
+    pub(super) fn evaluate_once(&mut self, table_idx: usize, since: Option<u64>) -> bool {
         let Some(table) = self.tables.get(table_idx) else {
             return false;
         };
@@ -155,13 +198,12 @@ impl Grounder<'_> {
             let self_calls = self.self_calls.get(clause_idx).map_or(0, Vec::len);
             // A full round runs a clause once; a semi-naive round once per self call (`Delta`), and not
             // at all without one (it gained nothing new).
-            let runs: Vec<Option<Delta>> = match delta_start {
+            let runs: Vec<Option<Delta>> = match since {
                 None => vec![None],
-                Some(start) => (0..self_calls)
+                Some(since) => (0..self_calls)
                     .map(|new_at| {
                         Some(Delta {
-                            table: table_idx,
-                            start,
+                            since,
                             clause: clause_idx,
                             new_at,
                             window: Window::All,
@@ -206,18 +248,19 @@ impl Grounder<'_> {
                 if !start.unify(call, &head) {
                     continue;
                 }
+                let start = State {
+                    subst: start,
+                    lits: Vec::new(),
+                };
+                // A deterministic clause's instances are not choices, so its partial solutions that agree
+                // on what the rest of the clause reads are one (`solve_projected`).
+                let deterministic = matches!(clause.head, ClauseHead::Atom { prob: None, .. });
                 let states = match &clause.body {
-                    Some(body) => self.solve(
-                        &body.shifted(offset),
-                        vec![State {
-                            subst: start,
-                            lits: Vec::new(),
-                        }],
-                    ),
-                    None => vec![State {
-                        subst: start,
-                        lits: Vec::new(),
-                    }],
+                    Some(body) if deterministic => {
+                        self.solve_projected(&body.shifted(offset), &head, start)
+                    }
+                    Some(body) => self.solve(&body.shifted(offset), vec![start]),
+                    None => vec![start],
                 };
                 for state in states {
                     gained |= self.record(
@@ -227,6 +270,49 @@ impl Grounder<'_> {
             }
         }
         gained
+    }
+
+    /// Solves the conjunction of a deterministic clause's body goal by goal; after each goal, states
+    /// that bind every variable the later goals and the head read to the same terms, and carry the same
+    /// literals, are one state (the first is kept). They would give the same answers and the same ground
+    /// rules, so this changes nothing but the work: `a :- between(1, 1000, X), between(1, 1000, Y),
+    /// between(1, 1000, Z).` keeps one state per goal instead of building 10^9. (A probabilistic clause
+    /// is not projected: each instance of all its variables is its own choice.)
+    fn solve_projected(&mut self, body: &Goal, head: &T, start: State) -> Vec<State> {
+        let Goal::And(parts) = body else {
+            return self.solve(body, vec![start]);
+        };
+        // The last goal each variable occurs in (head variables: past the end).
+        let mut last_use: BTreeMap<u32, usize> = BTreeMap::new();
+        for (idx, part) in parts.iter().enumerate() {
+            part.for_each_var(&mut |var| {
+                last_use.insert(var, idx);
+            });
+        }
+        for_each_term_var(head, &mut |var| {
+            last_use.insert(var, usize::MAX);
+        });
+        let mut states = vec![start];
+        for (idx, part) in parts.iter().enumerate() {
+            states = self.solve(part, states);
+            if states.len() < 2 || idx + 1 == parts.len() {
+                continue;
+            }
+            let live: Vec<u32> = last_use
+                .iter()
+                .filter(|(_, last)| **last > idx)
+                .map(|(var, _)| *var)
+                .collect();
+            let mut seen: HashSet<(Vec<T>, Vec<Lit>)> = HashSet::with_capacity(states.len());
+            states.retain(|state| {
+                let bound: Vec<T> = live
+                    .iter()
+                    .map(|var| state.subst.resolve(&T::Var(*var)))
+                    .collect();
+                seen.insert((bound, state.lits.clone()))
+            });
+        }
+        states
     }
 
     /// The clauses whose head may match the call, in program order: by the first argument when the call
@@ -262,5 +348,39 @@ pub(super) fn positive_call_spans(goal: &Goal, key: (Sym, usize), out: &mut Vec<
             }
         }
         _ => {}
+    }
+}
+
+/// Calls `visit` with every variable of a term (an explicit stack: terms may be deep).
+fn for_each_term_var(term: &T, visit: &mut impl FnMut(u32)) {
+    let mut stack = vec![term];
+    while let Some(node) = stack.pop() {
+        match node {
+            T::Var(var) => visit(*var),
+            T::Compound(_, args) => stack.extend(args.iter()),
+            _ => {}
+        }
+    }
+}
+
+impl Goal {
+    /// Calls `visit` with every variable the goal mentions.
+    fn for_each_var(&self, visit: &mut impl FnMut(u32)) {
+        match self {
+            Goal::Call(term, _) => for_each_term_var(term, visit),
+            Goal::Not(inner, _) => inner.for_each_var(visit),
+            Goal::And(parts) | Goal::Or(parts) => {
+                for part in parts {
+                    part.for_each_var(visit);
+                }
+            }
+            Goal::Compare(_, a, b, _)
+            | Goal::Is(a, b, _)
+            | Goal::Unify(a, b)
+            | Goal::NotUnify(a, b) => {
+                for_each_term_var(a, visit);
+                for_each_term_var(b, visit);
+            }
+        }
     }
 }

@@ -13,13 +13,9 @@
 //! worlds are not a finite assignment of choices.
 
 use super::program::{AtomId, GroundProgram, Lit};
-use super::{ground, GroundInput, Limits};
 use crate::driver::Checked;
-use crate::ground::lower::{LoweredClause, Lowerer};
-use crate::ground::term::Interner;
-use coco_grammar::ast::Item;
 use coco_grammar::{Code, Diagnostic, Span};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Worlds the MPE search may evaluate before it gives up (E0406).
@@ -40,42 +36,13 @@ fn ground_for_worlds(
     file: &coco_grammar::ast::SourceFile,
     mode: &str,
 ) -> (Option<Worlds>, Vec<Diagnostic>) {
-    let mut interner = Interner::default();
-    let mut lowerer = Lowerer {
-        interner: &mut interner,
-    };
-    let mut clauses: Vec<LoweredClause> = Vec::new();
-    let mut queries = Vec::new();
-    let mut evidence = Vec::new();
-    for item in &file.items {
-        match item {
-            Item::Clause(clause) => clauses.push(lowerer.clause(clause)),
-            Item::Query(query) => {
-                let (term, n_vars) = lowerer.standalone(&query.atom);
-                queries.push((term, n_vars, query.span));
-            }
-            Item::Evidence(item) => {
-                let (term, _) = lowerer.standalone(&item.atom);
-                evidence.push((term, item.value, item.span));
-            }
-            _ => {}
-        }
-    }
     let builtins = crate::stdlib::builtin_kinds();
-    let input = GroundInput {
-        clauses: &clauses,
-        builtins: &builtins,
-        queries,
-        evidence,
-        limits: Limits::default(),
-    };
-    let (program, mut diagnostics) = ground(&input, interner);
+    let (program, diagnostics) =
+        crate::compile::ground_file(file, &builtins, &crate::compile::CompileConfig::default());
     let Some(program) = program else {
         return (None, diagnostics);
     };
-    if coco_grammar::diagnostic::has_errors(&diagnostics) {
-        return (None, diagnostics);
-    }
+    let mut diagnostics = diagnostics;
     let continuous = program
         .random_vars
         .values()
@@ -139,7 +106,7 @@ pub fn sample_worlds(
             .choices
             .iter()
             .map(|choice| {
-                let mut u: f64 = rng.gen::<f64>();
+                let mut u: f64 = rng.random::<f64>();
                 let mut value = choice.probs.len().saturating_sub(1);
                 for (idx, p) in choice.probs.iter().enumerate() {
                     if u < *p {
@@ -438,8 +405,8 @@ impl Worlds {
             let mut texts: Vec<String> = query
                 .answers
                 .iter()
-                .filter(|atom| truth.get(**atom as usize) == Some(&true))
-                .map(|atom| self.program.atom_text(*atom))
+                .filter(|atom| truth.get(**atom as usize) == Some(&!query.negated))
+                .map(|atom| query.instance_text(&self.program, *atom))
                 .collect();
             texts.sort();
             texts.dedup();

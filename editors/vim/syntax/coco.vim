@@ -62,8 +62,9 @@ syn match   cocoBuiltin   "@=<\|@>=\|@<\|@>\|=\.\."
 syn match   cocoBadDistribution "\%(\~\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
 syn match   cocoDistribution "\%(\~\s*\)\@<=\(normal\|uniform\|beta\|exponential\)\ze("
 
-" Directives: query/1, evidence/1,2, doubt_feature/2, and the stdlib's `:- builtin(...)` declarations.
-syn match   cocoDirective "\<\(query\|evidence\|doubt_feature\)\ze\s*("
+" Directives: query/1, evidence/1,2, doubt_feature/2, the stdlib's `:- builtin(...)` declarations, and
+" ProbLog's use_module/1, consult/1, csv_load/2 and unknown/1.
+syn match   cocoDirective "\<\(query\|evidence\|doubt_feature\|use_module\|consult\|csv_load\|unknown\)\ze\s*("
 syn region  cocoBuiltinDecl matchgroup=cocoDirective start="\%(:-\s*\)\@<=builtin\ze(" end="\ze)\s*\.\|\ze\.\(\s\|%\|$\)" contains=TOP,cocoHead
 syn match   cocoBuiltinDeclName contained containedin=cocoBuiltinDecl "\%(builtin(\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
 syn keyword cocoBuiltinType contained containedin=cocoBuiltinDecl location tag number integer atom list term

@@ -85,7 +85,8 @@ pub fn run(args: &CheckArgs) -> Result<Outcome, Failure> {
                 continue;
             }
         };
-        let sources = SourceMap::single(name.clone(), text);
+        let mut sources = SourceMap::single(name.clone(), text);
+        coco_eval::load::load_files(&mut sources, path);
         let diagnostics = coco_compiler::analyse(&sources, &config).diagnostics;
         n_checked += 1;
         counts = counts + Counts::of(&diagnostics);
@@ -100,7 +101,7 @@ pub fn run(args: &CheckArgs) -> Result<Outcome, Failure> {
     }
 
     match args.format {
-        Format::Text => write_line(Stream::Stderr, &summary(n_checked, counts)),
+        Format::Text => crate::output::info_line(&summary(n_checked, counts)),
         Format::Json => write_line(Stream::Stdout, &json_array(&records)),
     }
 

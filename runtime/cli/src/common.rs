@@ -1,11 +1,12 @@
 //! What the subcommands share: the failure type every subcommand returns, reading a program and its flag
-//! values into sources, evidence flags, and showing diagnostics.
+//! values into sources, evidence flags, the check front of `coco mpe`/`sample` (read, analyse, show the
+//! diagnostics, stop on errors), and showing diagnostics.
 //!
 //! Every subcommand is `fn run(&Args) -> Result<Outcome, Failure>`; `main` reports a failure once (one
 //! `error: ...` line on stderr) and turns it into the exit code, so the error style is the same everywhere.
 
 use crate::output::{use_color, write, write_line, Outcome, Stream};
-use coco_compiler::Flags;
+use coco_compiler::{Checked, Flags, FrontConfig};
 use coco_eval::render::render_text;
 use coco_grammar::{Diagnostic, SourceMap};
 use std::path::Path;
@@ -46,7 +47,40 @@ pub fn read_program(path: &Path, flags: &Flags) -> Result<SourceMap, Failure> {
     let name = path.display().to_string();
     let text = read_source(path)
         .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
-    Ok(coco_compiler::flag_sources(&name, &text, flags))
+    let mut sources = coco_compiler::flag_sources(&name, &text, flags);
+    coco_eval::load::load_files(&mut sources, path);
+    Ok(sources)
+}
+
+/// Reads a program with the `--query` and `--evidence` values of a subcommand.
+pub fn read_with_flags(
+    path: &Path,
+    queries: &[String],
+    evidence: &[String],
+) -> Result<SourceMap, Failure> {
+    let flags = Flags {
+        queries: queries.to_vec(),
+        evidence: parse_all_evidence(evidence)?,
+        ..Flags::default()
+    };
+    read_program(path, &flags)
+}
+
+/// Shows the diagnostics of a phase and passes its result on: `None` when the phase found errors.
+pub fn shown<T>(
+    (result, diagnostics): (Option<T>, Vec<Diagnostic>),
+    sources: &SourceMap,
+) -> Option<T> {
+    show_diagnostics(&diagnostics, sources);
+    result
+}
+
+/// Analyses a program read with its flags, showing what the analysis found: `None` on errors.
+pub fn check_program(sources: &SourceMap) -> Option<Checked> {
+    shown(
+        coco_compiler::analyse(sources, &FrontConfig::default()).into_checked(),
+        sources,
+    )
 }
 
 /// Renders diagnostics on stderr (coloured for a terminal), if there are any.

@@ -3,10 +3,9 @@
 //! dump on stdout (the expected output of the compiler's data tests).
 
 use crate::budget::BudgetArgs;
-use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
-use crate::output::{write, write_line, Outcome, Stream};
+use crate::common::{read_with_flags, show_diagnostics, shown, Failure};
+use crate::output::{write, Outcome, Stream};
 use coco_compiler::CompiledProgram;
-use coco_compiler::Flags;
 use coco_eval::atomic::write_file_atomically;
 use coco_eval::query::{self, QueryRequest};
 use std::path::PathBuf;
@@ -63,15 +62,10 @@ fn compile(
     evidence: &[String],
     request: &QueryRequest,
 ) -> Result<Option<CompiledProgram>, Failure> {
-    let flags = Flags {
-        queries: queries.to_vec(),
-        evidence: parse_all_evidence(evidence)?,
-        ..Flags::default()
-    };
-    let sources = read_program(file, &flags)?;
-    let (compiled, diagnostics) = query::compile(&sources, request);
-    show_diagnostics(&diagnostics, &sources);
-    Ok(compiled)
+    let sources = read_with_flags(file, queries, evidence)?;
+    let label = format!("compiling {}", file.display());
+    let compiled = crate::progress::while_running(&label, || query::compile(&sources, request));
+    Ok(shown(compiled, &sources))
 }
 
 pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
@@ -103,16 +97,13 @@ pub fn run_compile(args: &CompileArgs) -> Result<Outcome, Failure> {
             args.output.display()
         ))
     })?;
-    write_line(
-        Stream::Stderr,
-        &format!(
-            "compiled {} queries into {} circuit nodes ({} edges): {}",
-            compiled.queries.len(),
-            compiled.circuit.n_nodes(),
-            compiled.circuit.n_edges(),
-            args.output.display()
-        ),
-    );
+    crate::output::info_line(&format!(
+        "compiled {} queries into {} circuit nodes ({} edges): {}",
+        compiled.queries.len(),
+        compiled.circuit.n_nodes(),
+        compiled.circuit.n_edges(),
+        args.output.display()
+    ));
     Ok(Outcome::Success)
 }
 

@@ -107,14 +107,11 @@ struct FitArgs {
     seed: u64,
     /// The axes the errors are modelled in: heading ([along, cross] of the `heading` feature; the default
     /// when the program declares one) or world (the map's x and y).
-    #[arg(long, value_name = "FRAME")]
+    #[arg(long, value_name = "FRAME", value_parser = ["heading", "world"])]
     frame: Option<String>,
     /// Output model file (safetensors); the loss curve goes beside it as NAME.loss.png.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
-    /// No progress bar of the training epochs on stderr.
-    #[arg(short, long)]
-    quiet: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -181,7 +178,7 @@ pub struct DoubtEvalArgs {
     #[arg(long, value_name = "THETA", requires = "doubt")]
     theta: Option<String>,
     /// fft (deterministic convolution) or mc (Monte Carlo).
-    #[arg(long, default_value = "fft", requires = "doubt")]
+    #[arg(long, default_value = "fft", requires = "doubt", value_parser = ["fft", "mc"])]
     doubt_method: String,
     /// Samples per cell for --doubt-method mc.
     #[arg(long, default_value_t = 100, requires = "doubt")]
@@ -269,7 +266,15 @@ pub fn run(args: &DoubtArgs) -> Result<Outcome, Failure> {
         ),
     };
     let text = result.map_err(fail)?;
-    write(Stream::Stdout, &text);
+    // `score` prints its result; the others describe the files they wrote (the epochs of a fit, the
+    // panels of a picture), which `--quiet` leaves out but for their warnings.
+    if matches!(args.command, DoubtCommand::Score(_)) || !crate::output::quiet() {
+        write(Stream::Stdout, &text);
+    } else {
+        for line in text.lines().filter(|line| line.starts_with("warning:")) {
+            crate::output::write_line(Stream::Stderr, line);
+        }
+    }
     Ok(Outcome::Success)
 }
 
@@ -303,7 +308,7 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
             .as_deref()
             .map(coco_doubt::frame::ErrorFrame::parse)
             .transpose()?,
-        progress: crate::progress::bar(args.epochs as u64, "training", "epochs", args.quiet),
+        progress: crate::progress::bar(args.epochs as u64, "training", "epochs", false),
     })
 }
 

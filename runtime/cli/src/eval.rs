@@ -56,9 +56,6 @@ pub struct EvalArgs {
     /// Output file: `.npy`, `.tif`, `.csv` or `.png`.
     #[arg(short, long, value_name = "OUT")]
     output: PathBuf,
-    /// No progress bar and no summary line on stderr (warnings and errors still print).
-    #[arg(short, long)]
-    quiet: bool,
     #[command(flatten)]
     picture: crate::picture::PictureArgs,
 }
@@ -72,7 +69,9 @@ pub fn prepare_program(
 ) -> Result<Option<Prepared>, Failure> {
     let request = budget.request()?;
     let sources = read_program(path, flags)?;
-    let (prepared, diagnostics) = landscape::prepare_within(&sources, &request);
+    let label = format!("compiling {}", path.display());
+    let (prepared, diagnostics) =
+        crate::progress::while_running(&label, || landscape::prepare_within(&sources, &request));
     show_diagnostics(&diagnostics, &sources);
     Ok(prepared)
 }
@@ -161,7 +160,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             &args.map_args,
             crate::starmap::Sampling {
                 memory_budget: args.budget.limits()?.max_bytes,
-                quiet: args.quiet,
+                beside: landscape::estimated_bytes(&prepared, rows.len().saturating_mul(grid.n_x)),
             },
         )?;
         let frame =
@@ -173,8 +172,13 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
     let values = match calibrate(args, &star_map, &values)? {
         Some((calibrated, message)) => {
-            if !args.quiet {
-                write_line(Stream::Stderr, &message);
+            // The model's warnings print under --quiet too; the summary line does not.
+            for line in message.lines() {
+                if line.starts_with("warning:") {
+                    write_line(Stream::Stderr, line);
+                } else {
+                    crate::output::info_line(line);
+                }
             }
             calibrated
         }
@@ -232,11 +236,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             (lo.min(v), hi.max(v))
         });
     let seconds = |from: Instant, to: Instant| (to - from).as_secs_f64();
-    if args.quiet {
-        return Ok(Outcome::Success);
-    }
-    write_line(
-        Stream::Stderr,
+    crate::output::info_line(
         &format!(
             "wrote {}: P({}) over {}x{} cells, min {low:.3}, max {high:.3}; compile {:.3} s, StaR Map {:.3} s ({} samples, {} relations), circuit {:.3} s, total {:.3} s",
             args.output.display(),

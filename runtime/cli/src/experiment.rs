@@ -57,28 +57,25 @@ pub fn run(args: &ExperimentArgs) -> Result<Outcome, Failure> {
             config.logs.display()
         )));
     }
-    let report = run_experiment(&config, None, &mut |line| write_line(Stream::Stderr, line))
+    let report = run_experiment(&config, None, &mut |line| crate::output::info_line(line))
         .map_err(plan_failure)?;
     write_line(Stream::Stdout, report.table().trim_end());
-    write_line(
-        Stream::Stderr,
-        &format!(
-            "calibration: {}; recorded cruising errors: {}; simulated tracking: {}; wrote {}",
-            report.calibrator,
-            report
-                .n_recorded_errors
-                .iter()
-                .map(|(speed, count)| format!("{count} at {speed} m/s"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            report
-                .tracking
-                .iter()
-                .map(|(speed, tracking)| format!("{speed} m/s {tracking}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            config.output.join("table.txt").display()
-        ),
-    );
+    crate::output::info_line(&format!(
+        "calibration: {}; recorded cruising errors: {}; simulated tracking: {}; wrote {}",
+        report.calibrator,
+        report
+            .n_recorded_errors
+            .iter()
+            .map(|(speed, count)| format!("{count} at {speed} m/s"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        report
+            .tracking
+            .iter()
+            .map(|(speed, tracking)| format!("{speed} m/s {tracking}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        config.output.join("table.txt").display()
+    ));
     Ok(Outcome::Success)
 }

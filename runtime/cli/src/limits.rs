@@ -7,6 +7,7 @@
 //! before the machine (or the limit) is exhausted. The node budget of exact compilation follows it at about
 //! 110 bytes a node (E0411 past it), at most the compiler's own default.
 
+pub use coco_compiler::bytes_text;
 use coco_compiler::Limits;
 use coco_eval::query::QueryRequest;
 
@@ -70,18 +71,6 @@ fn address_space_limit() -> Option<usize> {
     line.split_whitespace().nth(3)?.parse().ok()
 }
 
-/// Bytes as `12 KiB`, `3.4 MiB`, `1.0 GiB` (as the diagnostics print them).
-pub fn size_text(bytes: usize) -> String {
-    let value = bytes as f64;
-    if bytes >= 1 << 30 {
-        format!("{:.1} GiB", value / f64::from(1u32 << 30))
-    } else if bytes >= 1 << 20 {
-        format!("{:.1} MiB", value / f64::from(1u32 << 20))
-    } else {
-        format!("{} KiB", bytes.div_ceil(1024))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -101,7 +90,7 @@ mod tests {
         let request = machine_request();
         let fitted = request.limits.map(|limits| limits.max_bytes);
         assert!(fitted.is_some_and(|bytes| (16 << 20..=3 << 29).contains(&bytes)));
-        assert_eq!(size_text(3 << 29), "1.5 GiB");
-        assert_eq!(size_text(1000), "1 KiB");
+        assert_eq!(bytes_text(3 << 29), "1.5 GiB");
+        assert_eq!(bytes_text(1000), "1 KiB");
     }
 }

@@ -35,6 +35,9 @@ use std::process::ExitCode;
 #[derive(Debug, Parser)]
 #[command(name = "coco", version, about)]
 struct Cli {
+    /// No progress bars, summaries or timings (results, warnings and errors still print).
+    #[arg(short, long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -100,6 +103,7 @@ fn clean_up_on_signals() {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output::set_quiet(cli.quiet);
     if !matches!(
         cli.command,
         Command::Repl(_) | Command::Lsp(_) | Command::Completions { .. } | Command::Man

@@ -9,7 +9,7 @@
 //! atomically in the format of OUT's extension, georeferenced on the full grid.
 
 use crate::common::Failure;
-use crate::output::{write_line, Outcome, Stream};
+use crate::output::Outcome;
 use crate::tile::{read_info, TileInfo};
 use coco_eval::landscape_output::{self, LandscapeMeta, Overlay};
 use std::path::{Path, PathBuf};
@@ -99,17 +99,14 @@ pub fn run(args: &MergeArgs) -> Result<Outcome, Failure> {
     };
     landscape_output::write_landscape(&args.output, grid, &values, &Overlay::default(), &meta)
         .map_err(|error| Failure::usage(error.to_string()))?;
-    write_line(
-        Stream::Stderr,
-        &format!(
-            "wrote {}: {} tiles of P({}) over {}x{} cells",
-            args.output.display(),
-            tiles.len(),
-            first.query,
-            grid.n_x,
-            grid.n_y
-        ),
-    );
+    crate::output::info_line(&format!(
+        "wrote {}: {} tiles of P({}) over {}x{} cells",
+        args.output.display(),
+        tiles.len(),
+        first.query,
+        grid.n_x,
+        grid.n_y
+    ));
     Ok(Outcome::Success)
 }
 

@@ -6,9 +6,8 @@
 //! this prints its choices, one line each (`burglary`, `\+earthquake`, the chosen head of an annotated
 //! disjunction), then `% Probability: P`, the probability of that world, as ProbLog prints it.
 
-use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::common::{check_program, read_with_flags, shown, Failure};
 use crate::output::{write, Outcome, Stream};
-use coco_compiler::{Flags, FrontConfig};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -22,20 +21,12 @@ pub struct MpeArgs {
 }
 
 pub fn run(args: &MpeArgs) -> Result<Outcome, Failure> {
-    let flags = Flags {
-        evidence: parse_all_evidence(&args.evidence)?,
-        ..Flags::default()
-    };
-    let sources = read_program(&args.file, &flags)?;
-    let (checked, diagnostics) =
-        coco_compiler::analyse(&sources, &FrontConfig::default()).into_checked();
-    show_diagnostics(&diagnostics, &sources);
-    let Some(checked) = checked else {
+    let sources = read_with_flags(&args.file, &[], &args.evidence)?;
+    let Some(checked) = check_program(&sources) else {
         return Ok(Outcome::InputErrors);
     };
-    let (explanation, diagnostics) = coco_compiler::most_probable_explanation(&checked);
-    show_diagnostics(&diagnostics, &sources);
-    let Some(explanation) = explanation else {
+    let Some(explanation) = shown(coco_compiler::most_probable_explanation(&checked), &sources)
+    else {
         return Ok(Outcome::InputErrors);
     };
     let mut text: String = explanation

@@ -4,8 +4,33 @@
 //! `println!` panics when stdout is a closed pipe (`coco check ... | head -1`); the writers here ignore
 //! write errors instead, since a reader that went away wants no more output. Colour is on only when the
 //! stream is a terminal and `NO_COLOR` is unset or empty (the no-color.org convention).
+//!
+//! `--quiet` is one global flag: [`info_line`] (the "wrote ..." summaries and timings on stderr, and the
+//! reports that only describe a file just written) prints nothing under it, and the progress bars are
+//! hidden; results, warnings and errors still print, so a script loses no information it could act on.
 
 use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// `--quiet`, set once by `main` before any subcommand runs.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Records the global `--quiet` flag.
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, Ordering::Relaxed);
+}
+
+/// Whether `--quiet` was given.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
+
+/// An informational line on stderr (a summary, a timing): nothing under `--quiet`.
+pub fn info_line(text: &str) {
+    if !quiet() {
+        write_line(Stream::Stderr, text);
+    }
+}
 use std::process::ExitCode;
 
 /// How a subcommand ended, mapped to the exit codes all subcommands share.

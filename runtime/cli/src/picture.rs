@@ -8,12 +8,18 @@ use coco_eval::landscape_output::{ColourMap, PictureStyle};
 #[derive(Debug, Clone, clap::Args)]
 pub struct PictureArgs {
     /// Colour map of a `.png`: viridis (default), greys or heat.
-    #[arg(long, value_name = "NAME", default_value = "viridis")]
+    #[arg(long, value_name = "NAME", default_value = "viridis", value_parser = colour_map_names())]
     colormap: String,
     /// The values at the two ends of a `.png`'s colour map, `LO,HI` (default 0,1), to compare
     /// landscapes on one scale.
     #[arg(long, value_name = "LO,HI", allow_hyphen_values = true)]
     range: Option<String>,
+}
+
+/// The colour maps' names as clap's possible values, so `--help`, the errors and the shell completion
+/// scripts (`coco completions`) list them.
+fn colour_map_names() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(ColourMap::ALL.map(|(_, name)| name))
 }
 
 impl PictureArgs {

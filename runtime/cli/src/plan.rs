@@ -7,7 +7,7 @@
 //! stderr gives cost, length, time, the lowest compliance and the timings.
 
 use crate::common::Failure;
-use crate::output::{write_line, Outcome, Stream};
+use crate::output::Outcome;
 use crate::starmap::{grid_for, load_map, MapArgs};
 use coco_eval::landscape_output::{write_png, Frame, LandscapeMeta};
 use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
@@ -113,6 +113,46 @@ pub fn read_constitution(path: &std::path::Path) -> Result<Constitution, Failure
     })
 }
 
+/// The map a plan or a validation works on: read, gridded, and placed on Earth (its frame), with the
+/// `--samples`/`--seed` of its StaR Map, so that `coco plan` and `coco validate` see the same landscapes.
+pub struct PlanningMap {
+    pub map: coco_eval::map::Map,
+    pub map_config: coco_eval::map::MapConfig,
+    pub grid: coco_eval::grid::Grid,
+    pub frame: Frame,
+    sample_config: SampleConfig,
+}
+
+impl PlanningMap {
+    pub fn load(path: &std::path::Path, map_args: &MapArgs) -> Result<PlanningMap, Failure> {
+        let (map, map_config) = load_map(path, map_args)?;
+        let frame =
+            Frame::from_origin(map_config.origin).map_err(|error| Failure::input(error.message))?;
+        let grid = grid_for(&map, map_args)?;
+        Ok(PlanningMap {
+            map,
+            map_config,
+            grid,
+            frame,
+            sample_config: SampleConfig {
+                n_samples: map_args.samples.max(1),
+                seed: map_args.seed,
+            },
+        })
+    }
+
+    /// What the landscapes are built from besides the constitution.
+    pub fn source(&self) -> LandscapeSource<'_> {
+        LandscapeSource {
+            map: &self.map,
+            map_config: &self.map_config,
+            grid: &self.grid,
+            sample_config: self.sample_config,
+            min_sigma: DEFAULT_MIN_SIGMA,
+        }
+    }
+}
+
 /// The file name without its folders, for picture titles.
 pub fn file_title(path: &std::path::Path) -> String {
     path.file_name().map_or_else(
@@ -165,27 +205,25 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
     config
         .validate()
         .map_err(|error| Failure::usage(error.to_string()))?;
+    // Flags are checked before the (slow) map and landscapes, so a typo fails at once.
+    if args.doubt.is_some() && !(args.track_compliance > 0.0 && args.track_compliance <= 1.0) {
+        return Err(Failure::usage(format!(
+            "--track-compliance {} is not a share in (0, 1]",
+            args.track_compliance
+        )));
+    }
     let constitution = read_constitution(&args.file)?;
-    let (map, map_config) = load_map(&args.map, &args.map_args)?;
+    let planning_map = PlanningMap::load(&args.map, &args.map_args)?;
+    let PlanningMap {
+        map, grid, frame, ..
+    } = &planning_map;
     // A lon/lat map is planned in its projected metres: --from/--to are lon,lat there, and the path's
     // files give lon/lat too.
-    let frame =
-        Frame::from_origin(map_config.origin).map_err(|error| Failure::input(error.message))?;
-    let (start, goal) = match &frame {
+    let (start, goal) = match frame {
         Frame::LonLat(projection) => (projection.forward(start), projection.forward(goal)),
         Frame::LocalMetric => (start, goal),
     };
-    let grid = grid_for(&map, &args.map_args)?;
-    let source = LandscapeSource {
-        map: &map,
-        map_config: &map_config,
-        grid: &grid,
-        sample_config: SampleConfig {
-            n_samples: args.map_args.samples.max(1),
-            seed: args.map_args.seed,
-        },
-        min_sigma: DEFAULT_MIN_SIGMA,
-    };
+    let source = planning_map.source();
     let landscapes = speed_landscapes(
         &constitution,
         &args.perception,
@@ -204,12 +242,6 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
             (graph, plan, None)
         }
         Some(model_path) => {
-            if !(args.track_compliance > 0.0 && args.track_compliance <= 1.0) {
-                return Err(Failure::usage(format!(
-                    "--track-compliance {} is not a share in (0, 1]",
-                    args.track_compliance
-                )));
-            }
             let doubt = coco_plan::learned::LoadedDoubt::load(
                 model_path,
                 &constitution.text,
@@ -219,7 +251,7 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
             let calibrator = doubt.calibrator();
             let per_speed = coco_plan::learned::calibrate_speeds(
                 &calibrator,
-                &grid,
+                grid,
                 &speeds,
                 &landscapes.values,
             )
@@ -232,17 +264,17 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
                 threshold: args.track_compliance,
             };
             let repaired =
-                plan_clear_of_cut_corners(&grid, &speeds, per_speed, &config, start, goal, &check)
+                plan_clear_of_cut_corners(grid, &speeds, per_speed, &config, start, goal, &check)
                     .map_err(plan_failure)?;
             (repaired.graph, repaired.plan, Some(repaired.report))
         }
     };
     let planned = Instant::now();
     let path = Path::from_plan(&graph, &plan);
-    path.write_csv_in(&args.output, &frame)
+    path.write_csv_in(&args.output, frame)
         .map_err(plan_failure)?;
     if let Some(file) = &args.geojson {
-        path.write_geojson_in(file, &frame).map_err(plan_failure)?;
+        path.write_geojson_in(file, frame).map_err(plan_failure)?;
     }
     if let Some(file) = &args.png {
         let fastest = speeds
@@ -265,17 +297,16 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
             .get(fastest)
             .map_or(&[][..], Vec::as_slice);
         let backdrop = Backdrop {
-            grid: &grid,
+            grid,
             landscape,
-            overlay: &overlay_of(&map),
+            overlay: &overlay_of(map),
             meta: &meta,
             style: &style,
         };
         let image = path_picture(&backdrop, &[&path], &speeds, &[]);
         write_png(file, &image).map_err(|error| Failure::usage(error.to_string()))?;
     }
-    write_line(
-        Stream::Stderr,
+    crate::output::info_line(
         &format!(
             "wrote {}: {} waypoints, cost {:.4}, {:.3} m, {:.2} s, lowest P {:.4}; landscapes {:.3} s, plan {:.3} s ({} states expanded), total {:.3} s",
             args.output.display(),
@@ -291,21 +322,17 @@ pub fn run(args: &PlanArgs) -> Result<Outcome, Failure> {
         ),
     );
     if let Some(report) = repair {
-        write_line(
-            Stream::Stderr,
-            &format!(
-                "corner repair: {} plan(s), {} states penalised around cut corners, {}",
-                report.rounds,
-                report.penalised_states,
-                match report.outcome {
-                    RepairOutcome::Clear => "the nominal track keeps the compliance",
-                    RepairOutcome::Stuck =>
-                        "stuck: the nominal track still drops below the compliance",
-                    RepairOutcome::OutOfRounds =>
-                        "out of rounds: the nominal track still drops below the compliance",
-                }
-            ),
-        );
+        crate::output::info_line(&format!(
+            "corner repair: {} plan(s), {} states penalised around cut corners, {}",
+            report.rounds,
+            report.penalised_states,
+            match report.outcome {
+                RepairOutcome::Clear => "the nominal track keeps the compliance",
+                RepairOutcome::Stuck => "stuck: the nominal track still drops below the compliance",
+                RepairOutcome::OutOfRounds =>
+                    "out of rounds: the nominal track still drops below the compliance",
+            }
+        ));
     }
     Ok(Outcome::Success)
 }

@@ -8,9 +8,8 @@
 //! warnings do not stop the answer, errors do (exit 1). `.pl` files are read the same way: a ProbLog program
 //! in the supported fragment runs unchanged.
 
-use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::common::{read_with_flags, show_diagnostics, shown, Failure};
 use crate::output::{write, Outcome, Stream};
-use coco_compiler::Flags;
 use coco_eval::atomic::write_file_atomically;
 use coco_eval::query::{self, QueryRequest};
 use coco_grammar::FileId;
@@ -74,21 +73,16 @@ fn format_answers(answers: &[query::Answer], format: AnswerFormat) -> String {
 }
 
 pub fn run(args: &QueryArgs) -> Result<Outcome, Failure> {
-    let flags = Flags {
-        queries: args.queries.clone(),
-        evidence: parse_all_evidence(&args.evidence)?,
-        ..Flags::default()
-    };
-    let sources = read_program(&args.file, &flags)?;
+    let sources = read_with_flags(&args.file, &args.queries, &args.evidence)?;
     let name = sources.name(FileId::default()).to_string();
     let request = QueryRequest {
         samples: Some(args.samples),
         seed: Some(args.seed),
         ..args.budget.request()?
     };
-    let (compiled, diagnostics) = query::compile(&sources, &request);
-    show_diagnostics(&diagnostics, &sources);
-    let Some(compiled) = compiled else {
+    let label = format!("compiling {}", args.file.display());
+    let compiled = crate::progress::while_running(&label, || query::compile(&sources, &request));
+    let Some(compiled) = shown(compiled, &sources) else {
         return Ok(Outcome::InputErrors);
     };
     if compiled.queries.is_empty() {

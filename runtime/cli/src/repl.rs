@@ -282,12 +282,18 @@ fn run_terminal(session: &mut Session) -> Outcome {
                                 break;
                             }
                         }
-                        Evaluated::Cancelled => {
+                        Evaluated::Cancelled { still_running } => {
                             // The rest of a pasted block is dropped with the cancelled line.
                             write(
                                 Stream::Stdout,
                                 "interrupted: the program and the evidence are as before the line\n",
                             );
+                            if still_running {
+                                write(
+                                    Stream::Stdout,
+                                    "note: the cancelled line stops at the end of its current step, in the background\n",
+                                );
+                            }
                             break;
                         }
                     }

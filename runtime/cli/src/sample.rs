@@ -6,9 +6,8 @@
 //! ProbLog prints it: the query instances true in it, one `ATOM.` line each, worlds separated by a line of
 //! dashes. The same seed gives the same worlds on every machine; ProbLog's own random stream is another.
 
-use crate::common::{parse_all_evidence, read_program, show_diagnostics, Failure};
+use crate::common::{check_program, read_with_flags, shown, Failure};
 use crate::output::{write, Outcome, Stream};
-use coco_compiler::{Flags, FrontConfig};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -31,21 +30,14 @@ pub struct SampleArgs {
 }
 
 pub fn run(args: &SampleArgs) -> Result<Outcome, Failure> {
-    let flags = Flags {
-        queries: args.queries.clone(),
-        evidence: parse_all_evidence(&args.evidence)?,
-        ..Flags::default()
-    };
-    let sources = read_program(&args.file, &flags)?;
-    let (checked, diagnostics) =
-        coco_compiler::analyse(&sources, &FrontConfig::default()).into_checked();
-    show_diagnostics(&diagnostics, &sources);
-    let Some(checked) = checked else {
+    let sources = read_with_flags(&args.file, &args.queries, &args.evidence)?;
+    let Some(checked) = check_program(&sources) else {
         return Ok(Outcome::InputErrors);
     };
-    let (worlds, diagnostics) = coco_compiler::sample_worlds(&checked, args.samples, args.seed);
-    show_diagnostics(&diagnostics, &sources);
-    let Some(worlds) = worlds else {
+    let Some(worlds) = shown(
+        coco_compiler::sample_worlds(&checked, args.samples, args.seed),
+        &sources,
+    ) else {
         return Ok(Outcome::InputErrors);
     };
     let text: Vec<String> = worlds

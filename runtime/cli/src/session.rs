@@ -18,7 +18,8 @@
 //!
 //! `Session::eval_line` returns the text to print, so the same code serves the terminal (rustyline, in the
 //! `coco repl` binary) and the data tests (`tests/repl/*.session`). No line can make it panic or stop.
-//! `Session::eval_line_cancellable` runs a line so that Ctrl-C can cancel it (`interrupt`).
+//! `Session::eval_line_cancellable` runs a line so that Ctrl-C can cancel it (`interrupt`): the compiler
+//! polls the line's flag beside its budgets and stops within milliseconds.
 //!
 //! Grounding, compilation and StaR Maps run within the same budgets as on the command line
 //! ([`crate::limits`]: fitted to the machine, or the REPL's `--memory-budget` and `--node-budget`), so a
@@ -72,7 +73,8 @@ pub struct Session {
     config: SessionConfig,
     /// The budgets of grounding, compilation and StaR Maps (the command line's, see [`crate::limits`]).
     budget: QueryRequest,
-    /// Set when the line being evaluated was cancelled: the worker stops at the next phase boundary.
+    /// Set when the line being evaluated was cancelled: grounding and compilation stop at once (E0413),
+    /// the other phases at their next boundary.
     cancelled: Option<Arc<AtomicBool>>,
     /// The file the program was loaded from, for `:reload` and diagnostics.
     file: Option<PathBuf>,
@@ -151,9 +153,16 @@ impl Session {
         Session { budget, ..self }
     }
 
-    /// The budgets a query runs within.
+    /// The budgets a query runs within, and the line's cancellation flag (the compiler stops with E0413
+    /// once it is set).
     fn request(&self) -> QueryRequest {
-        self.budget.clone()
+        QueryRequest {
+            cancel: self.cancelled.clone().map_or_else(
+                coco_compiler::Cancel::default,
+                coco_compiler::Cancel::when_set,
+            ),
+            ..self.budget.clone()
+        }
     }
 
     /// The bytes a StaR Map may take.
@@ -177,7 +186,8 @@ impl Session {
         match std::fs::read_to_string(&path) {
             Ok(text) => {
                 let name = path.display().to_string();
-                let sources = SourceMap::single(name.clone(), text.clone());
+                let mut sources = SourceMap::single(name.clone(), text.clone());
+                coco_eval::load::load_files(&mut sources, &path);
                 let diagnostics =
                     coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
                 let mut out = render_text(&diagnostics, &sources, false);
@@ -238,6 +248,7 @@ impl Session {
     /// the retracted predicates.
     fn program_sources(&self) -> SourceMap {
         let mut sources = SourceMap::single(self.name(), self.text.clone());
+        coco_eval::load::load_files(&mut sources, std::path::Path::new(&self.name()));
         for (name, line) in &self.lines {
             sources.add(name.clone(), line.clone(), SourceKind::ReplLine);
         }

@@ -11,7 +11,7 @@
 //! long work when stderr is a terminal (`progress.rs`); `--quiet` hides it and the summary line.
 
 use crate::common::Failure;
-use crate::output::{write_line, Outcome, Stream};
+use crate::output::Outcome;
 use coco_eval::atomic::write_file_atomically;
 use coco_eval::grid::{parse_bbox, parse_grid_size, Grid, MAX_CELLS};
 use coco_eval::map::{self, Map, MapConfig, TagUncertainty};
@@ -37,7 +37,7 @@ pub struct MapArgs {
     #[arg(long, value_name = "NAME")]
     pub tag_property: Option<String>,
     /// Coordinate frame of a GeoJSON map: `metric` (local metres) or `lonlat` (WGS84, projected locally).
-    #[arg(long, value_name = "FRAME")]
+    #[arg(long, value_name = "FRAME", value_parser = ["metric", "lonlat"])]
     pub frame: Option<String>,
     /// Metres per pixel of a box CSV, `SX,SY` (or one number for both).
     #[arg(long, value_name = "SX,SY")]
@@ -84,9 +84,6 @@ pub struct StarmapArgs {
     /// Output StaR Map file.
     #[arg(short, long, value_name = "OUT.star")]
     output: PathBuf,
-    /// No progress bar and no summary line on stderr (warnings and errors still print).
-    #[arg(short, long)]
-    quiet: bool,
 }
 
 /// The config from `--map-config` and the flags.
@@ -161,6 +158,9 @@ pub fn load_map(path: &Path, args: &MapArgs) -> Result<(Map, MapConfig), Failure
             path.display()
         )));
     }
+    if let Some(error) = map::unknown_format(path) {
+        return Err(Failure::usage(error.message));
+    }
     let config = flag_config_of(args)?;
     map::load(path, &config).map_err(|error| Failure::input(error.message))
 }
@@ -175,8 +175,9 @@ pub fn grid_for(map: &Map, args: &MapArgs) -> Result<Grid, Failure> {
             .bbox()
             .ok_or_else(|| Failure::input("the map has no coordinates"))?,
     };
+    // The grid's size comes from `--grid`, and an unusable extent is mended with `--bbox`: a usage error.
     let grid = Grid::new(bbox, n_x, n_y).map_err(|error| {
-        Failure::input(format!(
+        Failure::usage(format!(
             "{error} (give the grid extent with --bbox x_min,y_min,x_max,y_max)"
         ))
     })?;
@@ -189,11 +190,13 @@ pub fn grid_for(map: &Map, args: &MapArgs) -> Result<Grid, Failure> {
     Ok(grid)
 }
 
-/// How a StaR Map may be sampled: the bytes it may take, and whether a progress bar may show.
+/// How a StaR Map may be sampled: the bytes it may take, with those its caller will allocate beside it
+/// (a landscape's columns and values; the progress bar follows `--quiet`).
 #[derive(Clone, Copy, Debug)]
 pub struct Sampling {
     pub memory_budget: usize,
-    pub quiet: bool,
+    /// Bytes allocated beside the StaR Map while it is held (0 for `coco starmap`).
+    pub beside: usize,
 }
 
 /// Builds the StaR Map of `keys`, with a progress bar on long work.
@@ -220,7 +223,7 @@ pub fn build_starmap_rows(
 ) -> Result<StarMap, Failure> {
     let Sampling {
         memory_budget,
-        quiet,
+        beside,
     } = sampling;
     if args.samples == 0 {
         return Err(Failure::usage("--samples must be at least 1"));
@@ -228,14 +231,20 @@ pub fn build_starmap_rows(
     // The bytes are estimated before anything is allocated, so a StaR Map too large for the machine is
     // a usage error naming its size, not an out-of-memory kill (`--force` does not lift it).
     let n_band_cells = rows.len().saturating_mul(grid.n_x);
-    let needed = starmap::estimated_bytes(map, keys, n_band_cells, args.samples);
+    let needed =
+        starmap::estimated_bytes(map, keys, n_band_cells, args.samples).saturating_add(beside);
     if needed > memory_budget {
+        let what = if beside > 0 {
+            "and its landscape need"
+        } else {
+            "needs"
+        };
         return Err(Failure::usage(format!(
-            "a StaR Map of {n_band_cells} cells x {} samples x {} relations needs about {}, more than the memory budget of {}; use fewer --samples or a coarser --grid, or raise --memory-budget",
+            "a StaR Map of {n_band_cells} cells x {} samples x {} relations {what} about {}, more than the memory budget of {}; use fewer --samples or a coarser --grid, or raise --memory-budget",
             args.samples,
             keys.len(),
-            crate::budget::size_text(needed),
-            crate::budget::size_text(memory_budget)
+            crate::budget::bytes_text(needed),
+            crate::budget::bytes_text(memory_budget)
         )));
     }
     let work = rows
@@ -254,12 +263,7 @@ pub fn build_starmap_rows(
         seed: args.seed,
     };
     let long = work.saturating_mul(keys.len().max(1)) >= PROGRESS_WORK;
-    let bar = crate::progress::bar(
-        rows.len() as u64,
-        "sampling the StaR Map",
-        "rows",
-        quiet || !long,
-    );
+    let bar = crate::progress::bar(rows.len() as u64, "sampling the StaR Map", "rows", !long);
     let result = starmap::build_rows(map, config, grid, rows, keys, &sample_config, &|| {
         bar.inc(1)
     });
@@ -294,7 +298,7 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
         &args.map_args,
         Sampling {
             memory_budget,
-            quiet: args.quiet,
+            beside: 0,
         },
     )?;
     // The outlines and the frame go into the file, so a landscape evaluated from it draws the map and
@@ -311,19 +315,13 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
         ))
     })?;
     let names: Vec<String> = keys.iter().map(ToString::to_string).collect();
-    if args.quiet {
-        return Ok(Outcome::Success);
-    }
-    write_line(
-        Stream::Stderr,
-        &format!(
-            "wrote {}: {}x{} cells, {} samples, {}",
-            args.output.display(),
-            grid.n_x,
-            grid.n_y,
-            star_map.n_samples,
-            names.join(", ")
-        ),
-    );
+    crate::output::info_line(&format!(
+        "wrote {}: {}x{} cells, {} samples, {}",
+        args.output.display(),
+        grid.n_x,
+        grid.n_y,
+        star_map.n_samples,
+        names.join(", ")
+    ));
     Ok(Outcome::Success)
 }

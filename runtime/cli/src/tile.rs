@@ -5,7 +5,7 @@
 //! `(I - 1) * n_y / N .. I * n_y / N`). A tile's StaR Map is sampled for its rows only
 //! (`starmap::build_rows`): every sampled copy of the map depends on the seed and the copy index alone,
 //! and every row is computed at the full grid's cell centres, so the tiles stacked equal the single run bit
-//! for bit (checked by `runtime/eval/tests/tiles.rs` and `runtime/cli/tests/tiles.rs`). A tile is written
+//! for bit (checked by `runtime/eval/tests/tiles.rs` and `runtime/cli/tests/outputs.rs`). A tile is written
 //! as `.npy` (shape `(rows, n_x)`, row 0 the band's southern row) with a description beside it,
 //! `OUT.tile.json` (`coco-tile 1`: the tile number, the tile count, its rows, the full grid, the query and
 //! the title), written after the array, so a description never points at a missing or half-written array.

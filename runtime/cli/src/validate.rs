@@ -6,14 +6,13 @@
 
 use crate::common::Failure;
 use crate::output::{write_line, Outcome, Stream};
-use crate::plan::{file_title, parse_speeds, plan_failure, read_constitution};
-use crate::starmap::{grid_for, load_map, MapArgs};
+use crate::plan::{file_title, parse_speeds, plan_failure, read_constitution, PlanningMap};
+use crate::starmap::MapArgs;
 use coco_eval::landscape_output::{write_png, LandscapeMeta};
-use coco_eval::starmap::{SampleConfig, DEFAULT_MIN_SIGMA};
-use coco_plan::landscapes::{speed_landscapes, LandscapeSource, DEFAULT_PERCEPTION};
+use coco_plan::landscapes::{speed_landscapes, DEFAULT_PERCEPTION};
 use coco_plan::output::write_atomically;
 use coco_plan::picture::{overlay_of, validation_picture, Backdrop, TrackPoint};
-use coco_plan::validate::{read_track, validate, Evaluation};
+use coco_plan::validate::{read_track_in, validate, Evaluation};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -26,8 +25,8 @@ pub struct ValidateArgs {
     map: PathBuf,
     #[command(flatten)]
     map_args: MapArgs,
-    /// The track: columns time,x,y,v (as `coco plan` writes), or a flight log (timestamp,
-    /// stateEstimateX, stateEstimateY, velocity).
+    /// The track: columns time,x,y,v (as `coco plan` writes; time,lon,lat,v for a lon/lat map), or a
+    /// flight log (timestamp, stateEstimateX, stateEstimateY, velocity).
     #[arg(long, value_name = "CSV")]
     track: PathBuf,
     /// Exit 3 when P(C_t) drops below this anywhere along the track.
@@ -42,7 +41,7 @@ pub struct ValidateArgs {
     /// Interpolate landscapes at these speeds instead of evaluating every row exactly.
     #[arg(long, value_name = "V,...")]
     interpolate: Option<String>,
-    /// Per-row results as CSV: time,x,y,v,p,below.
+    /// Per-row results as CSV: time,x,y,v,p,below (and lon,lat for a lon/lat map).
     #[arg(short, long, value_name = "out.csv")]
     output: PathBuf,
     /// The track on the landscape (at the track's median speed) and P(C_t) over time, as PNG.
@@ -61,22 +60,16 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome, Failure> {
         )));
     }
     let constitution = read_constitution(&args.file)?;
-    let (map, map_config) = load_map(&args.map, &args.map_args)?;
-    let grid = grid_for(&map, &args.map_args)?;
+    let planning_map = PlanningMap::load(&args.map, &args.map_args)?;
+    let PlanningMap {
+        map, grid, frame, ..
+    } = &planning_map;
     let track_name = args.track.display().to_string();
     let track_text = std::fs::read_to_string(&args.track)
         .map_err(|error| Failure::usage(format!("cannot read '{track_name}': {error}")))?;
-    let rows = read_track(&track_text, &track_name).map_err(plan_failure)?;
-    let source = LandscapeSource {
-        map: &map,
-        map_config: &map_config,
-        grid: &grid,
-        sample_config: SampleConfig {
-            n_samples: args.map_args.samples.max(1),
-            seed: args.map_args.seed,
-        },
-        min_sigma: DEFAULT_MIN_SIGMA,
-    };
+    // A lon/lat map's track is read in lon/lat, as `coco plan` writes it for such a map.
+    let rows = read_track_in(&track_text, &track_name, frame).map_err(plan_failure)?;
+    let source = planning_map.source();
     let mut speeds: Vec<f64> = rows.iter().map(|row| row.speed).collect();
     speeds.sort_by(f64::total_cmp);
     let median = speeds.get(speeds.len() / 2).copied().unwrap_or(0.0);
@@ -100,7 +93,7 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome, Failure> {
     };
     let evaluation = match &landscapes {
         Some(landscapes) if args.interpolate.is_some() => Evaluation::Interpolated {
-            grid: &grid,
+            grid,
             speeds: &landscapes.speeds,
             landscapes: &landscapes.values,
         },
@@ -112,7 +105,7 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome, Failure> {
         },
     };
     let report = validate(&rows, &evaluation, args.threshold).map_err(plan_failure)?;
-    write_atomically(&args.output, report.to_csv().as_bytes()).map_err(plan_failure)?;
+    write_atomically(&args.output, report.to_csv_in(frame).as_bytes()).map_err(plan_failure)?;
     if let (Some(file), Some(landscapes)) = (&args.png, &landscapes) {
         let points: Vec<TrackPoint> = report
             .rows
@@ -134,16 +127,18 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome, Failure> {
         };
         let landscape = landscapes.values.first().map_or(&[][..], Vec::as_slice);
         let backdrop = Backdrop {
-            grid: &grid,
+            grid,
             landscape,
-            overlay: &overlay_of(&map),
+            overlay: &overlay_of(map),
             meta: &meta,
             style: &style,
         };
         let image = validation_picture(&backdrop, &points, args.threshold);
         write_png(file, &image).map_err(|error| Failure::usage(error.to_string()))?;
     }
-    write_line(Stream::Stdout, &report.summary_line());
+    if !crate::output::quiet() {
+        write_line(Stream::Stdout, &report.summary_line());
+    }
     if args.threshold > 0.0 {
         if let Some(time) = report.first_below {
             write_line(

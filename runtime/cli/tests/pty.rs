@@ -2,10 +2,11 @@
 //!
 //! One session checks what only a terminal shows: a clause spread over two lines is read until its `.`,
 //! Tab completes a command, two lines typed ahead are answered in order, Ctrl-C cancels the line being
-//! typed and the session goes on, Ctrl-C during a long query cancels it and keeps the program and the
-//! evidence, Ctrl-D leaves with exit code 0, and the history lands in the user's data
+//! typed and the session goes on, Ctrl-C during a long grounding and during a long compilation stops it
+//! and keeps the program and the evidence, Ctrl-D leaves with exit code 0, and the history lands in the user's data
 //! directory. Each expectation waits at most a few seconds, so a hang fails the test instead of the CI.
 
+#![cfg(unix)]
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use rexpect::session::{spawn_command, PtySession};
@@ -16,6 +17,18 @@ const TIMEOUT_MS: u64 = 20_000;
 /// A count without an end: its query grounds for seconds until the REPL's `--memory-budget` stops it
 /// (E0406), so that a Ctrl-C half a second in lands while it runs, and the cancelled worker ends soon.
 const SLOW_CLAUSE: &str = "count(0). count(N) :- count(M), N is M + 1.";
+
+/// 40 probabilistic edges on 10 nodes and the rules of `path/2`, as one line: grounding `path(X, Y)` is
+/// instant and compiling it takes many seconds (until the node budget stops it with E0411).
+fn reachability() -> String {
+    let mut line = String::new();
+    for from in 0..10 {
+        for step in [1, 2, 3, 7] {
+            line.push_str(&format!("0.5::edge(n{from}, n{}). ", (from + step) % 10));
+        }
+    }
+    line + "path(X, Y) :- edge(X, Y). path(X, Y) :- edge(X, Z), path(Z, Y)."
+}
 
 fn expect(session: &mut PtySession, text: &str) {
     if let Err(error) = session.exp_string(text) {
@@ -77,24 +90,37 @@ fn a_terminal_session_as_a_user_types_it() {
     keys(&mut session, "wet\r");
     expect(&mut session, "wet: 1.000000000000");
 
-    // Ctrl-C while a long query runs cancels it at once; the program and the evidence are kept.
+    // Ctrl-C while a long query grounds, then while one compiles, stops it (the compiler's cancellation:
+    // no note that it goes on in the background); the program and the evidence are kept.
     prompt(&mut session);
     keys(&mut session, &format!("{SLOW_CLAUSE}\r"));
     expect(&mut session, "ok");
     prompt(&mut session);
-    keys(&mut session, "count(5)\r");
-    std::thread::sleep(std::time::Duration::from_millis(500));
-    session.send_control('c').unwrap();
-    expect(
-        &mut session,
-        "interrupted: the program and the evidence are as before the line",
-    );
-    prompt(&mut session);
-    keys(&mut session, "wet\r");
-    expect(&mut session, "wet: 1.000000000000");
-    prompt(&mut session);
-    keys(&mut session, ":evidence\r");
-    expect(&mut session, "rain=true");
+    keys(&mut session, &format!("{}\r", reachability()));
+    expect(&mut session, "ok");
+    for slow_query in ["count(5)", "path(X, Y)"] {
+        prompt(&mut session);
+        keys(&mut session, &format!("{slow_query}\r"));
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        session.send_control('c').unwrap();
+        expect(
+            &mut session,
+            "interrupted: the program and the evidence are as before the line",
+        );
+        let before_prompt = session
+            .exp_string("coco> ")
+            .expect("the prompt after Ctrl-C");
+        assert!(
+            !before_prompt.contains("in the background"),
+            "{slow_query} went on after Ctrl-C: {before_prompt}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        keys(&mut session, "wet\r");
+        expect(&mut session, "wet: 1.000000000000");
+        prompt(&mut session);
+        keys(&mut session, ":evidence\r");
+        expect(&mut session, "rain=true");
+    }
 
     // Ctrl-D leaves.
     prompt(&mut session);

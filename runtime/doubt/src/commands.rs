@@ -223,7 +223,7 @@ pub fn run_show(options: &ShowOptions) -> Result<String, DoubtError> {
         None => vec![None],
     };
     let mut report = String::new();
-    let mut contexts = Vec::new();
+    let mut panels = Vec::new();
     for speed_value in &speeds {
         let mut row = Vec::new();
         for heading_value in &headings {
@@ -249,14 +249,21 @@ pub fn run_show(options: &ShowOptions) -> Result<String, DoubtError> {
                     .map(|value| format!("{value:.2}"))
                     .unwrap_or_else(|| "-".into()),
             );
-            row.push(context);
+            let mut label = Vec::new();
+            if let (Some((name, _, _)), Some(value)) = (speed, speed_value) {
+                label.push(format!("{name} {value:.2}"));
+            }
+            if let (Some((name, _, _)), Some(value)) = (heading, heading_value) {
+                label.push(format!("{name} {value:.2}"));
+            }
+            row.push(crate::plot::DensityPanel { context, label });
         }
-        contexts.push(row);
+        panels.push(row);
     }
     crate::plot::density_grid_png(
         &options.output,
         model.as_ref(),
-        &contexts,
+        &panels,
         options.extent,
         options.panel_pixels,
     )?;

@@ -34,7 +34,7 @@ use crate::model::{
 };
 use crate::schema::DoubtSchema;
 use nalgebra::DMatrix;
-use rand::RngCore;
+use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use std::path::Path;
 
@@ -519,7 +519,7 @@ impl DoubtModel for ConditionalFlow {
             .collect()
     }
 
-    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn RngCore) -> Vec<[f64; 2]> {
+    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn Rng) -> Vec<[f64; 2]> {
         if !context_fits(&self.schema, context) {
             return vec![[f64::NAN; 2]; n];
         }

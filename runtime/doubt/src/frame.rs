@@ -17,7 +17,7 @@
 use crate::error::DoubtError;
 use crate::model::DoubtModel;
 use crate::schema::{DoubtSchema, FeatureDomain};
-use rand::RngCore;
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 /// The feature whose value is the heading in radians.
@@ -152,7 +152,7 @@ impl DoubtModel for HeadingFramed {
         self.inner.log_prob_each(&local, contexts)
     }
 
-    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn RngCore) -> Vec<[f64; 2]> {
+    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn Rng) -> Vec<[f64; 2]> {
         let heading = self.slot.heading(context);
         self.inner
             .sample(n, context, rng)

@@ -17,7 +17,7 @@ use crate::model::{
 };
 use crate::schema::DoubtSchema;
 use nalgebra::{Matrix2, Vector2};
-use rand::RngCore;
+use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use std::path::Path;
 
@@ -181,7 +181,7 @@ impl DoubtModel for ConditionalGaussian {
             .collect()
     }
 
-    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn RngCore) -> Vec<[f64; 2]> {
+    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn Rng) -> Vec<[f64; 2]> {
         if !context_fits(&self.schema, context) {
             return vec![[f64::NAN; 2]; n];
         }

@@ -16,7 +16,7 @@
 use crate::error::{write_atomically, DoubtError};
 use crate::frame::{ErrorFrame, HeadingFramed};
 use crate::schema::DoubtSchema;
-use rand::RngCore;
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
@@ -38,7 +38,7 @@ pub trait DoubtModel: Send + Sync {
     fn log_prob_each(&self, errors: &[[f64; 2]], contexts: &[f64]) -> Vec<f64>;
 
     /// `n` independent draws from δ(· | context).
-    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn RngCore) -> Vec<[f64; 2]>;
+    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn Rng) -> Vec<[f64; 2]>;
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,7 +3,9 @@
 //!
 //! Each density panel shows δ(e | θ) over errors e in `[-extent, extent]²` (x east to the right, y north
 //! up, e = target - estimate), normalised to its own maximum so the shape shows at every speed, with a
-//! perceptually ordered dark-blue-to-yellow colour ramp and a grey cross at e = 0. The loss curve plots the
+//! perceptually ordered dark-blue-to-yellow colour ramp and a grey cross at e = 0. Above each panel its
+//! own label names the context it shows (e.g. `velocity 0.50` over `heading 0.79`), so a panel cut out
+//! of the figure still says what it is. The loss curve plots the
 //! mean log-likelihood per epoch, training in blue and validation in orange, with a title, a legend and
 //! ticks on both axes (drawn with coco-eval's picture axes). Both are encoded in memory and written atomically.
 
@@ -43,24 +45,59 @@ fn save_png(path: &Path, image: &RgbImage) -> Result<(), DoubtError> {
     write_atomically(path, &bytes)
 }
 
-/// Draws one panel per context (`contexts[row][col]`), each `panel` pixels square, and writes the PNG.
+/// One panel of the density figure: the model's context and the lines of its label (e.g.
+/// `["velocity 0.50", "heading 0.79"]`), drawn above it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DensityPanel {
+    pub context: Vec<f64>,
+    pub label: Vec<String>,
+}
+
+/// The ink of panel labels.
+const LABEL_INK: Rgb<u8> = Rgb([0, 0, 0]);
+
+/// Pixels beside the widest label, so the labels of neighbouring panels never run together.
+pub const LABEL_PADDING: usize = 12;
+
+/// The height of a panel's label band for `n_lines` lines of text.
+pub fn label_band_height(n_lines: usize) -> usize {
+    n_lines * (axes::TEXT_HEIGHT as usize + 4)
+}
+
+/// Draws one panel per context (`panels[row][col]`), each `panel` pixels square under its label, and
+/// writes the PNG.
 pub fn density_grid_png(
     path: &Path,
     model: &dyn DoubtModel,
-    contexts: &[Vec<Vec<f64>>],
+    panels: &[Vec<DensityPanel>],
     extent: f64,
     panel: usize,
 ) -> Result<(), DoubtError> {
-    let n_rows = contexts.len();
-    let n_cols = contexts.iter().map(Vec::len).max().unwrap_or(0);
+    let n_rows = panels.len();
+    let n_cols = panels.iter().map(Vec::len).max().unwrap_or(0);
     if n_rows == 0 || n_cols == 0 || panel < 8 || extent.is_nan() || extent <= 0.0 {
         return Err(DoubtError::Usage(
             "nothing to draw: give speeds, headings and a positive extent".to_string(),
         ));
     }
     let gap = 4;
-    let width = n_cols * panel + (n_cols + 1) * gap;
-    let height = n_rows * panel + (n_rows + 1) * gap;
+    let n_label_lines = panels
+        .iter()
+        .flatten()
+        .map(|cell| cell.label.len())
+        .max()
+        .unwrap_or(0);
+    let band = label_band_height(n_label_lines);
+    // A label wider than the panel widens every column (with padding), so no label is cut or touches
+    // the next one.
+    let column_width = panels
+        .iter()
+        .flatten()
+        .flat_map(|cell| &cell.label)
+        .map(|line| axes::text_width(line) as usize + LABEL_PADDING)
+        .fold(panel, usize::max);
+    let width = n_cols * column_width + (n_cols + 1) * gap;
+    let height = n_rows * (band + panel) + (n_rows + 1) * gap;
     let mut image = RgbImage::from_pixel(width as u32, height as u32, Rgb([255, 255, 255]));
     let pixel_size = 2.0 * extent / panel as f64;
     let mut errors = Vec::with_capacity(panel * panel);
@@ -73,10 +110,21 @@ pub fn density_grid_png(
             ]);
         }
     }
-    for (row, row_contexts) in contexts.iter().enumerate() {
-        for (col, context) in row_contexts.iter().enumerate() {
+    for (row, row_panels) in panels.iter().enumerate() {
+        for (col, cell) in row_panels.iter().enumerate() {
+            let column_left = gap + col * (column_width + gap);
+            let band_top = gap + row * (band + panel + gap);
+            for (line_idx, line) in cell.label.iter().enumerate() {
+                axes::write(
+                    &mut image,
+                    column_left as u32,
+                    (band_top + label_band_height(line_idx)) as u32,
+                    line,
+                    LABEL_INK,
+                );
+            }
             let densities: Vec<f64> = model
-                .log_prob(&errors, context)
+                .log_prob(&errors, &cell.context)
                 .into_iter()
                 .map(|log_density| {
                     if log_density.is_finite() {
@@ -87,8 +135,8 @@ pub fn density_grid_png(
                 })
                 .collect();
             let max = densities.iter().cloned().fold(0.0, f64::max).max(1e-300);
-            let left = gap + col * (panel + gap);
-            let top = gap + row * (panel + gap);
+            let left = column_left + (column_width - panel) / 2;
+            let top = band_top + band;
             for py in 0..panel {
                 for px in 0..panel {
                     let colour = ramp(densities[py * panel + px] / max);

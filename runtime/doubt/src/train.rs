@@ -25,7 +25,7 @@ use crate::model::{
 use candle_core::{DType, Device, Tensor, Var};
 use candle_nn::Optimizer;
 use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
@@ -102,7 +102,7 @@ impl Parameters {
     ) -> Result<Var, DoubtError> {
         let count: usize = shape.iter().product();
         let values: Vec<f32> = (0..count)
-            .map(|_| rng.gen_range(-bound..=bound) as f32)
+            .map(|_| rng.random_range(-bound..=bound) as f32)
             .collect();
         let var = Var::from_tensor(&Tensor::from_vec(values, shape, &Device::Cpu)?)?;
         self.entries.push((name, var.clone()));

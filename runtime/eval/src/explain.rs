@@ -9,6 +9,14 @@
 //! that calls a user predicate is broken down the same way, up to a depth limit. Each temporary clause is
 //! an extra source beside the program for its own query, so the program itself is never changed.
 //!
+//! Without a location, every temporary clause and query goes into one run: the program is analysed and
+//! compiled once for all the probabilities, and the temporary clauses may add at most the program's own
+//! size (and a megabyte) of text, so a clause of 10^6 goals costs about two queries of it. At a location
+//! (a point of a map) each probability is a run of its own, so their number is capped by
+//! [`TEXT_PER_EXPLANATION`] bytes of program text analysed in all. Either way at most `max_nodes`
+//! probabilities are computed, and a clause of 10^5 goals gets those of its first literals and a count
+//! of the rest.
+//!
 //! From the tree come the two things a rule author asks: the most probable proof (at each predicate the
 //! clause whose body is most probable; in a disjunction the most probable branch) and the literal that
 //! costs most compliance (the least probable literal of the most probable clause at the top).
@@ -22,6 +30,17 @@ use std::fmt::Write as _;
 /// The variable that carries the location (the goal's first argument) through the temporary clauses.
 const LOCATION_VAR: &str = "CocoExplainLocation";
 const TEMP_PREFIX: &str = "coco_explain_";
+
+/// Bytes of program text the runs of one explanation at a location may analyse together (a second or
+/// two of the front end, which reads a few megabytes a second): a larger program gets fewer
+/// probabilities, at least [`MIN_NODES`].
+pub const TEXT_PER_EXPLANATION: usize = 4 << 20;
+
+/// Bytes of temporary clauses one run without a location may add beyond the program's own size.
+const TEMP_TEXT_SLACK: usize = 1 << 20;
+
+/// Probabilities an explanation computes however large the program (the goal, a clause, a literal).
+const MIN_NODES: usize = 3;
 
 /// How deep the breakdown goes below the goal, and how many probabilities it computes at most.
 #[derive(Clone, Copy, Debug)]
@@ -58,6 +77,8 @@ pub struct ClauseExplanation {
     /// True when the literals are the branches of a disjunction rather than conjuncts.
     pub alternatives: bool,
     pub literals: Vec<LiteralExplanation>,
+    /// Literals after these that got no probability of their own (past the explanation's budget).
+    pub literals_left_out: usize,
 }
 
 /// One literal of a clause body after the head's substitution.
@@ -70,8 +91,10 @@ pub struct LiteralExplanation {
     pub sub: Option<Explanation>,
 }
 
-/// Answers one temporary query: the sources are the program's, the temporary clauses and the query.
-pub type Evaluate<'a> = dyn FnMut(&SourceMap) -> Result<f64, Vec<Diagnostic>> + 'a;
+/// Answers the temporary queries of a run (the sources are the program's, the temporary clauses and
+/// the queries): each ground query answered, as printed (`coco_explain_3`), with its probability. A run
+/// at a location has one query, and its first answer is taken.
+pub type Evaluate<'a> = dyn FnMut(&SourceMap) -> Result<Vec<(String, f64)>, Vec<Diagnostic>> + 'a;
 
 /// The tree before evaluation: every node names the temporary predicate whose probability it needs.
 struct Plan<'a> {
@@ -79,6 +102,9 @@ struct Plan<'a> {
     /// The temporary clauses, indexed by their number.
     clauses: Vec<String>,
     n_temps: usize,
+    /// The bytes of the temporary clauses, and how many a run may add to the program.
+    temp_bytes: usize,
+    max_temp_bytes: usize,
     config: ExplainConfig,
     /// The location's text in the goal (`(1.8, 1.4)`), when the goal has one.
     location: Option<String>,
@@ -96,6 +122,7 @@ struct PlannedClause {
     temp: usize,
     alternatives: bool,
     literals: Vec<PlannedLiteral>,
+    literals_left_out: usize,
 }
 
 struct PlannedLiteral {
@@ -133,32 +160,67 @@ pub fn explain(
         None
     };
     let name = goal.functor().map_or("", |(name, _)| name).to_string();
+    let program_bytes: usize = sources.iter().map(|(_, source)| source.text.len()).sum();
+    let (config, max_temp_bytes) = if location.is_some() {
+        let affordable = TEXT_PER_EXPLANATION / program_bytes.max(1);
+        let max_nodes = config.max_nodes.min(affordable.max(MIN_NODES));
+        (
+            ExplainConfig {
+                max_nodes,
+                ..config
+            },
+            usize::MAX,
+        )
+    } else {
+        (config, program_bytes.saturating_add(TEMP_TEXT_SLACK))
+    };
     let mut plan = Plan {
         program,
         clauses: Vec::new(),
         n_temps: 0,
+        temp_bytes: 0,
+        max_temp_bytes,
         config,
         location,
     };
     let planned = plan.goal(&name, &args, 0);
     let mut probabilities = BTreeMap::new();
-    for (temp, clause) in plan.clauses.iter().enumerate() {
-        let query = match &plan.location {
-            Some(location) => format!("{TEMP_PREFIX}{temp}({location})"),
-            None => format!("{TEMP_PREFIX}{temp}"),
-        };
-        let mut run = sources.clone();
-        run.add("(explain)", clause.clone(), SourceKind::ReplLine);
-        run.add("(explain query)", query, SourceKind::Query);
-        match evaluate(&run) {
-            Ok(probability) => probabilities.insert(temp, probability),
-            Err(diagnostics) => {
-                return Err(ExplainError {
-                    sources: run,
-                    diagnostics,
-                })
+    let failed = |run: SourceMap, diagnostics| ExplainError {
+        sources: run,
+        diagnostics,
+    };
+    match &plan.location {
+        Some(location) => {
+            for (temp, clause) in plan.clauses.iter().enumerate() {
+                let mut run = sources.clone();
+                run.add("(explain)", clause.clone(), SourceKind::ReplLine);
+                let query = format!("{TEMP_PREFIX}{temp}({location})");
+                run.add("(explain query)", query, SourceKind::Query);
+                let answers = evaluate(&run).map_err(|diagnostics| failed(run, diagnostics))?;
+                let probability = answers.first().map_or(0.0, |(_, probability)| *probability);
+                probabilities.insert(temp, probability);
             }
-        };
+        }
+        None => {
+            let mut run = sources.clone();
+            run.add("(explain)", plan.clauses.join("\n"), SourceKind::ReplLine);
+            for temp in 0..plan.clauses.len() {
+                run.add(
+                    "(explain query)",
+                    format!("{TEMP_PREFIX}{temp}"),
+                    SourceKind::Query,
+                );
+            }
+            let answers: BTreeMap<String, f64> = evaluate(&run)
+                .map_err(|diagnostics| failed(run, diagnostics))?
+                .into_iter()
+                .collect();
+            for temp in 0..plan.clauses.len() {
+                // A query without an answer has no proof: probability 0.
+                let probability = answers.get(&format!("{TEMP_PREFIX}{temp}")).copied();
+                probabilities.insert(temp, probability.unwrap_or(0.0));
+            }
+        }
     }
     Ok(resolve(planned, &probabilities))
 }
@@ -172,8 +234,15 @@ impl Plan<'_> {
             Some(_) => format!("{TEMP_PREFIX}{id}({LOCATION_VAR})"),
             None => format!("{TEMP_PREFIX}{id}"),
         };
-        self.clauses.push(format!("{head} :- {body}."));
+        let clause = format!("{head} :- {body}.");
+        self.temp_bytes = self.temp_bytes.saturating_add(clause.len());
+        self.clauses.push(clause);
         id
+    }
+
+    /// True once no further probability may be planned (the node count or the text is spent).
+    fn is_full(&self) -> bool {
+        self.n_temps >= self.config.max_nodes || self.temp_bytes >= self.max_temp_bytes
     }
 
     /// Text for people: the location variable shown as the location itself.
@@ -204,7 +273,7 @@ impl Plan<'_> {
             else {
                 continue;
             };
-            if self.n_temps >= self.config.max_nodes {
+            if self.is_full() {
                 break;
             }
             // Rename the clause's variables apart from the goal's (a recursive call `path(Z, 5)` against
@@ -229,6 +298,7 @@ impl Plan<'_> {
                         temp,
                         alternatives: false,
                         literals: Vec::new(),
+                        literals_left_out: 0,
                     });
                 }
                 Some(body) => {
@@ -239,15 +309,19 @@ impl Plan<'_> {
                         BodyKind::Or(parts) => (true, parts.clone()),
                         _ => (false, vec![body.clone()]),
                     };
-                    let literals = parts
-                        .iter()
-                        .map(|literal| self.literal(literal, depth))
-                        .collect();
+                    let mut literals = Vec::new();
+                    for literal in &parts {
+                        if self.is_full() {
+                            break;
+                        }
+                        literals.push(self.literal(literal, depth));
+                    }
                     clauses.push(PlannedClause {
                         text,
                         span: clause.span,
                         temp,
                         alternatives,
+                        literals_left_out: parts.len() - literals.len(),
                         literals,
                     });
                 }
@@ -303,6 +377,7 @@ fn resolve(goal: PlannedGoal, probabilities: &BTreeMap<usize, f64>) -> Explanati
                 span: clause.span,
                 probability: p(clause.temp),
                 alternatives: clause.alternatives,
+                literals_left_out: clause.literals_left_out,
                 literals: clause
                     .literals
                     .into_iter()
@@ -406,6 +481,13 @@ fn render_clauses(
             if let Some(sub) = &literal.sub {
                 render_clauses(sub, depth + 2, place, out);
             }
+        }
+        if clause.literals_left_out > 0 {
+            let _ = writeln!(
+                out,
+                "{indent}  ... {} more literals, not broken down (each would compile the whole program again)",
+                clause.literals_left_out
+            );
         }
     }
 }
@@ -648,11 +730,14 @@ mod tests {
     const GRAPH: &str = "0.6::edge(1, 2).\n0.1::edge(1, 3).\n0.4::edge(2, 5).\n0.8::edge(3, 5).\n\
                          path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y).\n";
 
-    fn exact(run: &SourceMap) -> Result<f64, Vec<Diagnostic>> {
+    fn exact(run: &SourceMap) -> Result<Vec<(String, f64)>, Vec<Diagnostic>> {
         let (compiled, diagnostics) = query::compile(run, &QueryRequest::default());
         let compiled = compiled.ok_or(diagnostics)?;
         let answers = query::answer(&compiled).map_err(|diagnostic| vec![*diagnostic])?;
-        Ok(answers.first().map_or(0.0, |answer| answer.probability))
+        Ok(answers
+            .into_iter()
+            .map(|answer| (answer.atom, answer.probability))
+            .collect())
     }
 
     #[test]

@@ -76,7 +76,16 @@ impl fmt::Display for GridError {
 impl std::error::Error for GridError {}
 
 fn format_bbox(bbox: &[f64; 4]) -> String {
-    format!("{},{},{},{}", bbox[0], bbox[1], bbox[2], bbox[3])
+    // Exponent form for huge or tiny coordinates, so `1e300` is not printed as 301 digits.
+    let coordinate = |value: f64| {
+        if value != 0.0 && !(1e-6..1e15).contains(&value.abs()) {
+            format!("{value:e}")
+        } else {
+            format!("{value}")
+        }
+    };
+    let parts: Vec<String> = bbox.iter().map(|value| coordinate(*value)).collect();
+    parts.join(",")
 }
 
 impl Grid {

@@ -98,6 +98,7 @@ pub fn prepare_budgeted(
         queries: vec![query],
         node_budget: request.node_budget,
         limits: request.limits,
+        cancel: request.cancel.clone(),
         ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = crate::query::compile_with_large_stack(&checked, &config);
@@ -303,9 +304,27 @@ pub fn evaluate(
     star_map: &StarMap,
     min_sigma: f64,
 ) -> Result<Vec<f64>, String> {
-    let columns = incremental::input_columns(prepared, star_map, min_sigma)?;
+    // The means and probabilities are read from the layers in place; only the sigmas are new columns.
+    let columns = incremental::borrowed_input_columns(prepared, star_map, min_sigma)?;
+    let columns: Vec<&[f64]> = columns.iter().map(AsRef::as_ref).collect();
     let plan = batch::Plan::new(&prepared.compiled.circuit);
-    evaluate_columns(prepared, &plan, &columns, star_map.grid.n_cells())
+    evaluate_slices(prepared, &plan, &columns, star_map.grid.n_cells())
+}
+
+/// The bytes [`evaluate`] allocates beside the StaR Map for `n_cells` cells (estimated before the StaR
+/// Map is built, so `coco eval` can refuse a grid whose landscape does not fit): one computed column
+/// per sigma input (the floored sigma of a normal relation; the other inputs are read from the layers in
+/// place) and the values. The batch kernel's chunks are a few kilobytes per thread.
+pub fn estimated_bytes(prepared: &Prepared, n_cells: usize) -> usize {
+    let sigma_columns = prepared
+        .compiled
+        .inputs
+        .iter()
+        .filter(|input| input.stat == coco_compiler::InputStat::Sigma)
+        .count();
+    n_cells
+        .saturating_mul(std::mem::size_of::<f64>())
+        .saturating_mul(sigma_columns + 1)
 }
 
 /// [`evaluate`] from the input columns and a plan made once: the batch kernel with the query's
@@ -317,11 +336,20 @@ pub fn evaluate_columns(
     n_cells: usize,
 ) -> Result<Vec<f64>, String> {
     let columns: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+    evaluate_slices(prepared, plan, &columns, n_cells)
+}
+
+fn evaluate_slices(
+    prepared: &Prepared,
+    plan: &batch::Plan,
+    columns: &[&[f64]],
+    n_cells: usize,
+) -> Result<Vec<f64>, String> {
     let mut values = vec![0.0; n_cells];
     batch::evaluate_selection(
         plan,
         &plan.full(),
-        &columns,
+        columns,
         n_cells,
         &[],
         &[incremental::probability_sink(prepared)],
@@ -332,7 +360,9 @@ pub fn evaluate_columns(
 }
 
 mod incremental;
-pub use incremental::{input_columns, Landscape, UpdateReport, UpdateValues};
+pub use incremental::{
+    borrowed_input_columns, input_columns, Landscape, UpdateReport, UpdateValues,
+};
 
 #[cfg(test)]
 mod tests;

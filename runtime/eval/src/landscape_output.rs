@@ -26,7 +26,7 @@ mod legend;
 mod npy;
 mod terminal;
 
-pub use colour_map::{ColourMap, PictureStyle};
+pub use colour_map::{colour_distance, ColourMap, PictureStyle, MIN_CONTRAST};
 pub use terminal::{render_terminal, TerminalStyle};
 
 use crate::atomic::AtomicError;

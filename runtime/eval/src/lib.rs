@@ -14,6 +14,7 @@ pub mod explain;
 pub mod grid;
 pub mod landscape;
 pub mod landscape_output;
+pub mod load;
 pub mod map;
 pub mod point;
 pub mod query;

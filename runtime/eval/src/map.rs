@@ -126,11 +126,29 @@ pub fn bbox_of<'a>(points: impl Iterator<Item = &'a [f64; 2]>) -> Option<[f64; 4
     })
 }
 
+/// The error [`load`] gives for a path whose extension names no map format it reads, checked before the
+/// file is read (the command line makes it a usage error, as an unknown output extension is).
+pub fn unknown_format(path: &Path) -> Option<MapError> {
+    let extension = path
+        .extension()
+        .map(|extension| extension.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    (!matches!(extension.as_str(), "geojson" | "json" | "csv" | "osm" | "pbf")).then(|| {
+        MapError::new(format!(
+            "map '{}': unknown map format (expected .geojson, .json, .csv, .osm or .osm.pbf; `coco eval` also reads a .star StaR Map)",
+            path.display()
+        ))
+    })
+}
+
 /// Reads a map file, by extension: `.geojson`/`.json` as GeoJSON, `.csv` as a CSV of detected boxes,
 /// `.osm` and `.osm.pbf` as an OpenStreetMap extract (with the config's `osm_tags` rules). The
 /// `config` is already merged from the config file and the flags; a GeoJSON's embedded `coco` member
 /// fills what the config leaves unset. Returns the map and the effective config.
 pub fn load(path: &Path, config: &MapConfig) -> Result<(Map, MapConfig), MapError> {
+    if let Some(error) = unknown_format(path) {
+        return Err(error);
+    }
     let name = path.display().to_string();
     let bytes = std::fs::read(path)
         .map_err(|error| MapError::new(format!("cannot read map '{name}': {error}")))?;
@@ -147,9 +165,7 @@ pub fn load(path: &Path, config: &MapConfig) -> Result<(Map, MapConfig), MapErro
         "csv" => boxes::read(text()?, config).map(|map| (map, config.clone())),
         "osm" => osm::read_xml(text()?, config),
         "pbf" => osm::read_pbf(&bytes, config),
-        _ => Err(MapError::new(
-            "unknown map format (expected .geojson, .json, .csv, .osm or .osm.pbf)",
-        )),
+        _ => Err(MapError::new("unknown map format")),
     }
     .map_err(|error| MapError::new(format!("map '{name}': {}", error.message)))?;
     if map.features.is_empty() {

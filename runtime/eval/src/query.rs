@@ -24,6 +24,8 @@ pub struct QueryRequest {
     pub node_budget: Option<usize>,
     /// Grounding limits, the memory budget among them (default: the compiler's fixed defaults).
     pub limits: Option<coco_compiler::Limits>,
+    /// Stops the compilation early with E0413 once set (the REPL's Ctrl-C); never set by default.
+    pub cancel: coco_compiler::Cancel,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -79,6 +81,7 @@ pub fn compile(
         seed: request.seed,
         node_budget: request.node_budget,
         limits: request.limits,
+        cancel: request.cancel.clone(),
         ..CompileConfig::default()
     };
     let (compiled, compile_diagnostics) = compile_with_large_stack(&checked, &config);

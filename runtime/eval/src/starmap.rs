@@ -211,14 +211,6 @@ pub fn build_rows(
         .iter()
         .map(|key| tags.iter().position(|tag| *tag == key.tag).unwrap_or(0))
         .collect();
-    let rows: Vec<Vec<RowStats>> = rows
-        .into_par_iter()
-        .map(|iy| {
-            let stats = row_stats(grid, iy, &keys, &tag_of_key, tags.len(), &copies);
-            on_row();
-            stats
-        })
-        .collect();
     let n_cells = band.n_cells();
     let mut layers: Vec<Layer> = keys
         .iter()
@@ -229,16 +221,29 @@ pub fn build_rows(
         })
         .collect();
     let n = sample_config.n_samples;
-    for row in rows {
-        for (layer, stats) in layers.iter_mut().zip(row) {
-            layer.mean.extend_from_slice(&stats.mean);
-            layer.variance.extend(stats.m2.iter().map(|m2| {
-                if n > 1 {
-                    m2 / (n - 1) as f64
-                } else {
-                    0.0
-                }
-            }));
+    // The rows are computed in parallel a block at a time and appended to the layers, so the row
+    // statistics in flight are one block's (at most BLOCK_CELLS cells), not a second copy of the map.
+    let rows: Vec<usize> = rows.collect();
+    for block in rows.chunks(rows_per_block(grid.n_x)) {
+        let stats: Vec<Vec<RowStats>> = block
+            .par_iter()
+            .map(|&iy| {
+                let stats = row_stats(grid, iy, &keys, &tag_of_key, tags.len(), &copies);
+                on_row();
+                stats
+            })
+            .collect();
+        for row in stats {
+            for (layer, stats) in layers.iter_mut().zip(row) {
+                layer.mean.extend_from_slice(&stats.mean);
+                layer.variance.extend(stats.m2.iter().map(|m2| {
+                    if n > 1 {
+                        m2 / (n - 1) as f64
+                    } else {
+                        0.0
+                    }
+                }));
+            }
         }
     }
     Ok(StarMap {
@@ -247,6 +252,14 @@ pub fn build_rows(
         seed: sample_config.seed,
         layers,
     })
+}
+
+/// The cells of the rows [`build_rows`] computes at once (2^20: 16 MiB of statistics per relation).
+const BLOCK_CELLS: usize = 1 << 20;
+
+/// Whole rows of `n_x` cells per block: as many as [`BLOCK_CELLS`] holds, at least one.
+fn rows_per_block(n_x: usize) -> usize {
+    (BLOCK_CELLS / n_x.max(1)).max(1)
 }
 
 /// Running mean and sum of squared deviations of one relation along one row.
@@ -336,7 +349,8 @@ fn row_stats(
 /// the command line can refuse a StaR Map the machine cannot hold): every sampled copy keeps each vertex
 /// of the tags it reads as geometry, an R-tree entry and a structure-of-arrays segment (about 200 bytes,
 /// plus a few hundred per feature), and the statistics are a mean and a variance per cell and relation,
-/// held twice while the rows are assembled into layers.
+/// plus those of the block of rows being computed (at most [`BLOCK_CELLS`] cells; a single row longer
+/// than that, a grid over a million cells wide, is a block of its own and held twice).
 pub fn estimated_bytes(map: &Map, keys: &[RelationKey], n_cells: usize, n_samples: usize) -> usize {
     let tags: BTreeSet<&str> = keys.iter().map(|key| key.tag.as_str()).collect();
     let vertices = |part: &crate::map::Part| match part {
@@ -351,7 +365,10 @@ pub fn estimated_bytes(map: &Map, keys: &[RelationKey], n_cells: usize, n_sample
         .map(|feature| 320 + 200 * feature.parts.iter().map(vertices).sum::<usize>())
         .sum::<usize>()
         + 256 * tags.len();
-    let statistics = n_cells.saturating_mul(keys.len()).saturating_mul(4 * 8);
+    let statistics = n_cells
+        .saturating_add(n_cells.min(BLOCK_CELLS))
+        .saturating_mul(keys.len())
+        .saturating_mul(2 * 8);
     per_copy
         .saturating_mul(n_samples)
         .saturating_add(statistics)

@@ -513,3 +513,115 @@ fn the_snippets_are_valid_constitution_text() -> Result<(), String> {
     );
     Ok(())
 }
+
+/// The Zed extension (editors/zed) serves the same language as the other editors: its highlight queries
+/// are the tree-sitter grammar's (a copy, since Zed reads them from the extension's own folder), its
+/// language server is declared for the language its config names, under the name its code looks up in
+/// the user's settings, and its grammar entry points at the tree-sitter folder. (Building its
+/// WebAssembly needs the wasm32-wasip1 target; see editors/README.md.)
+#[test]
+fn the_zed_extension_matches_the_tree_sitter_grammar() -> Result<(), String> {
+    let queries = "editors/tree-sitter-coco/queries/highlights.scm";
+    assert!(
+        read("editors/zed/languages/coco/highlights.scm")? == read(queries)?,
+        "editors/zed/languages/coco/highlights.scm differs from {queries}: copy it over"
+    );
+    let parse = |relative: &str| -> Result<toml::Table, String> {
+        read(relative)?
+            .parse::<toml::Table>()
+            .map_err(|error| format!("{relative}: {error}"))
+    };
+    let manifest = parse("editors/zed/extension.toml")?;
+    let config = parse("editors/zed/languages/coco/config.toml")?;
+    let language = config.get("name").and_then(toml::Value::as_str);
+    assert_eq!(language, Some("CoCo"));
+    let server_languages = manifest
+        .get("language_servers")
+        .and_then(|servers| servers.get("coco"))
+        .and_then(|server| server.get("languages"))
+        .and_then(toml::Value::as_array)
+        .ok_or("extension.toml declares no language server `coco`")?;
+    assert!(server_languages
+        .iter()
+        .any(|name| name.as_str() == language));
+    assert!(read("editors/zed/src/lib.rs")?.contains("const SERVER_NAME: &str = \"coco\";"));
+    let grammar_name = config
+        .get("grammar")
+        .and_then(toml::Value::as_str)
+        .ok_or("config.toml names no grammar")?;
+    let grammar_path = manifest
+        .get("grammars")
+        .and_then(|grammars| grammars.get(grammar_name))
+        .and_then(|grammar| grammar.get("path"))
+        .and_then(toml::Value::as_str)
+        .ok_or("extension.toml has no path for the grammar")?;
+    assert!(repo_path(grammar_path).join("grammar.js").is_file());
+    let suffixes = config
+        .get("path_suffixes")
+        .and_then(toml::Value::as_array)
+        .ok_or("config.toml has no path_suffixes")?;
+    assert!(suffixes
+        .iter()
+        .any(|suffix| suffix.as_str() == Some("coco")));
+    Ok(())
+}
+
+/// The Vim files as Vim loads them (`editors/vim` first on the runtime path, `filetype plugin indent
+/// on`): a `.coco` file gets the `coco` filetype, `%` comments (`commentstring`, `comments`) and
+/// four-space indentation, and `gg=G` re-indents a clause typed flush left: its body one level in,
+/// the next clause back at column 0. Without vim the test says it is skipped.
+#[test]
+fn vim_detects_comments_and_indents_a_constitution() -> Result<(), String> {
+    if Command::new("vim").arg("--version").output().is_err() {
+        println!("skipped: vim is not installed (the ftplugin and indent check needs it)");
+        return Ok(());
+    }
+    let folder = std::env::temp_dir().join(format!("coco-vim-{}", std::process::id()));
+    std::fs::create_dir_all(&folder).map_err(|error| error.to_string())?;
+    let typed = folder.join("typed.coco");
+    let indented = folder.join("indented.coco");
+    let settings = folder.join("settings.txt");
+    std::fs::write(
+        &typed,
+        "safe(X) :-\ndistance(X, road) > 0.5,\n% a comment\nover(X, park).\nnext(a).\n",
+    )
+    .map_err(|error| error.to_string())?;
+    let output = Command::new("vim")
+        .args(["-N", "-u", "NONE", "-i", "NONE", "-es", "--cmd"])
+        .arg(format!("set rtp^={}", repo_path("editors/vim").display()))
+        .args(["--cmd", "filetype plugin indent on", "-c"])
+        .arg(format!("edit {}", typed.display()))
+        .args(["-c", "normal gg=G", "-c"])
+        .arg(format!("redir! > {}", settings.display()))
+        .args([
+            "-c",
+            "silent echo &filetype '|' &commentstring '|' &comments '|' &shiftwidth '|' &expandtab",
+            "-c",
+            "redir END",
+            "-c",
+        ])
+        .arg(format!("write! {}", indented.display()))
+        .args(["-c", "qa!"])
+        .output()
+        .map_err(|error| format!("cannot run vim: {error}"))?;
+    let read_back = |path: &Path| std::fs::read_to_string(path).map_err(|error| error.to_string());
+    let (settings_text, indented_text) = (read_back(&settings), read_back(&indented));
+    let _ = std::fs::remove_dir_all(&folder);
+    let settings_text = settings_text.map_err(|error| {
+        format!(
+            "vim wrote no settings ({error}): {}",
+            String::from_utf8_lossy(&output.stderr)
+        )
+    })?;
+    let fields: Vec<&str> = settings_text.trim().split(" | ").collect();
+    assert_eq!(
+        fields,
+        ["coco", "% %s", ":%!,:%,s1:/*,mb:*,ex:*/", "4", "1"],
+        "filetype | commentstring | comments | shiftwidth | expandtab"
+    );
+    assert_eq!(
+        indented_text?,
+        "safe(X) :-\n    distance(X, road) > 0.5,\n    % a comment\n    over(X, park).\nnext(a).\n"
+    );
+    Ok(())
+}

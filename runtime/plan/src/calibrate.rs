@@ -23,7 +23,7 @@ use crate::flight_log::{ErrorLibrary, SpeedErrors};
 use crate::graph::{heading_of_class, N_HEADINGS};
 use crate::tracking::TrackingDynamics;
 use coco_eval::grid::Grid;
-use rand::seq::SliceRandom;
+use rand::seq::IndexedRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -66,7 +66,7 @@ impl EmpiricalErrorBlur<'_> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ (speed * 1000.0).round() as u64);
         let mean_along = recorded.and_then(SpeedErrors::mean_along).unwrap_or(0.0);
         let chosen: Vec<[f64; 2]> = errors
-            .choose_multiple(&mut rng, self.n_offsets.min(errors.len()))
+            .sample(&mut rng, self.n_offsets.min(errors.len()))
             .map(|[along, cross]| [along - mean_along, *cross])
             .collect();
         Ok(chosen)

@@ -15,7 +15,7 @@ use coco_doubt::commands::load_model_for_program;
 use coco_doubt::model::DoubtModel;
 use coco_doubt::schema::{DoubtSchema, FeatureDomain, FeatureValue, OutOfDomain, Theta};
 use coco_eval::grid::Grid;
-use rand::{RngCore, SeedableRng};
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
@@ -221,7 +221,7 @@ impl DoubtModel for LagRemoved<'_> {
         self.inner.log_prob_each(&self.shifted(errors), contexts)
     }
 
-    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn RngCore) -> Vec<[f64; 2]> {
+    fn sample(&self, n: usize, context: &[f64], rng: &mut dyn Rng) -> Vec<[f64; 2]> {
         self.inner
             .sample(n, context, rng)
             .into_iter()

@@ -3,11 +3,16 @@
 //!
 //! A path picture is the heat map of one landscape with the map's features, each path drawn on top as a
 //! 3-pixel line whose colour says the commanded speed of the segment (one colour per speed of the speed
-//! set, slowest first: white, cyan, magenta, orange, ...), a square on the start and a ring-like marker on
-//! the goal, and a strip under the picture with the speed legend. Simulated flights of the path, when
-//! given, are drawn under it: grey tracks, orange for the flights that crashed, a red dot at each crash. A validation picture is a track drawn
-//! the same way (coloured by whether compliance is below the threshold) with a chart under it: P(C_t)
-//! over time in a frame from 0 to 1, the threshold as a red line, and time ticks in seconds.
+//! set, slowest first: white, cyan, magenta, orange, ... on viridis), a square on the start and a
+//! ring-like marker on the goal, and a strip under the picture with the speed legend. Simulated flights
+//! of the path, when given, are drawn under it: grey tracks, orange for the flights that crashed, a red
+//! dot at each crash. A validation picture is a track drawn the same way (white where compliant enough,
+//! red below the threshold) with a chart under it: P(C_t) over time in a frame from 0 to 1, the threshold
+//! as a red line, and time ticks in seconds.
+//!
+//! Every line colour comes from a palette reordered for the picture's colour map
+//! (`ColourMap::contrasting`), so a colour the map itself draws (white on `greys`, white and orange on
+//! `heat`) gives way to one that stands out: the defaults above hold on viridis, the others shift.
 
 use crate::path::Path;
 use crate::simulate::FlightOutcome;
@@ -28,10 +33,18 @@ const SPEED_COLOURS: [Rgb<u8>; 6] = [
     Rgb([166, 86, 40]),
 ];
 const INK: Rgb<u8> = Rgb([25, 25, 25]);
-const ALARM: Rgb<u8> = Rgb([228, 26, 28]);
-const GOOD: Rgb<u8> = Rgb([255, 255, 255]);
-const FLOWN: Rgb<u8> = Rgb([190, 190, 190]);
-const CRASHED: Rgb<u8> = Rgb([255, 150, 40]);
+/// Below the threshold: red, else magenta or blue.
+const ALARM: [Rgb<u8>; 3] = [Rgb([228, 26, 28]), Rgb([255, 0, 255]), Rgb([30, 100, 255])];
+/// A compliant track and the goal's centre: white, else cyan or light green.
+const GOOD: [Rgb<u8>; 3] = [
+    Rgb([255, 255, 255]),
+    Rgb([0, 255, 255]),
+    Rgb([140, 255, 140]),
+];
+/// A simulated flight: grey, else light blue.
+const FLOWN: [Rgb<u8>; 2] = [Rgb([190, 190, 190]), Rgb([128, 177, 255])];
+/// A crashed flight: orange, else pink.
+const CRASHED: [Rgb<u8>; 2] = [Rgb([255, 150, 40]), Rgb([247, 104, 161])];
 const BACKGROUND: Rgb<u8> = Rgb([255, 255, 255]);
 const STRIP_LINE: u32 = 16;
 const CHART_HEIGHT: u32 = 200;
@@ -68,13 +81,17 @@ fn to_pixel(map: &Rect, grid: &Grid, point: [f64; 2]) -> [f64; 2] {
     ]
 }
 
-/// The colour of a speed: its rank in `speeds` (sorted ascending).
-fn speed_colour(speeds: &[f64], speed: f64) -> Rgb<u8> {
+/// The colour of a speed: its rank in `speeds` (sorted ascending) in `colours` (the speed palette
+/// reordered for the colour map).
+fn speed_colour(colours: &[Rgb<u8>], speeds: &[f64], speed: f64) -> Rgb<u8> {
     let rank = speeds
         .iter()
         .position(|candidate| (candidate - speed).abs() < 1e-9)
         .unwrap_or(0);
-    SPEED_COLOURS[rank % SPEED_COLOURS.len()]
+    colours
+        .get(rank % colours.len().max(1))
+        .copied()
+        .unwrap_or(INK)
 }
 
 /// `image` with `extra` white rows added at the bottom.
@@ -121,13 +138,17 @@ pub fn path_picture(
     let mut image = extend_down(&picture.image, STRIP_LINE * 2);
     let mut sorted_speeds = speeds.to_vec();
     sorted_speeds.sort_by(f64::total_cmp);
+    let colour_map = backdrop.style.colour_map;
+    let speed_colours = colour_map.contrasting(&SPEED_COLOURS);
+    let good = colour_map.first_contrasting(&GOOD);
+    let alarm = colour_map.first_contrasting(&ALARM);
     // The simulated flights under the plan: thin grey tracks, orange up to a crash, a red dot where the
     // footprint first touched.
     for flight in flights {
         let colour = if flight.crash.is_some() {
-            CRASHED
+            colour_map.first_contrasting(&CRASHED)
         } else {
-            FLOWN
+            colour_map.first_contrasting(&FLOWN)
         };
         for pair in flight.track.windows(2) {
             let from = to_pixel(&map, grid, pair[0]);
@@ -143,14 +164,14 @@ pub fn path_picture(
             cx.round() as i64,
             cy.round() as i64,
             5,
-            ALARM,
+            alarm,
         );
     }
     for path in paths {
         for pair in path.waypoints.windows(2) {
             let from = to_pixel(&map, grid, [pair[0].x, pair[0].y]);
             let to = to_pixel(&map, grid, [pair[1].x, pair[1].y]);
-            let colour = speed_colour(&sorted_speeds, pair[1].speed);
+            let colour = speed_colour(&speed_colours, &sorted_speeds, pair[1].speed);
             canvas::line(&mut image, &map, from, to, 3, colour);
         }
         if let (Some(first), Some(last)) = (path.waypoints.first(), path.waypoints.last()) {
@@ -178,7 +199,7 @@ pub fn path_picture(
                 gx.round() as i64,
                 gy.round() as i64,
                 5,
-                GOOD,
+                good,
             );
         }
     }
@@ -192,7 +213,11 @@ pub fn path_picture(
             width: 18,
             height: 8,
         };
-        canvas::fill_rect(&mut image, &swatch, speed_colour(&sorted_speeds, *speed));
+        canvas::fill_rect(
+            &mut image,
+            &swatch,
+            speed_colour(&speed_colours, &sorted_speeds, *speed),
+        );
         canvas::frame_rect(&mut image, &swatch, INK);
         x += 24;
         x += canvas::text(&mut image, x, strip_y, &format!("{speed} m/s"), 1, INK) + 12;
@@ -216,13 +241,18 @@ pub fn validation_picture(backdrop: &Backdrop, track: &[TrackPoint], threshold: 
     let picture = backdrop.render();
     let map = picture.map;
     let mut image = extend_down(&picture.image, CHART_HEIGHT + 40);
+    let colour_map = backdrop.style.colour_map;
+    let (good, alarm) = (
+        colour_map.first_contrasting(&GOOD),
+        colour_map.first_contrasting(&ALARM),
+    );
     for pair in track.windows(2) {
         let from = to_pixel(&map, grid, [pair[0].x, pair[0].y]);
         let to = to_pixel(&map, grid, [pair[1].x, pair[1].y]);
         let colour = if pair[1].compliance < threshold {
-            ALARM
+            alarm
         } else {
-            GOOD
+            good
         };
         canvas::line(&mut image, &map, from, to, 3, colour);
     }
@@ -263,7 +293,7 @@ fn draw_chart(image: &mut RgbImage, chart: &Rect, track: &[TrackPoint], threshol
     if threshold > 0.0 {
         let from = to_chart(t0, threshold);
         let to = to_chart(t1, threshold);
-        canvas::line(image, chart, from, to, 1, ALARM);
+        canvas::line(image, chart, from, to, 1, ALARM[0]);
     }
     for pair in track.windows(2) {
         let p0 = if pair[0].compliance.is_nan() {

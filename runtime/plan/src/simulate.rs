@@ -30,7 +30,7 @@ use parry2d_f64::math::Vector;
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::Polyline;
 use parry2d_f64::utils::point_in_poly2d;
-use rand::Rng;
+use rand::RngExt;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -358,8 +358,8 @@ pub fn fly(
                     "the flight logs have no cruising errors at {speed} m/s"
                 ))
             })?;
-        let sequence = rng.gen_range(0..errors.sequences.len());
-        let row = rng.gen_range(0..errors.sequences[sequence].errors.len().max(1));
+        let sequence = rng.random_range(0..errors.sequences.len());
+        let row = rng.random_range(0..errors.sequences[sequence].errors.len().max(1));
         cursors.push((
             *speed,
             Cursor {

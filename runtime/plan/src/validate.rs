@@ -2,7 +2,10 @@
 //!
 //! A track is a CSV with one row per time step: either the planner's own columns (`time`, `x`, `y`, `v`,
 //! as `coco plan` writes them) or the testbed's flight-log columns (`timestamp` in ns, `stateEstimateX`,
-//! `stateEstimateY`, `velocity`). Each row is evaluated in one of two documented ways:
+//! `stateEstimateY`, `velocity`). For a lon/lat map ([`Frame::LonLat`]) the planner's rows are read from
+//! their `lon`,`lat` columns (the ones `coco plan` writes beside x,y for such a map, or a GPS track's) and
+//! projected into the grid's metres with the map's own projection, so a track lands where the plan
+//! said; the report then gives lon,lat again. Each row is evaluated in one of two documented ways:
 //!
 //! - [`Evaluation::Exact`]: the constitution itself at the row's position, with the perception set from
 //!   the row's measured speed (the template clause, `velocity(z) ~ normal({v}, 0.05).`, as in planning),
@@ -20,6 +23,7 @@ use crate::error::PlanError;
 use crate::landscapes::{point_compliance, prepare_for_speed, Constitution, LandscapeSource};
 use coco_eval::grid::Grid;
 use coco_eval::landscape::Prepared;
+use coco_eval::landscape_output::Frame;
 use std::collections::BTreeMap;
 
 /// One row of a track.
@@ -65,8 +69,18 @@ pub enum Evaluation<'a> {
     },
 }
 
-/// Reads a track CSV (planner or flight-log columns); a bad row is named by file and line.
+/// Reads a track CSV of a metric map (planner or flight-log columns); a bad row is named by file and line.
 pub fn read_track(text: &str, file_name: &str) -> Result<Vec<TrackRow>, PlanError> {
+    read_track_in(text, file_name, &Frame::LocalMetric)
+}
+
+/// Reads a track CSV in the map's frame: for a lon/lat map the position is the row's `lon`,`lat`,
+/// projected to the grid's metres (a flight log's local x,y has no place on such a map).
+pub fn read_track_in(
+    text: &str,
+    file_name: &str,
+    frame: &Frame,
+) -> Result<Vec<TrackRow>, PlanError> {
     let mut reader = csv::ReaderBuilder::new()
         .flexible(false)
         .from_reader(text.as_bytes());
@@ -80,12 +94,25 @@ pub fn read_track(text: &str, file_name: &str) -> Result<Vec<TrackRow>, PlanErro
             .position(|header| names.iter().any(|name| header.trim() == *name))
     };
     let is_log = find(&["timestamp"]).is_some() && find(&["stateEstimateX"]).is_some();
+    let lon_lat = matches!(frame, Frame::LonLat(_));
+    if lon_lat && is_log {
+        return Err(PlanError::Input(format!(
+            "{file_name}:1: the map is in lon/lat but a flight log's stateEstimateX/Y are local metres with no place on it (give a track with time,lon,lat,v columns)"
+        )));
+    }
     let columns = if is_log {
         [
             find(&["timestamp"]),
             find(&["stateEstimateX"]),
             find(&["stateEstimateY"]),
             find(&["velocity"]),
+        ]
+    } else if lon_lat {
+        [
+            find(&["time", "t"]),
+            find(&["lon", "longitude"]),
+            find(&["lat", "latitude"]),
+            find(&["v", "speed"]),
         ]
     } else {
         [
@@ -97,14 +124,21 @@ pub fn read_track(text: &str, file_name: &str) -> Result<Vec<TrackRow>, PlanErro
     };
     let names = if is_log {
         ["timestamp", "stateEstimateX", "stateEstimateY", "velocity"]
+    } else if lon_lat {
+        ["time", "lon", "lat", "v"]
     } else {
         ["time", "x", "y", "v"]
+    };
+    let expected = if lon_lat {
+        "expected time,lon,lat,v for a lon/lat map, as `coco plan` writes"
+    } else {
+        "expected time,x,y,v or a flight log with timestamp,stateEstimateX,stateEstimateY,velocity"
     };
     let mut indices = [0usize; 4];
     for ((slot, column), name) in indices.iter_mut().zip(columns).zip(names) {
         *slot = column.ok_or_else(|| {
             PlanError::Input(format!(
-                "{file_name}:1: the track has no `{name}` column (expected time,x,y,v or a flight log with timestamp,stateEstimateX,stateEstimateY,velocity)"
+                "{file_name}:1: the track has no `{name}` column ({expected})"
             ))
         })?;
     }
@@ -128,6 +162,10 @@ pub fn read_track(text: &str, file_name: &str) -> Result<Vec<TrackRow>, PlanErro
                 })?;
         }
         let [time, x, y, speed] = values;
+        let [x, y] = match frame {
+            Frame::LonLat(projection) => projection.forward([x, y]),
+            Frame::LocalMetric => [x, y],
+        };
         let time = if is_log {
             let start = *first_time.get_or_insert(time);
             (time - start) * 1e-9
@@ -290,10 +328,20 @@ impl ValidationReport {
 
     /// CSV: `time,x,y,v,p,below`.
     pub fn to_csv(&self) -> String {
-        let mut text = String::from("time,x,y,v,p,below\n");
+        self.to_csv_in(&Frame::LocalMetric)
+    }
+
+    /// The per-row CSV in the map's frame: a lon/lat map's rows also give lon,lat (as `coco plan`'s
+    /// path CSV does), x,y staying the grid's metres.
+    pub fn to_csv_in(&self, frame: &Frame) -> String {
+        let mut text = String::from("time,x,y,v,p,below");
+        text.push_str(match frame {
+            Frame::LonLat(_) => ",lon,lat\n",
+            Frame::LocalMetric => "\n",
+        });
         for row in &self.rows {
             text.push_str(&format!(
-                "{:.6},{:.6},{:.6},{:.6},{:.6},{}\n",
+                "{:.6},{:.6},{:.6},{:.6},{:.6},{}",
                 row.row.time,
                 row.row.x,
                 row.row.y,
@@ -301,6 +349,11 @@ impl ValidationReport {
                 row.compliance,
                 u8::from(row.compliance.is_nan() || row.compliance < self.threshold)
             ));
+            if let Frame::LonLat(projection) = frame {
+                let [lon, lat] = projection.inverse([row.row.x, row.row.y]);
+                text.push_str(&format!(",{lon:.9},{lat:.9}"));
+            }
+            text.push('\n');
         }
         text
     }

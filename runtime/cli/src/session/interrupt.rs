@@ -5,16 +5,18 @@
 //! landscape are shared, the program is a few strings). The caller's thread waits for it and watches the
 //! interrupt flag (set by the SIGINT handler). When the line finishes, its session replaces the caller's:
 //! clauses added, evidence set, StaR Map built. When the flag is set first, the caller keeps the session
-//! as it was before the line and gets [`Evaluated::Cancelled`] at once, so the prompt comes back with the
+//! as it was before the line and gets [`Evaluated::Cancelled`], so the prompt comes back with the
 //! program and the evidence as they were.
 //!
-//! The compiler cannot be stopped from outside in the middle of a phase, so the cancelled worker is told
-//! through its copy's `cancelled` flag and stops at the next phase boundary (after grounding and
-//! compilation, after the StaR Map, before the landscape is rendered); the phase it is in is bounded by
-//! the session's memory and node budgets, so it ends with a result or E0406/E0411 in bounded time and
-//! memory, and its result is dropped. The next lines do not wait for it; but at most
-//! [`MAX_CANCELLED_RUNNING`] cancelled workers run at once (a line started when that many are still
-//! running waits for the oldest), so the memory all of them hold stays a small multiple of the budget.
+//! The cancelled worker is told through its copy's `cancelled` flag. Grounding and compilation look at
+//! that flag where they check their budgets (`coco_compiler::Cancel`, passed in the query request), so a
+//! query stops within milliseconds (E0413, dropped with the rest of its result) and frees what it built;
+//! the caller waits up to [`CANCEL_GRACE`] for that, so the prompt comes back with the memory given back.
+//! The phases outside the compiler (sampling a StaR Map, evaluating a landscape) stop at the next phase
+//! boundary instead, bounded by the session's memory budget; a worker still running after the grace
+//! period is left to wind down, and at most [`MAX_CANCELLED_RUNNING`] such workers run at once (a line
+//! started when that many are still running waits for the oldest), so the memory all of them hold stays a
+//! small multiple of the budget.
 
 use super::{Flow, Session};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,6 +26,10 @@ use std::time::Duration;
 
 /// How often the waiting thread looks at the interrupt flag.
 const POLL_INTERVAL: Duration = Duration::from_millis(20);
+
+/// How long a cancelled line is waited for before the prompt comes back without it (grounding and
+/// compilation stop well within it).
+pub const CANCEL_GRACE: Duration = Duration::from_millis(500);
 
 /// Cancelled workers that may still be running when a new line starts.
 pub const MAX_CANCELLED_RUNNING: usize = 2;
@@ -36,8 +42,9 @@ const WORKER_STACK_BYTES: usize = 8 << 20;
 pub enum Evaluated {
     /// The line ran: what to print, and whether to go on.
     Done(String, Flow),
-    /// Ctrl-C cancelled it; the session is as it was before the line.
-    Cancelled,
+    /// Ctrl-C cancelled it; the session is as it was before the line. `still_running`: the line had not
+    /// stopped within [`CANCEL_GRACE`] (a phase outside the compiler), and winds down in the background.
+    Cancelled { still_running: bool },
 }
 
 type Worker = JoinHandle<(Session, (String, Flow))>;
@@ -65,7 +72,7 @@ impl Cancelled {
 }
 
 impl Session {
-    /// Evaluates `line` on a worker thread; returns [`Evaluated::Cancelled`] as soon as `interrupt` is
+    /// Evaluates `line` on a worker thread; returns [`Evaluated::Cancelled`] once `interrupt` is
     /// set, with the session unchanged. `behind` holds the workers of earlier cancelled lines, and
     /// receives this one's when it is cancelled.
     pub fn eval_line_cancellable(
@@ -99,8 +106,18 @@ impl Session {
                 cancelled.store(true, Ordering::SeqCst);
                 // The line was read: the next one is numbered after it, as if it had run.
                 self.n_read += 1;
-                behind.workers.push(worker);
-                return Evaluated::Cancelled;
+                let stopping = std::time::Instant::now();
+                while !worker.is_finished() && stopping.elapsed() < CANCEL_GRACE {
+                    std::thread::sleep(POLL_INTERVAL / 4);
+                }
+                let still_running = !worker.is_finished();
+                if still_running {
+                    behind.workers.push(worker);
+                } else {
+                    // Its copy of the session and what it built are dropped here.
+                    let _ = worker.join();
+                }
+                return Evaluated::Cancelled { still_running };
             }
             if worker.is_finished() {
                 return match worker.join() {
@@ -132,27 +149,36 @@ mod tests {
     use super::*;
 
     /// A count without an end: grounding runs for seconds until the memory budget stops it with E0406.
-    const SLOW: [&str; 2] = ["count(0).", "count(N) :- count(M), N is M + 1."];
+    const COUNTING: [&str; 2] = ["count(0).", "count(N) :- count(M), N is M + 1."];
 
-    #[test]
-    fn a_cancelled_query_keeps_the_program_and_the_evidence() {
-        // A small budget, so that the cancelled worker ends (with E0406) a few seconds later.
-        let limits = coco_compiler::Limits {
-            max_bytes: 96 << 20,
-            ..coco_compiler::Limits::default()
-        };
-        let mut session = Session::new().with_budget(crate::limits::request_within(limits, None));
+    /// 40 probabilistic edges on 10 nodes: grounding `path(X, Y)` is instant, its compilation (the least
+    /// fixpoint of the cycles, on decision diagrams) runs for many seconds before the node budget stops it.
+    fn reachability() -> Vec<String> {
+        let mut lines: Vec<String> = (0..10)
+            .flat_map(|from| {
+                [1, 2, 3, 7].map(|step| format!("0.5::edge(n{from}, n{}).", (from + step) % 10))
+            })
+            .collect();
+        lines.push("path(X, Y) :- edge(X, Y).".to_string());
+        lines.push("path(X, Y) :- edge(X, Z), path(Z, Y).".to_string());
+        lines
+    }
+
+    /// Cancels `query` 300 ms in, in a session with a program, `slow` and evidence: the line must stop
+    /// (its worker finished, not left behind) and the session be the one before it.
+    fn cancel_while_running(slow: &[String], query: &str) {
+        let mut session = Session::new();
         let mut behind = Cancelled::default();
         let never = AtomicBool::new(false);
         let run = |session: &mut Session, line: &str, behind: &mut Cancelled| match session
             .eval_line_cancellable(line, &never, behind)
         {
             Evaluated::Done(out, _) => out,
-            Evaluated::Cancelled => "cancelled".to_string(),
+            Evaluated::Cancelled { .. } => "cancelled".to_string(),
         };
         assert_eq!(run(&mut session, "0.3::rain.", &mut behind), "ok\n");
         assert_eq!(run(&mut session, "wet :- rain.", &mut behind), "ok\n");
-        for clause in SLOW {
+        for clause in slow {
             assert_eq!(run(&mut session, clause, &mut behind), "ok\n");
         }
         assert_eq!(
@@ -167,14 +193,32 @@ mod tests {
                 interrupt.store(true, Ordering::SeqCst);
             })
         };
-        let outcome = session.eval_line_cancellable("count(5)", &interrupt, &mut behind);
+        let outcome = session.eval_line_cancellable(query, &interrupt, &mut behind);
         let _ = setter.join();
-        assert_eq!(outcome, Evaluated::Cancelled);
-        // Back at once, not when the grounding ends.
-        assert_eq!(behind.n_running(), 1, "the slow query ended before Ctrl-C");
+        // Stopped by the compiler's cancellation check within the grace period (the query alone runs
+        // for seconds, past the machine-fitted budgets), not left running in the background.
+        assert_eq!(
+            outcome,
+            Evaluated::Cancelled {
+                still_running: false
+            },
+            "{query}"
+        );
+        assert_eq!(behind.n_running(), 0, "the cancelled {query} went on");
         // The session is the one before the query: the program and the evidence are there.
         let answer = run(&mut session, "wet", &mut behind);
         assert!(answer.starts_with("wet: 1.000000000000"), "{answer}");
         assert_eq!(run(&mut session, ":evidence", &mut behind), "rain=true\n");
+    }
+
+    #[test]
+    fn a_query_cancelled_while_grounding_stops_and_keeps_the_session() {
+        let counting: Vec<String> = COUNTING.iter().map(|line| line.to_string()).collect();
+        cancel_while_running(&counting, "count(5)");
+    }
+
+    #[test]
+    fn a_query_cancelled_while_compiling_stops_and_keeps_the_session() {
+        cancel_while_running(&reachability(), "path(X, Y)");
     }
 }

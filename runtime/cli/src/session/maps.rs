@@ -216,10 +216,13 @@ impl MapState {
         Grid::new(bbox, n_x, n_y).map_err(|error| error.to_string())
     }
 
-    /// The cached StaR Map, (re)built when it lacks a relation the program reads. Its bytes are estimated
-    /// before it is built, as `coco eval` does, so one too large for the memory budget is an error naming
-    /// its size instead of the session running out of memory.
-    fn star_map(&mut self, keys: &[RelationKey], memory_budget: usize) -> Result<&StarMap, String> {
+    /// The cached StaR Map for the landscape of `prepared`, (re)built when it lacks a relation the
+    /// program reads. Its bytes are estimated before it is built, as `coco eval` does, with the landscape
+    /// beside it (its computed columns and values, and the last landscape the session keeps), so one too
+    /// large for the memory budget is an error naming its size instead of the session running out of
+    /// memory.
+    fn star_map(&mut self, prepared: &Prepared, memory_budget: usize) -> Result<&StarMap, String> {
+        let keys = prepared.keys.as_slice();
         let attached = self
             .attached
             .as_ref()
@@ -238,16 +241,19 @@ impl MapState {
                 all.extend(cache.layers.iter().map(|layer| layer.key.clone()));
             }
             let all: Vec<RelationKey> = all.into_iter().collect();
+            let beside = landscape::estimated_bytes(prepared, grid.n_cells())
+                .saturating_add(grid.n_cells().saturating_mul(std::mem::size_of::<f64>()));
             let needed =
-                starmap::estimated_bytes(&attached.map, &all, grid.n_cells(), self.samples);
+                starmap::estimated_bytes(&attached.map, &all, grid.n_cells(), self.samples)
+                    .saturating_add(beside);
             if needed > memory_budget {
                 return Err(format!(
-                    "a StaR Map of {} cells x {} samples x {} relations needs about {}, more than the memory budget of {}; use fewer :samples or a coarser :grid, or start the REPL with a larger --memory-budget",
+                    "a StaR Map of {} cells x {} samples x {} relations and its landscape need about {}, more than the memory budget of {}; use fewer :samples or a coarser :grid, or start the REPL with a larger --memory-budget",
                     grid.n_cells(),
                     self.samples,
                     all.len(),
-                    crate::limits::size_text(needed),
-                    crate::limits::size_text(memory_budget)
+                    crate::limits::bytes_text(needed),
+                    crate::limits::bytes_text(memory_budget)
                 ));
             }
             let built = starmap::build(
@@ -368,7 +374,7 @@ impl Session {
         let memory_budget = self.memory_budget();
         let values = match self
             .maps
-            .star_map(&prepared.keys, memory_budget)
+            .star_map(prepared, memory_budget)
             .and_then(|star_map| {
                 landscape::evaluate(prepared, star_map, starmap::DEFAULT_MIN_SIGMA)
                     .map(|values| (star_map.grid.clone(), values))
@@ -448,7 +454,7 @@ impl Session {
         let sample_config = self.maps.sample_config();
         let attached = self.maps.attached.as_ref();
         let request = self.request();
-        let mut evaluate = |run: &SourceMap| -> Result<f64, Vec<Diagnostic>> {
+        let mut evaluate = |run: &SourceMap| -> Result<Vec<(String, f64)>, Vec<Diagnostic>> {
             match (point, attached) {
                 (Some(_), Some(attached)) => {
                     let (prepared, diagnostics) =
@@ -463,13 +469,17 @@ impl Session {
                         &sample_config,
                         starmap::DEFAULT_MIN_SIGMA,
                     )
+                    .map(|probability| vec![(prepared.query.clone(), probability)])
                     .map_err(|reason| vec![internal(&reason)])
                 }
                 _ => {
                     let (compiled, diagnostics) = query::compile(run, &request);
                     let compiled = compiled.ok_or(diagnostics)?;
                     let answers = query::answer(&compiled).map_err(|d| vec![*d])?;
-                    Ok(answers.first().map_or(0.0, |answer| answer.probability))
+                    Ok(answers
+                        .into_iter()
+                        .map(|answer| (answer.atom, answer.probability))
+                        .collect())
                 }
             }
         };
@@ -646,4 +656,49 @@ fn summary(goal: &str, grid: &Grid, values: &[f64]) -> String {
         share(0.5),
         share(0.9)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Session;
+    use coco_eval::query::QueryRequest;
+
+    /// A landscape is refused before its StaR Map is sampled when the two do not fit the session's
+    /// memory budget together, with the size in the message; a coarser grid then fits.
+    #[test]
+    fn a_landscape_over_the_memory_budget_is_an_error_naming_its_size() {
+        let squares = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../tests/starmap/squares.geojson"
+        );
+        let purple = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../tests/starmap/purple.coco"
+        );
+        let limits = coco_compiler::Limits {
+            max_bytes: 70 << 20,
+            ..coco_compiler::Limits::default()
+        };
+        let mut session = Session::new().with_budget(QueryRequest {
+            limits: Some(limits),
+            ..QueryRequest::default()
+        });
+        for line in [
+            format!(":map {squares}"),
+            ":grid 1000x1000".to_string(),
+            format!(":load {purple}"),
+        ] {
+            let (out, _) = session.eval_line(&line);
+            assert!(!out.contains("error"), "{line}: {out}");
+        }
+        let (out, _) = session.eval_line("?- constitution(X, z).");
+        assert!(
+            out.contains("and its landscape need about")
+                && out.contains("more than the memory budget of 70.0 MiB"),
+            "{out}"
+        );
+        session.eval_line(":grid 100x100");
+        let (out, _) = session.eval_line("?- constitution(X, z).");
+        assert!(out.contains("over 100x100 cells"), "{out}");
+    }
 }

@@ -8,7 +8,7 @@ use super::*;
 use coco_compiler::testing::to_ddnnf;
 use coco_compiler::testing::{FormulaArena, FormulaId};
 use coco_compiler::{Circuit, Distribution, InputId, RandomVar, Scalar, Weight};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A random circuit over: two per-cell normals (mean, sigma columns 1-2 and 3-4), one normal with
@@ -73,18 +73,18 @@ fn random_circuit(rng: &mut ChaCha8Rng, n_roots: usize) -> Circuit {
             atoms: &[FormulaId],
             depth: usize,
         ) -> FormulaId {
-            if depth == 0 || rng.gen_bool(0.3) {
-                let atom = atoms[rng.gen_range(0..atoms.len())];
-                return if rng.gen_bool(0.3) {
+            if depth == 0 || rng.random_bool(0.3) {
+                let atom = atoms[rng.random_range(0..atoms.len())];
+                return if rng.random_bool(0.3) {
                     arena.not(atom)
                 } else {
                     atom
                 };
             }
-            let children: Vec<FormulaId> = (0..rng.gen_range(2..4))
+            let children: Vec<FormulaId> = (0..rng.random_range(2..4))
                 .map(|_| build(rng, arena, atoms, depth - 1))
                 .collect();
-            match rng.gen_range(0..3) {
+            match rng.random_range(0..3) {
                 0 => arena.and(children),
                 1 => arena.or(children),
                 _ => {
@@ -119,17 +119,17 @@ fn random_columns(rng: &mut ChaCha8Rng, n_cells: usize) -> Vec<Vec<f64>> {
         .map(|column| {
             (0..n_cells)
                 .map(|_| {
-                    if rng.gen_bool(0.03) {
+                    if rng.random_bool(0.03) {
                         return match column {
-                            0 | 7 => probability_special[rng.gen_range(0..4)],
-                            _ => special[rng.gen_range(0..special.len())],
+                            0 | 7 => probability_special[rng.random_range(0..4)],
+                            _ => special[rng.random_range(0..special.len())],
                         };
                     }
                     match column {
-                        0 | 7 => rng.gen::<f64>(),
-                        2 | 4 => 10f64.powf(rng.gen_range(-3.0..1.0)),
-                        6 => rng.gen_range(0.5..3.0),
-                        _ => rng.gen_range(-6.0..8.0),
+                        0 | 7 => rng.random::<f64>(),
+                        2 | 4 => 10f64.powf(rng.random_range(-3.0..1.0)),
+                        6 => rng.random_range(0.5..3.0),
+                        _ => rng.random_range(-6.0..8.0),
                     }
                 })
                 .collect()
@@ -144,7 +144,7 @@ fn batch_equals_the_scalar_path_to_1e_15_on_random_circuits() {
     for _ in 0..40 {
         let circuit = random_circuit(&mut rng, 3);
         let plan = Plan::new(&circuit);
-        let n_cells = rng.gen_range(1..3000);
+        let n_cells = rng.random_range(1..3000);
         let columns = random_columns(&mut rng, n_cells);
         let table = InputTable::new(n_cells, columns.clone()).unwrap();
         let batch = evaluate_batch(&plan, &table).unwrap();
@@ -176,7 +176,7 @@ fn re_evaluating_a_selection_equals_a_full_evaluation() {
     for round in 0..20 {
         let circuit = random_circuit(&mut rng, 2);
         let plan = Plan::new(&circuit);
-        let n_cells = rng.gen_range(1..2500);
+        let n_cells = rng.random_range(1..2500);
         let mut columns = random_columns(&mut rng, n_cells);
         let change = Change {
             columns: vec![[0, 1, 2, 5, 7][round % 5]],

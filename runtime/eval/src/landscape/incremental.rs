@@ -25,6 +25,7 @@ use crate::starmap::{Layer, Relation, RelationKey, StarMap};
 use coco_compiler::InputStat;
 use coco_grammar::diagnostic::has_errors;
 use coco_grammar::SourceMap;
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
@@ -377,6 +378,19 @@ pub fn input_columns(
     star_map: &StarMap,
     min_sigma: f64,
 ) -> Result<Vec<Vec<f64>>, String> {
+    Ok(borrowed_input_columns(prepared, star_map, min_sigma)?
+        .into_iter()
+        .map(Cow::into_owned)
+        .collect())
+}
+
+/// [`input_columns`] with the probabilities and means borrowed from the StaR Map's layers (only the
+/// sigmas are computed), for a one-off evaluation that need not own them.
+pub fn borrowed_input_columns<'a>(
+    prepared: &Prepared,
+    star_map: &'a StarMap,
+    min_sigma: f64,
+) -> Result<Vec<Cow<'a, [f64]>>, String> {
     prepared
         .compiled
         .inputs
@@ -390,8 +404,8 @@ pub fn input_columns(
                 format!("the StaR Map has no layer for `{key}`; build it for this program")
             })?;
             Ok(match input.stat {
-                InputStat::Probability | InputStat::Mean => layer.mean.clone(),
-                InputStat::Sigma => layer.sigma(min_sigma),
+                InputStat::Probability | InputStat::Mean => Cow::Borrowed(layer.mean.as_slice()),
+                InputStat::Sigma => Cow::Owned(layer.sigma(min_sigma)),
             })
         })
         .collect()

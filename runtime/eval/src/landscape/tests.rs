@@ -41,6 +41,26 @@ fn square(tag: &str, x0: f64) -> Feature {
     }
 }
 
+/// The StaR Map of the program's keys over `map` on `grid`, with the default map configuration.
+fn sample(
+    map: &Map,
+    grid: &Grid,
+    prepared: &Prepared,
+    n_samples: usize,
+    seed: u64,
+) -> Result<starmap::StarMap, String> {
+    let config = SampleConfig { n_samples, seed };
+    starmap::build(
+        map,
+        &MapConfig::default(),
+        grid,
+        &prepared.keys,
+        &config,
+        &|| {},
+    )
+    .map_err(|e| e.to_string())
+}
+
 /// Red over [0, 1], green over [1, 2], a yellow point at (2.55, 0.5); cells of 1 m along y = 0.5.
 fn landscape(flags: &Flags) -> Result<Vec<f64>, String> {
     let map = Map {
@@ -58,19 +78,7 @@ fn landscape(flags: &Flags) -> Result<Vec<f64>, String> {
     let (prepared, diagnostics) = prepare_with(PROGRAM, flags);
     let prepared = prepared.ok_or_else(|| messages(&diagnostics))?;
     let grid = Grid::new([0.0, 0.0, 4.0, 1.0], 4, 1).map_err(|e| e.to_string())?;
-    let config = SampleConfig {
-        n_samples: 2,
-        seed: 0,
-    };
-    let star_map = starmap::build(
-        &map,
-        &MapConfig::default(),
-        &grid,
-        &prepared.keys,
-        &config,
-        &|| {},
-    )
-    .map_err(|e| e.to_string())?;
+    let star_map = sample(&map, &grid, &prepared, 2, 0)?;
     evaluate(&prepared, &star_map, starmap::DEFAULT_MIN_SIGMA)
 }
 
@@ -176,5 +184,42 @@ fn a_missing_constitution_and_a_bad_set_clause_are_diagnostics() -> Result<(), S
     assert!(diagnostics.iter().any(
         |diagnostic| diagnostic.code == Code::NotOneClause && diagnostic.span.file == FileId(1)
     ));
+    Ok(())
+}
+
+/// The estimate `coco eval` checks against the memory budget before sampling is what `evaluate`
+/// allocates: the columns it computes (not the ones it reads from the layers in place) and the values.
+#[test]
+fn the_estimate_counts_the_computed_columns_and_the_values() -> Result<(), String> {
+    let (prepared, diagnostics) = prepare_with(PROGRAM, &Flags::default());
+    let prepared = prepared.ok_or_else(|| messages(&diagnostics))?;
+    let map = Map {
+        features: vec![
+            square("red", 0.0),
+            square("green", 1.0),
+            square("yellow", 2.0),
+        ],
+        frame_note: String::new(),
+    };
+    let grid = Grid::new([0.0, 0.0, 40.0, 30.0], 40, 30).map_err(|e| e.to_string())?;
+    let star_map = sample(&map, &grid, &prepared, 3, 7)?;
+    let columns = borrowed_input_columns(&prepared, &star_map, starmap::DEFAULT_MIN_SIGMA)?;
+    // over(red), over(green) and the mean of distance(yellow) are read in place; its sigma is computed.
+    let owned: Vec<usize> = columns
+        .iter()
+        .filter(|column| matches!(column, std::borrow::Cow::Owned(_)))
+        .map(|column| column.len())
+        .collect();
+    assert_eq!(owned, vec![grid.n_cells()], "{} inputs", columns.len());
+    assert_eq!(columns.len(), 4);
+    let values = evaluate(&prepared, &star_map, starmap::DEFAULT_MIN_SIGMA)?;
+    let allocated = (owned.iter().sum::<usize>() + values.len()) * std::mem::size_of::<f64>();
+    assert_eq!(estimated_bytes(&prepared, grid.n_cells()), allocated);
+    // The borrowed columns give the owned ones' values.
+    let copied = input_columns(&prepared, &star_map, starmap::DEFAULT_MIN_SIGMA)?;
+    assert!(columns
+        .iter()
+        .zip(&copied)
+        .all(|(column, copy)| column.as_ref() == copy.as_slice()));
     Ok(())
 }

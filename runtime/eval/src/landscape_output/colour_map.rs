@@ -6,6 +6,13 @@
 //! its range (`--range LO,HI`, default 0 to 1, so landscapes drawn on one range compare by colour);
 //! values outside are clamped. NaN (no data) gets a colour that is on none of the maps' ramps (neutral
 //! grey, or light blue on the grey map), and the overlay colours for map features stand out on viridis.
+//!
+//! Lines drawn over a heat map (planned paths, validated tracks) take their colours from a palette
+//! through [`ColourMap::contrasting`]: a colour within [`MIN_CONTRAST`] of some colour the map draws is
+//! moved to the end (a white track vanishes on the white end of `greys` and `heat`, orange on `heat`), so
+//! on every map the first colours of the palette are ones that stand out. The distance is the sum of the
+//! three sRGB channel differences, the nearest colour the map's whole ramp (sampled at 101 points) or its
+//! no-data colour.
 
 use image::Rgb;
 
@@ -56,6 +63,17 @@ const HEAT: [[u8; 3]; 11] = [
     [255, 255, 255],
 ];
 
+/// The least channel-difference sum (see [`colour_distance`]) from every colour of the map at which a
+/// line's colour counts as standing out on it.
+pub const MIN_CONTRAST: u32 = 120;
+
+/// The sum of the three sRGB channel differences of two colours (0 to 765).
+pub fn colour_distance(a: Rgb<u8>, b: Rgb<u8>) -> u32 {
+    (0..3)
+        .map(|channel| u32::from(a[channel].abs_diff(b[channel])))
+        .sum()
+}
+
 /// The colour maps `--colormap` names.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ColourMap {
@@ -94,6 +112,38 @@ impl ColourMap {
             ColourMap::Greys => NO_DATA_ON_GREYS,
             ColourMap::Viridis | ColourMap::Heat => NO_DATA,
         }
+    }
+
+    /// How far `colour` is from the nearest colour this map draws: its ramp (at 101 points) and its
+    /// no-data colour.
+    pub fn distance_to(self, colour: Rgb<u8>) -> u32 {
+        (0..=100)
+            .map(|step| self.at(f64::from(step) / 100.0))
+            .chain([self.no_data()])
+            .map(|on_map| colour_distance(colour, on_map))
+            .min()
+            .unwrap_or(0)
+    }
+
+    /// `palette` reordered for lines drawn on this map: the colours at least [`MIN_CONTRAST`] from every
+    /// colour of the map first, in the palette's order, then the others, farthest first (so a caller
+    /// that needs more colours than stand out still gets the best of the rest).
+    pub fn contrasting(self, palette: &[Rgb<u8>]) -> Vec<Rgb<u8>> {
+        let (mut standing_out, mut others): (Vec<_>, Vec<_>) = palette
+            .iter()
+            .map(|colour| (*colour, self.distance_to(*colour)))
+            .partition(|(_, distance)| *distance >= MIN_CONTRAST);
+        others.sort_by_key(|(_, distance)| std::cmp::Reverse(*distance));
+        standing_out.append(&mut others);
+        standing_out.into_iter().map(|(colour, _)| colour).collect()
+    }
+
+    /// The first colour of [`ColourMap::contrasting`], or black for an empty palette.
+    pub fn first_contrasting(self, palette: &[Rgb<u8>]) -> Rgb<u8> {
+        self.contrasting(palette)
+            .first()
+            .copied()
+            .unwrap_or(Rgb([0, 0, 0]))
     }
 
     /// The colour at `position` in `[0, 1]` (clamped); NaN is the map's no-data colour.
@@ -248,11 +298,7 @@ mod tests {
 
     #[test]
     fn no_data_and_tag_colours_are_off_the_map() {
-        let distance = |a: Rgb<u8>, b: Rgb<u8>| {
-            (0..3)
-                .map(|channel| (i32::from(a[channel]) - i32::from(b[channel])).abs())
-                .sum::<i32>()
-        };
+        let distance = colour_distance;
         for special in TAG_COLOURS.iter().chain([&NO_DATA]) {
             for step in 0..=100 {
                 let on_map = colour(f64::from(step) / 100.0);
@@ -269,5 +315,27 @@ mod tests {
                 assert!(distance(map.no_data(), on_map) > 60, "{name}: {on_map:?}");
             }
         }
+    }
+
+    #[test]
+    fn contrasting_moves_colours_on_the_ramp_to_the_end() {
+        let white = Rgb([255, 255, 255]);
+        let cyan = Rgb([0, 255, 255]);
+        let orange = Rgb([255, 127, 0]);
+        // White is the top of greys and heat, orange lies on heat; neither is near viridis.
+        assert_eq!(ColourMap::Greys.distance_to(white), 0);
+        assert_eq!(ColourMap::Heat.distance_to(white), 0);
+        assert!(ColourMap::Heat.distance_to(orange) < MIN_CONTRAST);
+        let palette = [white, cyan, orange];
+        assert_eq!(ColourMap::Viridis.contrasting(&palette), palette.to_vec());
+        assert_eq!(
+            ColourMap::Greys.contrasting(&palette),
+            vec![cyan, orange, white]
+        );
+        let on_heat = ColourMap::Heat.contrasting(&palette);
+        assert_eq!(on_heat[0], cyan);
+        assert_eq!(on_heat.len(), 3);
+        assert_eq!(ColourMap::Greys.first_contrasting(&palette), cyan);
+        assert_eq!(ColourMap::Greys.first_contrasting(&[]), Rgb([0, 0, 0]));
     }
 }

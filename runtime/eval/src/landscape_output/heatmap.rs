@@ -279,17 +279,7 @@ fn draw_overlay(image: &mut RgbImage, layout: &Layout, grid: &Grid, overlay: &Ov
 }
 
 fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
-    // The extent to two decimals (it is the axes' range); the cell size to three significant digits,
-    // so fine grids do not read "0 x 0 m".
-    // The cells first: when the line is too long for the image, the extent (also on the axes) is cut.
-    let caption = format!(
-        "{}, x {} to {} m, y {} to {} m",
-        caption_text(grid),
-        short_number(grid.x_min),
-        short_number(grid.x_max),
-        short_number(grid.y_min),
-        short_number(grid.y_max),
-    );
+    let caption = caption_line(grid);
     let caption = canvas::fit_text(
         &caption,
         TEXT_SCALE,
@@ -297,6 +287,26 @@ fn draw_caption(image: &mut RgbImage, layout: &Layout, grid: &Grid) {
     );
     let (x, y) = layout.caption;
     canvas::text(image, x, y, &caption, TEXT_SCALE, INK);
+}
+
+/// The caption: the cells first (when the line is too long for the image, the extent, also on the axes,
+/// is cut), the cell size to three significant digits and the extent to a hundredth of a cell at least
+/// two decimals, so a fine grid reads neither "0 x 0 m" nor "x 0 to 0 m".
+fn caption_line(grid: &Grid) -> String {
+    let cell = grid.cell_width().min(grid.cell_height());
+    let decimals = if cell.is_finite() && cell > 0.0 {
+        (2.0 - cell.log10().floor()).clamp(2.0, 12.0) as usize
+    } else {
+        2
+    };
+    format!(
+        "{}, x {} to {} m, y {} to {} m",
+        caption_text(grid),
+        short_number(grid.x_min, decimals),
+        short_number(grid.x_max, decimals),
+        short_number(grid.y_min, decimals),
+        short_number(grid.y_max, decimals),
+    )
 }
 
 /// The caption's cells part: count and size.
@@ -310,9 +320,9 @@ fn caption_text(grid: &Grid) -> String {
     )
 }
 
-/// A number with at most two decimals and no trailing zeros ("12.5", "3", "-0.25").
-fn short_number(value: f64) -> String {
-    let text = format!("{value:.2}");
+/// A number with at most `decimals` decimals and no trailing zeros ("12.5", "3", "-0.25").
+fn short_number(value: f64, decimals: usize) -> String {
+    let text = format!("{value:.decimals$}");
     let trimmed = text.trim_end_matches('0').trim_end_matches('.');
     if trimmed == "-0" {
         "0".to_string()
@@ -579,6 +589,22 @@ mod tests {
     fn fine_grids_read_their_cell_size_and_the_axes_are_drawn() -> TestResult {
         let grid = Grid::new([0.0, 0.0, 3.67, 2.94], 300, 240)?;
         assert_eq!(caption_text(&grid), "300x240 cells of 0.0122 x 0.0123 m");
+        assert_eq!(
+            caption_line(&grid),
+            "300x240 cells of 0.0122 x 0.0123 m, x 0 to 3.67 m, y 0 to 2.94 m"
+        );
+        // A map of millimetres: the extent keeps the digits the cells need.
+        let tiny = Grid::new([0.0, 0.0, 0.004, 0.003], 40, 30)?;
+        assert_eq!(
+            caption_line(&tiny),
+            "40x30 cells of 0.0001 x 0.0001 m, x 0 to 0.004 m, y 0 to 0.003 m"
+        );
+        // Ordinary cells keep two decimals.
+        let city = Grid::new([-12.3456, 0.0, 987.654, 500.0], 100, 50)?;
+        assert_eq!(
+            caption_line(&city),
+            "100x50 cells of 10 x 10 m, x -12.35 to 987.65 m, y 0 to 500 m"
+        );
         let values = vec![0.5; grid.n_cells()];
         let image = render_decoded(&grid, &values, &Overlay::default())?;
         let layout = layout(&grid, &Overlay::default(), false);
@@ -646,10 +672,11 @@ mod tests {
 
     #[test]
     fn short_numbers() {
-        assert_eq!(short_number(12.5), "12.5");
-        assert_eq!(short_number(3.0), "3");
-        assert_eq!(short_number(-0.001), "0");
-        assert_eq!(short_number(1.0 / 3.0), "0.33");
-        assert_eq!(short_number(100.0), "100");
+        assert_eq!(short_number(12.5, 2), "12.5");
+        assert_eq!(short_number(3.0, 2), "3");
+        assert_eq!(short_number(-0.001, 2), "0");
+        assert_eq!(short_number(1.0 / 3.0, 2), "0.33");
+        assert_eq!(short_number(100.0, 2), "100");
+        assert_eq!(short_number(0.004, 6), "0.004");
     }
 }

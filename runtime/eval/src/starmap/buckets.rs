@@ -185,7 +185,7 @@ impl BucketGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     fn brute_force(primitives: &[Primitive], point: [f64; 2]) -> f64 {
@@ -209,13 +209,16 @@ mod tests {
             };
             let primitives: Vec<Primitive> = (0..n)
                 .map(|_| {
-                    let a = [rng.gen_range(0.0..=x_spread), rng.gen_range(0.0..=y_spread)];
-                    if rng.gen_bool(0.2) {
+                    let a = [
+                        rng.random_range(0.0..=x_spread),
+                        rng.random_range(0.0..=y_spread),
+                    ];
+                    if rng.random_bool(0.2) {
                         Primitive::Point(a)
                     } else {
                         let b = [
-                            a[0] + rng.gen_range(-0.5..0.5),
-                            a[1] + rng.gen_range(-0.5..0.5),
+                            a[0] + rng.random_range(-0.5..0.5),
+                            a[1] + rng.random_range(-0.5..0.5),
                         ];
                         Primitive::Segment(a, b)
                     }
@@ -226,8 +229,8 @@ mod tests {
             for _ in 0..300 {
                 // Points inside and far outside the primitives' box.
                 let point = [
-                    rng.gen_range(-5.0..15.0 + x_spread),
-                    rng.gen_range(-5.0..8.0),
+                    rng.random_range(-5.0..15.0 + x_spread),
+                    rng.random_range(-5.0..8.0),
                 ];
                 let expected = brute_force(&primitives, point);
                 let bound = primitives

@@ -8,7 +8,7 @@
 //! Normal deviates are made by the Box-Muller transform from two uniforms.
 
 use crate::map::{Map, MapConfig, MapError, Part, Uncertainty};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 
@@ -84,8 +84,8 @@ impl<'a> Sampler<'a> {
 
 /// A standard normal deviate (Box-Muller; the uniform is kept off 0 so the logarithm is finite).
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = 1.0 - rng.gen::<f64>();
-    let u2: f64 = rng.gen::<f64>();
+    let u1: f64 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random::<f64>();
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 

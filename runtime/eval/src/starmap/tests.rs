@@ -167,3 +167,36 @@ fn the_result_does_not_depend_on_the_thread_count() -> Result<(), MapError> {
     assert_eq!(build_with(1)?, build_with(3)?);
     Ok(())
 }
+
+/// Rows are computed a block at a time (at most `BLOCK_CELLS` cells, at least one row): a grid of
+/// three rows each wider than half a block is built in three blocks, and each row is the row built alone.
+#[test]
+fn rows_built_in_blocks_are_the_rows_built_alone() -> Result<(), MapError> {
+    assert_eq!(rows_per_block(1), BLOCK_CELLS);
+    assert_eq!(rows_per_block(5000), BLOCK_CELLS / 5000);
+    assert_eq!(rows_per_block(BLOCK_CELLS * 3), 1);
+    let n_x = BLOCK_CELLS / 2 + 1;
+    assert_eq!(rows_per_block(n_x), 1);
+    let map = square_map(1.0);
+    let grid =
+        Grid::new([-2.0, -2.0, 2.0, 2.0], n_x, 3).map_err(|e| MapError::new(e.to_string()))?;
+    let keys = [key(Relation::Over, "box")];
+    let config = SampleConfig {
+        n_samples: 2,
+        seed: 5,
+    };
+    let uncertain = config_with_sigma(0.3);
+    let full = build(&map, &uncertain, &grid, &keys, &config, &|| {})?;
+    for iy in 0..grid.n_y {
+        let alone = build_rows(&map, &uncertain, &grid, iy..iy + 1, &keys, &config, &|| {})?;
+        assert_eq!(full.row_band(iy..iy + 1), Some(alone), "row {iy}");
+    }
+    // The statistics held at the peak are the layers and one block, both counted by the estimate.
+    let layers: usize = full
+        .layers
+        .iter()
+        .map(|layer| (layer.mean.len() + layer.variance.len()) * 8)
+        .sum();
+    assert!(estimated_bytes(&map, &keys, grid.n_cells(), 2) >= layers + n_x * 16);
+    Ok(())
+}

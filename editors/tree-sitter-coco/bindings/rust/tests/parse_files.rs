@@ -163,3 +163,179 @@ fn the_node_types_name_the_clause_kinds() {
         );
     }
 }
+
+/// Every construct the highlight queries name, in one file: heads of each clause kind, calls, builtins,
+/// `not/1`, distributions (one not a distribution), directives, `_`, the constants `true`/`fail`, atoms in
+/// parentheses, lists, sets and expressions, and the stdlib's declarations.
+const PRECEDENCE_SAMPLE: &str = r#"%! A sample of every highlighted construct.
+:- builtin(over(location, tag), probability).
+0.3 :: rain.
+0.2 :: wet(X) :- rain, \+ dry(X), not(sunny), true.
+0.4 :: a ; 0.5 :: b.
+speed(z) ~ normal(0.3, 0.1).
+speed(w) ~ gamma(1, 2).
+hot ~ uniform(0, 1).
+safe(X) :- over(X, park), distance(X, road) > 0.5, member(Y, [a, b | T]), Y = {c, d}, (fail ; e).
+count(N) :- findall(Z, p(Z), L), length(L, N), N is 2 * 3 mod 2, _ = 'quoted', S = "text".
+p(1.5). p(-2).
+query(safe(_)).
+evidence(rain, true).
+doubt_feature(speed, 1).
+/* block */
+"#;
+
+/// Per captured node (its start and end byte): the capture name of the first and of the last pattern
+/// capturing it, the colours under the two precedence rules.
+fn colours<'q>(
+    query: &'q Query,
+    text: &str,
+    tree: &tree_sitter::Tree,
+) -> std::collections::BTreeMap<(usize, usize), (&'q str, &'q str)> {
+    use tree_sitter::{QueryCursor, StreamingIterator};
+    let names = query.capture_names();
+    // The (pattern index, capture name) of the first and of the last pattern capturing a node.
+    type FirstAndLast<'a> = ((usize, &'a str), (usize, &'a str));
+    let mut by_node: std::collections::BTreeMap<(usize, usize), FirstAndLast> =
+        std::collections::BTreeMap::new();
+    let mut cursor = QueryCursor::new();
+    let mut matches = cursor.matches(query, tree.root_node(), text.as_bytes());
+    while let Some(found) = matches.next() {
+        for capture in found.captures() {
+            let node = capture.node;
+            let named = (found.pattern_index, names[capture.index as usize]);
+            let winners = by_node
+                .entry((node.start_byte(), node.end_byte()))
+                .or_insert((named, named));
+            if named.0 < winners.0 .0 {
+                winners.0 = named;
+            }
+            if named.0 > winners.1 .0 {
+                winners.1 = named;
+            }
+        }
+    }
+    by_node
+        .into_iter()
+        .map(|(node, ((_, first), (_, last)))| (node, (first, last)))
+        .collect()
+}
+
+/// `line:column` of byte `at` in `text`, both from 1.
+fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let line = text[..at].matches('\n').count() + 1;
+    let column = at - text[..at].rfind('\n').map_or(0, |start| start + 1) + 1;
+    (line, column)
+}
+
+#[test]
+fn both_precedence_rules_give_every_node_the_same_colour() -> Result<(), String> {
+    // Helix before 25.07 lets the FIRST matching pattern win, Neovim, Zed, the tree-sitter CLI and Helix
+    // 25.07 the LAST. The queries capture a node by one pattern only, or (the stdlib's declaration types)
+    // by the same name first and last, so both rules highlight alike.
+    let query = Query::new(&language(), tree_sitter_coco::HIGHLIGHTS_QUERY)
+        .map_err(|error| format!("highlights.scm: {error}"))?;
+    let root = repo_root();
+    let mut paths = files_below(&root.join("examples"), &["coco", "pl"], true);
+    let stdlib = files_below(&root.join("stdlib"), &["coco"], false);
+    // The sample calls every builtin the stdlib declares (`:- builtin(name(...), kind).`), so a name the
+    // builtin pattern knows and the call pattern does not exclude is caught.
+    let mut calls = Vec::new();
+    for path in &stdlib {
+        let text = std::fs::read_to_string(path)
+            .map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+        for line in text.lines() {
+            let Some(declared) = line.strip_prefix(":- builtin(") else {
+                continue;
+            };
+            let name: String = declared
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if name.starts_with(|c: char| c.is_ascii_lowercase())
+                && declared[name.len()..].starts_with('(')
+            {
+                calls.push(format!("{name}(a)"));
+            }
+        }
+    }
+    assert!(calls.len() > 20, "few builtins found: {calls:?}");
+    let sample = format!(
+        "{PRECEDENCE_SAMPLE}every_builtin :- {}.\n",
+        calls.join(", ")
+    );
+    let mut texts = vec![("sample".to_string(), sample)];
+    paths.extend(stdlib);
+    for path in paths {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+        texts.push((path.display().to_string(), text));
+    }
+    let mut parser = parser()?;
+    let mut failures = Vec::new();
+    let mut captured_sample = 0;
+    for (name, text) in &texts {
+        let tree = parser
+            .parse(text, None)
+            .ok_or_else(|| format!("{name}: no tree"))?;
+        let colours = colours(&query, text, &tree);
+        if name == "sample" {
+            let mut found = Vec::new();
+            problems(tree.root_node(), text, &mut found);
+            assert!(found.is_empty(), "the sample does not parse: {found:?}");
+            // The colours are the intended ones, not merely the same under both rules.
+            let colour_at = |line: usize, column: usize| {
+                colours
+                    .iter()
+                    .find(|((start, _), _)| line_column(text, *start) == (line, column))
+                    .map(|(_, (_, last))| *last)
+            };
+            for (line, column, expected) in [
+                (2, 4, "keyword.directive"),  // builtin
+                (2, 12, "function.builtin"),  // over
+                (2, 17, "type"),              // location
+                (2, 33, "type.qualifier"),    // probability
+                (3, 8, "function"),           // rain, a head
+                (4, 8, "function"),           // wet(X), a head
+                (4, 18, "constant"),          // rain, a goal
+                (4, 27, "function.call"),     // dry(X)
+                (4, 47, "constant.builtin"),  // true
+                (6, 12, "function.builtin"),  // normal
+                (7, 12, "error"),             // gamma
+                (9, 52, "function.builtin"),  // member
+                (12, 1, "keyword.directive"), // query
+                (12, 7, "function.call"),     // safe(_)
+                (12, 12, "variable.builtin"), // _
+            ] {
+                assert_eq!(
+                    colour_at(line, column),
+                    Some(expected),
+                    "sample {line}:{column}"
+                );
+            }
+            captured_sample = colours.len();
+        }
+        failures.extend(
+            colours
+                .iter()
+                .filter(|(_, (first, last))| first != last)
+                .map(|((start, end), (first, last))| {
+                    let (line, column) = line_column(text, *start);
+                    format!(
+                        "{name}:{line}:{column} `{}`: {first} / {last}",
+                        &text[*start..*end]
+                    )
+                }),
+        );
+    }
+    assert!(
+        captured_sample > 100,
+        "the sample gets only {captured_sample} captured nodes"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} nodes get one colour when the first pattern wins and another when the last wins (first / last):\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+    Ok(())
+}

@@ -1,0 +1,3 @@
+:- consult(no_such_file).
+0.5::a.
+query(a).
