@@ -5,7 +5,8 @@
 //! generated structure. The two must agree to 1e-9. The same program is written in several ProbLog forms
 //! that must mean the same: a fifth of the body literals are meta-calls (`call(a3)`, `\+ call(a3)`), a
 //! fifth all-solutions tests (`findall(x, a3, [_ | _])` for `a3`, `findall(x, a3, [])` for `\+ a3`, which
-//! hold in the same worlds whatever the number of proofs), a third of the facts are non-ground facts
+//! hold in the same worlds whatever the number of proofs; only over atoms that reach no cycle and no other
+//! collection, so that no program passes the documented limit on collected proofs), a third of the facts are non-ground facts
 //! called with a constant (`0.3::f2(_).` and `a1 :- f2(7).`), and a quarter of the rules have a head
 //! argument that the caller binds (`r4(Y) :- a0.` and `a2 :- r4(4).`). A second property compares the most
 //! probable explanation (`coco mpe`) with the best world of the same enumeration, on the plain form.
@@ -89,7 +90,7 @@ fn program() -> impl Strategy<Value = Program> {
 /// The program's text; `variants` writes some facts, rules and literals in the other ProbLog forms (module
 /// documentation), the plain form otherwise.
 fn text(program: &Program, variants: bool) -> String {
-    let acyclic = acyclic_atoms(program);
+    let collectable = collectable_atoms(program);
     let mut out = String::new();
     for (idx, source) in program.sources.iter().enumerate() {
         match source {
@@ -109,10 +110,9 @@ fn text(program: &Program, variants: bool) -> String {
                     .enumerate()
                     .map(|(position, (a, positive))| {
                         // Some literals go through a meta-call or `findall/3`, which must mean the same.
-                        // `findall/3` only over an atom with finitely many proofs (CoCo refuses to
-                        // collect the proofs of a cyclic one, E0103).
+                        // `findall/3` only over an atom whose proofs can be listed (`collectable_atoms`).
                         let form = match (head + position + a) % 5 {
-                            1 if !acyclic[*a] => 4,
+                            1 if !collectable[*a] => 4,
                             form if variants => form,
                             _ => 4,
                         };
@@ -146,13 +146,19 @@ fn text(program: &Program, variants: bool) -> String {
     out
 }
 
-/// The atoms from which no cycle of the rules' dependencies can be reached: their proofs are finite.
-fn acyclic_atoms(program: &Program) -> [bool; N_ATOMS] {
+/// The atoms whose proofs `findall/3` may list: no cycle of the rules' dependencies can be reached from
+/// them (CoCo refuses to collect the proofs of a cyclic goal, E0103), and no rule they depend on may
+/// itself collect (nested collection multiplies the proofs: a goal over a list of `k` uncertain proofs
+/// has up to `2^k` of its own, past the documented limit of 16 per call, E0406).
+fn collectable_atoms(program: &Program) -> [bool; N_ATOMS] {
     let mut reach = [[false; N_ATOMS]; N_ATOMS];
+    // Atoms with a rule that has a literal of the `findall/3` form (before this restriction).
+    let mut collects = [false; N_ATOMS];
     for source in &program.sources {
         if let Source::Rule(head, _, body) = source {
-            for (atom, _) in body {
+            for (position, (atom, _)) in body.iter().enumerate() {
                 reach[*head][*atom] = true;
+                collects[*head] |= (head + position + atom) % 5 == 1;
             }
         }
     }
@@ -163,13 +169,14 @@ fn acyclic_atoms(program: &Program) -> [bool; N_ATOMS] {
             }
         }
     }
-    // Cyclic: reaches itself. Acyclic: cyclic itself nor reaches a cyclic atom.
-    let mut acyclic = [true; N_ATOMS];
-    for (atom, flag) in acyclic.iter_mut().enumerate() {
-        *flag = (0..N_ATOMS)
-            .all(|other| !(reach[atom][other] || atom == other) || !reach[other][other]);
+    // Listable: neither cyclic itself nor reaching a cyclic or collecting atom.
+    let mut collectable = [true; N_ATOMS];
+    for (atom, flag) in collectable.iter_mut().enumerate() {
+        *flag = (0..N_ATOMS).all(|other| {
+            !(reach[atom][other] || atom == other) || !(reach[other][other] || collects[other])
+        });
     }
-    acyclic
+    collectable
 }
 
 /// The oracle: P(query | evidence) by enumerating the worlds of all choices.
