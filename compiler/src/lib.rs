@@ -50,4 +50,20 @@ pub mod testing {
     pub use crate::ground::worlds::most_probable_explanation_of;
     pub use crate::knowledge::{to_ddnnf, to_ddnnf_within};
     pub use crate::logic::*;
+
+    /// Parses `text` and compiles it with the default configuration and no stdlib declarations: the
+    /// pipeline of the differential tests. `Err` holds the parse diagnostics (`parse: ...`) or, when
+    /// compilation gave no program, its diagnostics (`compile: ...`).
+    pub fn compile_source(text: &str) -> Result<crate::CompiledProgram, String> {
+        let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), text);
+        if !diagnostics.is_empty() {
+            return Err(format!("parse: {diagnostics:?}"));
+        }
+        let (compiled, diagnostics) = compile_program(
+            &file,
+            &std::collections::BTreeMap::new(),
+            &CompileConfig::default(),
+        );
+        compiled.ok_or_else(|| format!("compile: {diagnostics:?}"))
+    }
 }

@@ -113,15 +113,7 @@ fn brute_force(graph: &Graph) -> Option<Vec<f64>> {
 }
 
 fn pipeline(source: &str) -> Result<Option<Vec<f64>>, String> {
-    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
-    if !diagnostics.is_empty() {
-        return Err(format!("parse: {diagnostics:?}"));
-    }
-    let (compiled, diagnostics) =
-        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
-    let Some(compiled) = compiled else {
-        return Err(format!("compile: {diagnostics:?}"));
-    };
+    let compiled = testing::compile_source(source)?;
     coco_compiler::Circuit::check_properties(&compiled.circuit)
         .map_err(|e| format!("circuit: {e}"))?;
     let values = compiled.circuit.evaluate(&[]);
@@ -262,9 +254,9 @@ fn a_compilation_over_its_node_budget_names_the_largest_predicates() {
     assert!(rendered.contains("needs more than 500 nodes"), "{rendered}");
     assert!(rendered.contains("path/2"), "{rendered}");
     // The same program within the default budget compiles.
-    let (compiled, _) =
-        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
-    assert!(compiled.is_some());
+    if let Err(e) = testing::compile_source(&source) {
+        panic!("{e}");
+    }
 }
 
 /// All pairs of a dense cyclic digraph at once (`query(path(X, Y))`: one cyclic component per target,
@@ -303,11 +295,7 @@ fn all_pairs_reachability_matches_enumeration() {
         if let Some((a, b, value)) = evidence {
             program.push_str(&format!("evidence(path(n{a},n{b}), {value}).\n"));
         }
-        let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), &program);
-        assert!(diagnostics.is_empty(), "{diagnostics:?}");
-        let (compiled, diagnostics) =
-            testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
-        let compiled = compiled.unwrap_or_else(|| panic!("{diagnostics:?}"));
+        let compiled = testing::compile_source(&program).unwrap_or_else(|e| panic!("{e}"));
         coco_compiler::Circuit::check_properties(&compiled.circuit).unwrap();
         let values = compiled.circuit.evaluate(&[]);
         let probabilities = compiled.probabilities(&values);

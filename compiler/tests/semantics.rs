@@ -6,8 +6,9 @@
 //! that must mean the same: a fifth of the body literals are meta-calls (`call(a3)`, `\+ call(a3)`), a
 //! fifth all-solutions tests (`findall(x, a3, [_ | _])` for `a3`, `findall(x, a3, [])` for `\+ a3`, which
 //! hold in the same worlds whatever the number of proofs; only over atoms that reach no cycle and no other
-//! collection, so that no program passes the documented limit on collected proofs), a third of the facts are non-ground facts
-//! called with a constant (`0.3::f2(_).` and `a1 :- f2(7).`), and a quarter of the rules have a head
+//! collection, and only while a rule's collected atoms have at most 16 proofs together, so that no program
+//! passes the documented limit on collected proofs), a third of the facts are non-ground facts called with
+//! a constant (`0.3::f2(_).` and `a1 :- f2(7).`), and a quarter of the rules have a head
 //! argument that the caller binds (`r4(Y) :- a0.` and `a2 :- r4(4).`). A second property compares the most
 //! probable explanation (`coco mpe`) with the best world of the same enumeration, on the plain form.
 
@@ -15,11 +16,14 @@
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
-use coco_compiler::testing::{self, CompileConfig};
+use coco_compiler::testing;
 use proptest::prelude::*;
-use std::collections::BTreeMap;
 
 const N_ATOMS: usize = 6;
+
+/// The documented limit on the uncertain proofs one all-solutions call collects (E0406); the generator
+/// keeps every rule's collected atoms within it together, so a rule has at most `2^16` selections.
+const MAX_COLLECTED_PROOFS: usize = 16;
 
 #[derive(Clone, Debug)]
 enum Source {
@@ -91,6 +95,7 @@ fn program() -> impl Strategy<Value = Program> {
 /// documentation), the plain form otherwise.
 fn text(program: &Program, variants: bool) -> String {
     let collectable = collectable_atoms(program);
+    let proofs = proof_bounds(program);
     let mut out = String::new();
     for (idx, source) in program.sources.iter().enumerate() {
         match source {
@@ -105,17 +110,23 @@ fn text(program: &Program, variants: bool) -> String {
                 out.push_str(&format!("{}.\n", parts.join("; ")));
             }
             Source::Rule(head, p, body) => {
+                // What is left of the limit on collected proofs for this rule's `findall/3` literals.
+                let mut budget = MAX_COLLECTED_PROOFS;
                 let lits: Vec<String> = body
                     .iter()
                     .enumerate()
                     .map(|(position, (a, positive))| {
                         // Some literals go through a meta-call or `findall/3`, which must mean the same.
-                        // `findall/3` only over an atom whose proofs can be listed (`collectable_atoms`).
+                        // `findall/3` only over an atom whose proofs can be listed (`collectable_atoms`)
+                        // and are few enough (`proof_bounds`).
                         let form = match (head + position + a) % 5 {
-                            1 if !collectable[*a] => 4,
+                            1 if !collectable[*a] || proofs[*a] > budget => 4,
                             form if variants => form,
                             _ => 4,
                         };
+                        if form == 1 {
+                            budget -= proofs[*a];
+                        }
                         match (form, *positive) {
                             (0, true) => format!("call(a{a})"),
                             (0, false) => format!("\\+ call(a{a})"),
@@ -177,6 +188,47 @@ fn collectable_atoms(program: &Program) -> [bool; N_ATOMS] {
         });
     }
     collectable
+}
+
+/// An upper bound on the number of proofs of each collectable atom, as `findall/3` expands them down to the
+/// choices (`ground/collect.rs`): one per fact or disjunct with that head, and per rule the product of
+/// its positive literals' proofs (a negated literal is one leaf). `usize::MAX` for the other atoms. For
+/// example three facts `a0` and `a3 :- a0, a0, a0.` give `a3` 27 proofs, past the limit of 16.
+fn proof_bounds(program: &Program) -> [usize; N_ATOMS] {
+    fn bound(
+        atom: usize,
+        program: &Program,
+        collectable: &[bool; N_ATOMS],
+        memo: &mut [Option<usize>; N_ATOMS],
+    ) -> usize {
+        if !collectable[atom] {
+            return usize::MAX;
+        }
+        if let Some(known) = memo[atom] {
+            return known;
+        }
+        let mut total = 0usize;
+        for source in &program.sources {
+            let count = match source {
+                Source::Fact(a, _) => usize::from(*a == atom),
+                Source::Disjunction(choices) => choices.iter().filter(|(a, _)| *a == atom).count(),
+                Source::Rule(head, _, body) if *head == atom => body
+                    .iter()
+                    .filter(|(_, positive)| *positive)
+                    // Collectable atoms reach no cycle: the recursion ends.
+                    .fold(1usize, |product, (a, _)| {
+                        product.saturating_mul(bound(*a, program, collectable, memo))
+                    }),
+                Source::Rule(..) => 0,
+            };
+            total = total.saturating_add(count);
+        }
+        memo[atom] = Some(total);
+        total
+    }
+    let collectable = collectable_atoms(program);
+    let mut memo = [None; N_ATOMS];
+    std::array::from_fn(|atom| bound(atom, program, &collectable, &mut memo))
 }
 
 /// The oracle: P(query | evidence) by enumerating the worlds of all choices.
@@ -281,15 +333,7 @@ fn least_model(program: &Program, world: &[usize]) -> Vec<bool> {
 }
 
 fn pipeline(source: &str) -> Result<Option<f64>, String> {
-    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
-    if !diagnostics.is_empty() {
-        return Err(format!("parse: {diagnostics:?}"));
-    }
-    let (compiled, diagnostics) =
-        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
-    let Some(compiled) = compiled else {
-        return Err(format!("compile: {diagnostics:?}"));
-    };
+    let compiled = testing::compile_source(source)?;
     coco_compiler::Circuit::check_properties(&compiled.circuit)
         .map_err(|e| format!("circuit: {e}"))?;
     let values = compiled.circuit.evaluate(&[]);
@@ -316,6 +360,49 @@ proptest! {
             (None, None) => {}
             (e, a) => prop_assert!(false, "expected {e:?}, got {a:?} for\n{source}"),
         }
+    }
+}
+
+/// The program that shows the limit `proof_bounds` keeps: three facts `a0`, `a3 :- a0, a0, a0.` (27 proofs)
+/// and `a2 :- a0, a3.`, whose `a3` literal the variant form would write as `findall/3` (E0406 in CoCo).
+/// The generator writes it plainly, and the pipeline agrees with the oracle.
+#[test]
+fn the_generator_collects_no_atom_past_the_limit_on_proofs() {
+    let program = Program {
+        sources: vec![
+            Source::Fact(0, 0.3),
+            Source::Fact(0, 0.4),
+            Source::Fact(0, 0.5),
+            Source::Rule(3, None, vec![(0, true), (0, true), (0, true)]),
+            Source::Rule(2, None, vec![(0, true), (3, true)]),
+        ],
+        query: 2,
+        evidence: None,
+    };
+    assert!(collectable_atoms(&program)[3]);
+    assert_eq!(proof_bounds(&program)[3], 27);
+    let source = text(&program, true);
+    assert!(!source.contains("findall"), "{source}");
+    // With `a3`'s third literal gone it has 9 proofs, within the limit: the same rule collects them.
+    let within = Program {
+        sources: vec![
+            Source::Fact(0, 0.3),
+            Source::Fact(0, 0.4),
+            Source::Fact(0, 0.5),
+            Source::Rule(3, None, vec![(0, true), (0, true)]),
+            Source::Rule(2, None, vec![(0, true), (3, true)]),
+        ],
+        ..program.clone()
+    };
+    let collected = text(&within, true);
+    assert!(collected.contains("findall(x, a3, [_ | _])"), "{collected}");
+    for (program, source) in [(&program, source), (&within, collected)] {
+        let expected = brute_force(program).unwrap();
+        let actual = pipeline(&source).unwrap().unwrap();
+        assert!(
+            (expected - actual).abs() < 1e-9,
+            "{expected} vs {actual} for\n{source}"
+        );
     }
 }
 

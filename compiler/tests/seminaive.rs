@@ -11,9 +11,9 @@
 #![allow(clippy::disallowed_methods, clippy::disallowed_macros)]
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
-use coco_compiler::testing::{self, CompileConfig};
+use coco_compiler::testing;
 use proptest::prelude::*;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 #[derive(Clone, Copy, Debug)]
 enum Recursion {
@@ -118,15 +118,7 @@ fn expected(closure: &Closure) -> Vec<(String, f64)> {
 }
 
 fn actual(source: &str) -> Result<Vec<(String, f64)>, String> {
-    let (file, diagnostics) = coco_grammar::parse(coco_grammar::FileId::default(), source);
-    if !diagnostics.is_empty() {
-        return Err(format!("parse: {diagnostics:?}"));
-    }
-    let (compiled, diagnostics) =
-        testing::compile_program(&file, &BTreeMap::new(), &CompileConfig::default());
-    let Some(compiled) = compiled else {
-        return Err(format!("compile: {diagnostics:?}"));
-    };
+    let compiled = testing::compile_source(source)?;
     let values = compiled.circuit.evaluate(&[]);
     let probabilities = compiled.probabilities(&values);
     Ok(compiled

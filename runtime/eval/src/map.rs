@@ -243,6 +243,7 @@ mod tests {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../../shared/data/coco-testbed/bounding_boxes.csv");
         if !path.is_file() {
+            eprintln!("skipped: no real testbed data at {}", path.display());
             return Ok(());
         }
         let config = MapConfig {
