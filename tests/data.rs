@@ -71,6 +71,10 @@ fn main() {
             repl::run(&path).map_err(Failed::from)
         }));
     }
+    let folders_root = root.clone();
+    trials.push(Trial::test("harness/data_folders_have_files", move || {
+        data_folders_have_files(&folders_root).map_err(Failed::from)
+    }));
     let arithmetic_root = root.clone();
     trials.push(Trial::test("arithmetic/problog", move || {
         arithmetic::check(&arithmetic_root).map_err(Failed::from)
@@ -119,6 +123,47 @@ fn main() {
         render_fuzz::render_never_panics().map_err(Failed::from)
     }));
     libtest_mimic::run(&arguments, trials).exit();
+}
+
+/// The folders the trials above come from hold data files: the trial list comes from the file system, so
+/// a renamed or emptied folder would otherwise drop its trials without a word (`tests/programs/fixme/`
+/// may be empty: it holds what CoCo does not answer yet).
+fn data_folders_have_files(root: &Path) -> Result<(), String> {
+    let coco =
+        |folder: &str, recursive: bool| files::coco_files(&root.join(folder), recursive).len();
+    let counts = [
+        ("tests/parse/ok", coco("tests/parse/ok", false)),
+        ("tests/parse/err", coco("tests/parse/err", false)),
+        ("tests/diagnostics", coco("tests/diagnostics", false)),
+        ("examples", coco("examples", true)),
+        ("stdlib", coco("stdlib", false)),
+        (
+            "tests/programs",
+            programs::program_files(&root.join("tests/programs")).len(),
+        ),
+        (
+            "tests/programs/unsupported",
+            programs::program_files(&root.join("tests/programs/unsupported")).len(),
+        ),
+        (
+            "tests/repl",
+            files::files_with_extension(&root.join("tests/repl"), "session").len(),
+        ),
+    ];
+    let empty: Vec<&str> = counts
+        .iter()
+        .filter(|(_, count)| *count == 0)
+        .map(|(folder, _)| *folder)
+        .collect();
+    if empty.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "no data files in {} (under {})",
+            empty.join(", "),
+            root.display()
+        ))
+    }
 }
 
 fn trial(path: &Path, run: fn(&Path) -> Result<(), String>) -> Trial {
