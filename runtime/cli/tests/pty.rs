@@ -14,9 +14,12 @@ use std::process::Command;
 
 const TIMEOUT_MS: u64 = 20_000;
 
-/// A count without an end: its query grounds for seconds until the REPL's `--memory-budget` stops it
-/// (E0406), so that a Ctrl-C half a second in lands while it runs, and the cancelled worker ends soon.
-const SLOW_CLAUSE: &str = "count(0). count(N) :- count(M), N is M + 1.";
+/// A count without an end: its query grounds until the limit of 100,000 rounds stops it (E0406), so that
+/// a Ctrl-C half a second in lands while it runs, and the cancelled worker ends soon. Each round tries 20
+/// solutions of `between/3` for the one new answer: the plain `count(N) :- count(M), N is M + 1.` reached
+/// the limit after 1.5 s of CPU in a debug build (`coco query`, load 11 on 2 cores), too close to the half
+/// second on a faster machine; this one takes 7.5 s of CPU there, in less memory than the budget.
+const SLOW_CLAUSE: &str = "count(0). count(N) :- count(M), between(1, 20, K), K > 0, N is M + 1.";
 
 /// 40 probabilistic edges on 10 nodes and the rules of `path/2`, as one line: grounding `path(X, Y)` is
 /// instant and compiling it takes many seconds (until the node budget stops it with E0411).
