@@ -148,6 +148,8 @@ pub(crate) fn ground_file(
     // Queries given by rules: (position among the queries, the `'$query'(Q)` term, negated).
     let mut rule_queries = Vec::new();
     let mut evidence: Vec<(ground::term::T, bool, Span)> = Vec::new();
+    // Evidence given by rules: the `'$evidence'(E)` term, where, and the value.
+    let mut rule_evidence = Vec::new();
     for item in &file.items {
         match item {
             Item::Clause(clause) => clauses.push(lowerer.clause(clause)),
@@ -170,6 +172,10 @@ pub(crate) fn ground_file(
                     negated: query.negated,
                 });
             }
+            Item::Evidence(item) if item.rule => {
+                let (term, _) = lowerer.standalone(&item.rule_head());
+                rule_evidence.push((term, item.span, item.value));
+            }
             Item::Evidence(item) => {
                 let (term, _) = lowerer.standalone(&item.atom);
                 evidence.push((term, item.value, item.span));
@@ -190,6 +196,42 @@ pub(crate) fn ground_file(
         evidence.retain(|(existing, _, _)| *existing != term);
         evidence.push((term, *value, atom.span));
     }
+    let from_config = evidence.len() - config.evidence.len().min(evidence.len());
+    let limits = config.limits.unwrap_or_default();
+    if !rule_queries.is_empty() || !rule_evidence.is_empty() {
+        // One grounding finds the instances of both: the query rules first, then the evidence rules
+        // (at positions past the queries, appended in order).
+        let mut rules = rule_queries.clone();
+        rules.extend(
+            rule_evidence
+                .iter()
+                .map(|(term, span, _)| (usize::MAX, term.clone(), *span, false)),
+        );
+        match rule_query_instances(&clauses, builtins, limits, &config.cancel, &rules, interner) {
+            Ok((mut instances, kept)) => {
+                interner = kept;
+                let evidence_instances = instances.split_off(rule_queries.len());
+                for ((_, expanded), (_, _, value)) in
+                    evidence_instances.into_iter().zip(&rule_evidence)
+                {
+                    for instance in expanded {
+                        // The command line's evidence on the same atom wins, as over a fact.
+                        let overridden = evidence
+                            .get(from_config..)
+                            .is_some_and(|flags| flags.iter().any(|e| e.0 == instance.term));
+                        if !overridden {
+                            evidence.push((instance.term, *value, instance.span));
+                        }
+                    }
+                }
+                // Inserted from the back, so the earlier positions stay right.
+                for (position, expanded) in instances.into_iter().rev() {
+                    queries.splice(position..position, expanded);
+                }
+            }
+            Err(errors) => return (None, errors),
+        }
+    }
     let mut diagnostics = Vec::new();
     for (term, _, span) in &evidence {
         if !term.is_ground() {
@@ -205,26 +247,6 @@ pub(crate) fn ground_file(
     }
     if !diagnostics.is_empty() {
         return (None, diagnostics);
-    }
-    let limits = config.limits.unwrap_or_default();
-    if !rule_queries.is_empty() {
-        match rule_query_instances(
-            &clauses,
-            builtins,
-            limits,
-            &config.cancel,
-            &rule_queries,
-            interner,
-        ) {
-            Ok((instances, kept)) => {
-                interner = kept;
-                // Inserted from the back, so the earlier positions stay right.
-                for (position, expanded) in instances.into_iter().rev() {
-                    queries.splice(position..position, expanded);
-                }
-            }
-            Err(errors) => return (None, errors),
-        }
     }
     let input = GroundInput {
         clauses: &clauses,

@@ -450,7 +450,12 @@ fn add_flag_evidence(
         return;
     }
     let span = atom.span;
-    flag_evidence.push(ast::Evidence { atom, value, span });
+    flag_evidence.push(ast::Evidence {
+        atom,
+        value,
+        rule: false,
+        span,
+    });
 }
 
 /// The command line's evidence replaces the program's evidence on the same atom.

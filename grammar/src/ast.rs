@@ -422,12 +422,39 @@ impl Query {
     }
 }
 
-/// `evidence(Atom, true|false).` or `evidence(Atom).` (meaning true).
+/// The term ProbLog's aggregate `sum<V>` parses to: `'$aggregate'(sum, V)`. Only the last argument of
+/// a rule's head may be one; the classifier rewrites that rule into a call of ProbLog's `aggregate/5`.
+pub const AGGREGATE_TERM: &str = "$aggregate";
+
+/// `evidence(Atom, true|false).` or `evidence(Atom).` (meaning true), or given by a rule,
+/// `evidence(p(X)) :- item(X).`
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evidence {
     pub atom: Term,
     pub value: bool,
+    /// Evidence given by a rule: every instance of `EVIDENCE_RULE_HEAD(Atom, Value)` the rule derives is
+    /// evidence (ProbLog grounds the body, as for a query rule, whatever its probability).
+    pub rule: bool,
     pub span: Span,
+}
+
+/// The predicate that holds the evidence given by rules: `evidence(p(X), false) :- item(X).` becomes
+/// the clause `'$evidence'(p(X), false) :- item(X).` and an [`Evidence`] with `rule` set.
+pub const EVIDENCE_RULE_HEAD: &str = "$evidence";
+
+impl Evidence {
+    /// `'$evidence'(Atom, Value)`, the head of the clause an evidence rule becomes. The value is part of
+    /// it so that rules giving the same atom both values do not share their instances.
+    pub fn rule_head(&self) -> Term {
+        let value = Term::new(TermKind::Atom(self.value.to_string()), self.atom.span);
+        Term::new(
+            TermKind::Compound(
+                EVIDENCE_RULE_HEAD.to_string(),
+                vec![self.atom.clone(), value],
+            ),
+            self.span,
+        )
+    }
 }
 
 /// `doubt_feature(Name, {c1, c2}).` or `doubt_feature(Name, [Lo, Hi]).`

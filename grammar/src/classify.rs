@@ -7,7 +7,7 @@
 
 use crate::ast::{
     Body, BodyKind, BuiltinDecl, Choice, Clause, CompareOp, DoubtDomain, DoubtFeature, Evidence,
-    Head, Item, Query, SourceFile, Term, TermKind, QUERY_RULE_HEAD,
+    Head, Item, Query, SourceFile, Term, TermKind, AGGREGATE_TERM, QUERY_RULE_HEAD,
 };
 use crate::codes::Code;
 use crate::diagnostic::Diagnostic;
@@ -54,7 +54,7 @@ fn compound<'a>(term: &'a Term, name: &str, arity: usize) -> Option<&'a [Term]> 
 }
 
 fn classify_clause(
-    term: Term,
+    mut term: Term,
     doc: Option<String>,
     diagnostics: &mut Vec<Diagnostic>,
 ) -> Option<Item> {
@@ -62,31 +62,37 @@ fn classify_clause(
     if let Some([directive]) = compound(&term, ":-", 1) {
         return classify_directive(directive.clone(), doc, span, diagnostics);
     }
-    let (head_term, body) = match term.kind {
-        TermKind::Compound(ref functor, ref args) if functor == ":-" && args.len() == 2 => {
-            let body = classify_body(&args[1], diagnostics)?;
-            (args[0].clone(), Some(body))
+    let (head_term, body) = match &mut term.kind {
+        TermKind::Compound(functor, args) if functor == ":-" && args.len() == 2 => {
+            // Moved out, not cloned: a body of 10^5 goals is a chain that deep.
+            let mut parts = std::mem::take(args).into_iter();
+            let (Some(head), Some(body)) = (parts.next(), parts.next()) else {
+                return None;
+            };
+            let (head, body) = match aggregate_rule(head, body) {
+                Ok(rewritten) => rewritten,
+                Err(refused) => {
+                    diagnostics.push(*refused);
+                    return None;
+                }
+            };
+            if refuse_aggregates(&head, &body, diagnostics) {
+                return None;
+            }
+            let body = classify_body(&body, diagnostics)?;
+            (head, Some(body))
         }
-        _ => (term, None),
+        _ => {
+            if refuse_aggregates(&term, &term, diagnostics) {
+                return None;
+            }
+            (term, None)
+        }
     };
     if body.is_none() {
         if let Some(item) = classify_fact_directive(&head_term, span, diagnostics) {
             return item;
         }
-    } else if let Some((name @ "evidence", _)) = head_term.functor() {
-        // ProbLog's `evidence(a) :- b.`: not supported yet (`query` rules are, above).
-        diagnostics.push(
-            Diagnostic::new(
-                Code::Unsupported,
-                head_term.span,
-                format!("`{name}` with a body is not supported"),
-            )
-            .with_label(format!("a `{name}` directive given by a rule"))
-            .with_help(format!(
-                "define the atoms with a rule and give `{name}` a non-ground atom: `{name}(p(_)).`"
-            )),
-        );
-        return None;
     }
     let head = classify_head(&head_term, diagnostics)?;
     if let (Head::Atom { prob: None, atom }, None) = (&head, &body) {
@@ -112,6 +118,179 @@ fn classify_clause(
     }))
 }
 
+/// ProbLog's aggregate head (`library(aggregate)`): `p(G1, ..., Gn, sum<V>) :- Body.` is the rule
+/// `p(G1, ..., Gn, R) :- aggregate(sum, V, [G1, ..., Gn], Body, ([G1, ..., Gn], R)).`, the rewrite
+/// ProbLog's own parser makes (`PrologFactory.build_clause`); `aggregate/5` is a builtin of the prelude.
+/// `R` is a variable name the clause does not use. The rule as it is when the head's last argument is
+/// no aggregate; an error for a function `library(aggregate)` does not define (ProbLog would call a
+/// `count/2` of the program's own; CoCo refuses it by name).
+fn aggregate_rule(head: Term, body: Term) -> Result<(Term, Term), Box<Diagnostic>> {
+    let Some(aggregate) = aggregate_head(&head) else {
+        return Ok((head, body));
+    };
+    aggregate.rewrite(&head, body)
+}
+
+/// The parts of a head `P::p(G1, ..., Gn, F<V>)`.
+struct AggregateHead<'a> {
+    prob: Option<&'a Term>,
+    name: &'a str,
+    atom_span: Span,
+    groups: &'a [Term],
+    last: &'a Term,
+    function: &'a Term,
+    var: &'a Term,
+}
+
+fn aggregate_head(head: &Term) -> Option<AggregateHead<'_>> {
+    let (prob, atom) = match compound(head, "::", 2) {
+        Some([prob, atom]) => (Some(prob), atom),
+        _ => (None, head),
+    };
+    let TermKind::Compound(name, args) = &atom.kind else {
+        return None;
+    };
+    let (last, groups) = args.split_last()?;
+    let [function, var] = compound(last, AGGREGATE_TERM, 2)? else {
+        return None;
+    };
+    Some(AggregateHead {
+        prob,
+        name,
+        atom_span: atom.span,
+        groups,
+        last,
+        function,
+        var,
+    })
+}
+
+impl AggregateHead<'_> {
+    fn rewrite(&self, head: &Term, body: Term) -> Result<(Term, Term), Box<Diagnostic>> {
+        let (last, function, var, groups) = (self.last, self.function, self.var, self.groups);
+        if !matches!(&function.kind, TermKind::Atom(name) if AGGREGATE_FUNCTIONS.contains(&name.as_str()))
+        {
+            return Err(Box::new(
+                Diagnostic::new(
+                    Code::Unsupported,
+                    last.span,
+                    format!(
+                        "the aggregate `{}` is not one of ProbLog's library(aggregate)",
+                        crate::print::term(last)
+                    ),
+                )
+                .with_label("an aggregate function it does not define")
+                .with_help("the aggregate functions are `sum`, `avg`, `min` and `max`"),
+            ));
+        }
+        let mut used = Vec::new();
+        var_names(head, &mut used);
+        var_names(&body, &mut used);
+        let result_name = (0..)
+            .map(|n| match n {
+                0 => "AggregateResult".to_string(),
+                n => format!("AggregateResult{n}"),
+            })
+            .find(|candidate| !used.contains(candidate))
+            .unwrap_or_default();
+        let at = |kind: TermKind| Term::new(kind, last.span);
+        let result = at(TermKind::Var(result_name));
+        let group = at(TermKind::List(groups.to_vec(), None));
+        let pair = at(TermKind::Compound(
+            ",".to_string(),
+            vec![group.clone(), result.clone()],
+        ));
+        let body_span = body.span;
+        let call = Term::new(
+            TermKind::Compound(
+                "aggregate".to_string(),
+                vec![function.clone(), var.clone(), group, body, pair],
+            ),
+            body_span,
+        );
+        let mut head_args = groups.to_vec();
+        head_args.push(result);
+        let new_atom = Term::new(
+            TermKind::Compound(self.name.to_string(), head_args),
+            self.atom_span,
+        );
+        let new_head = match self.prob {
+            Some(prob) => Term::new(
+                TermKind::Compound("::".to_string(), vec![prob.clone(), new_atom]),
+                head.span,
+            ),
+            None => new_atom,
+        };
+        Ok((new_head, call))
+    }
+}
+
+/// The names of the variables of a term, without recursion (a body may be a chain of 10^5 goals).
+fn var_names(term: &Term, out: &mut Vec<String>) {
+    let mut stack = vec![term];
+    while let Some(term) = stack.pop() {
+        match &term.kind {
+            TermKind::Var(name) => out.push(name.clone()),
+            TermKind::Compound(_, args) | TermKind::Set(args) => stack.extend(args.iter()),
+            TermKind::List(items, tail) => {
+                stack.extend(items.iter());
+                stack.extend(tail.iter().map(|tail| &**tail));
+            }
+            TermKind::BinOp(_, lhs, rhs) => {
+                stack.push(lhs);
+                stack.push(rhs);
+            }
+            TermKind::Neg(inner) => stack.push(inner),
+            TermKind::Atom(_) | TermKind::Int(_) | TermKind::Float(_) | TermKind::Str(_) => {}
+        }
+    }
+}
+
+/// The functions of ProbLog's `library(aggregate)`: `sum<V>`, `avg<V>`, `min<V>`, `max<V>`.
+pub const AGGREGATE_FUNCTIONS: &[&str] = &["sum", "avg", "min", "max"];
+
+/// An aggregate `sum<V>` anywhere else than as the last argument of a rule's head (which
+/// [`aggregate_rule`] has rewritten): refused by name, one diagnostic per clause. `true`: refused.
+fn refuse_aggregates(head: &Term, body: &Term, diagnostics: &mut Vec<Diagnostic>) -> bool {
+    let Some(found) = find_aggregate(head).or_else(|| find_aggregate(body)) else {
+        return false;
+    };
+    diagnostics.push(
+        Diagnostic::new(
+            Code::Unsupported,
+            found.span,
+            format!(
+                "the aggregate `{}` is only allowed as the last argument of a rule's head",
+                crate::print::term(found)
+            ),
+        )
+        .with_label("an aggregate here")
+        .with_help("write `p(Group, sum<V>) :- Body.` (ProbLog's `library(aggregate)`)"),
+    );
+    true
+}
+
+fn find_aggregate(term: &Term) -> Option<&Term> {
+    let mut stack = vec![term];
+    while let Some(term) = stack.pop() {
+        match &term.kind {
+            TermKind::Compound(name, _) if name == AGGREGATE_TERM => return Some(term),
+            TermKind::Compound(_, args) | TermKind::Set(args) => stack.extend(args.iter().rev()),
+            TermKind::List(items, tail) => {
+                stack.extend(tail.iter().map(|tail| &**tail));
+                stack.extend(items.iter().rev());
+            }
+            TermKind::BinOp(_, lhs, rhs) => {
+                stack.push(rhs);
+                stack.push(lhs);
+            }
+            TermKind::Neg(inner) => stack.push(inner),
+            _ => {}
+        }
+    }
+    None
+}
+
 /// ProbLog's `query(Q) :- Body.`: one query per instance of `Q` the body can derive. It becomes the
 /// clause `'$query'(Q) :- Body.` (checked like any clause) and a query with `rule` set, which grounding
 /// answers for every derivable instance. `None`: not a query rule.
@@ -119,6 +298,9 @@ fn classify_query_rule(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option
     let [head, body] = compound(term, ":-", 2)? else {
         return None;
     };
+    if head.functor().is_some_and(|(name, _)| name == "evidence") {
+        return Some(classify_evidence_rule(term, head, body, diagnostics));
+    }
     let [written] = compound(head, "query", 1)? else {
         return None;
     };
@@ -154,6 +336,42 @@ fn classify_query_rule(term: &Term, diagnostics: &mut Vec<Diagnostic>) -> Option
     ])
 }
 
+/// ProbLog's `evidence(E) :- Body.` and `evidence(E, Value) :- Body.`: every instance of `E` the body
+/// derives is evidence. Like a query rule, it becomes the clause `'$evidence'(E, Value) :- Body.` (the atom
+/// without its `\+`) and an evidence item with `rule` set.
+fn classify_evidence_rule(
+    term: &Term,
+    head: &Term,
+    body: &Term,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Vec<Item> {
+    let span = term.span;
+    let Some(Some(Item::Evidence(evidence))) = classify_fact_directive(head, span, diagnostics)
+    else {
+        return Vec::new();
+    };
+    let Some(body) = classify_body(body, diagnostics) else {
+        return Vec::new();
+    };
+    let mut clause_head = evidence.rule_head();
+    clause_head.span = head.span;
+    vec![
+        Item::Clause(Clause {
+            head: Head::Atom {
+                prob: None,
+                atom: clause_head,
+            },
+            body: Some(body),
+            doc: None,
+            span,
+        }),
+        Item::Evidence(Evidence {
+            rule: true,
+            ..evidence
+        }),
+    ]
+}
+
 /// `query/1`, `evidence/1,2` and `doubt_feature/2` written as facts. `None`: not a directive.
 fn classify_fact_directive(
     term: &Term,
@@ -183,10 +401,14 @@ fn classify_fact_directive(
                 Some(inner) => (inner, false),
                 None => (&args[0], true),
             };
-            Some(
-                callable(atom, "evidence", diagnostics)
-                    .map(|atom| Item::Evidence(Evidence { atom, value, span })),
-            )
+            Some(callable(atom, "evidence", diagnostics).map(|atom| {
+                Item::Evidence(Evidence {
+                    atom,
+                    value,
+                    rule: false,
+                    span,
+                })
+            }))
         }
         ("evidence", 2) => {
             let value = match &args[1].kind {
@@ -208,10 +430,14 @@ fn classify_fact_directive(
                 Some(inner) => (inner, !value),
                 None => (&args[0], value),
             };
-            Some(
-                callable(atom, "evidence", diagnostics)
-                    .map(|atom| Item::Evidence(Evidence { atom, value, span })),
-            )
+            Some(callable(atom, "evidence", diagnostics).map(|atom| {
+                Item::Evidence(Evidence {
+                    atom,
+                    value,
+                    rule: false,
+                    span,
+                })
+            }))
         }
         ("query" | "evidence", _) => {
             diagnostics.push(

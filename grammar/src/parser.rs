@@ -91,6 +91,7 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
         }
     }
 
+    let mut tokens = aggregate_tokens(tokens);
     let mut recoveries = Vec::new();
     let mut error_locations = Vec::new();
     let all_tokens = tokens.clone();
@@ -159,6 +160,28 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
     file_ast.unparsed_names.extend(too_deep_names);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
     (file_ast, diagnostics)
+}
+
+/// ProbLog's aggregate heads, `p(X, sum<V>) :- Body.`: the tokens `<`, a variable and `>` after an atom
+/// and before `,` or `)` become one `Tok::AggregateVar`, which the grammar reads as the term `sum<V>`.
+/// Nothing else changes: `sum < V >` cannot end an argument in Prolog's syntax (`<` and `>` are `xfx`).
+fn aggregate_tokens(tokens: Vec<(usize, Tok, usize)>) -> Vec<(usize, Tok, usize)> {
+    let mut out = Vec::with_capacity(tokens.len());
+    let mut idx = 0;
+    while let Some(token) = tokens.get(idx) {
+        if let Some(
+            [(_, Tok::Name(_) | Tok::QuotedName(_), _), (start, Tok::Lt, _), (_, Tok::Var(var), _), (_, Tok::Gt, end), (_, Tok::Comma | Tok::RParen, _)],
+        ) = tokens.get(idx..idx + 5)
+        {
+            out.push(token.clone());
+            out.push((*start, Tok::AggregateVar(var.clone()), *end));
+            idx += 4;
+            continue;
+        }
+        out.push(token.clone());
+        idx += 1;
+    }
+    out
 }
 
 /// The atoms named in the clauses the parser had to skip: for each error, the tokens from just after the

@@ -4,6 +4,7 @@
 
 use crate::ast::{
     Body, BodyKind, BuiltinDecl, DoubtDomain, Head, Item, SourceFile, Term, TermKind,
+    AGGREGATE_TERM,
 };
 use std::fmt::Write;
 
@@ -139,7 +140,12 @@ pub fn term(t: &Term) -> String {
         TermKind::Int(value) => value.to_string(),
         TermKind::Float(value) => float_text(*value),
         TermKind::Str(text) => format!("\"{}\"", escape(text, '"')),
-        TermKind::Compound(name, args) => format!("{}({})", atom_text(name), terms(args)),
+        TermKind::Compound(name, args) => match args.as_slice() {
+            [function, var] if name == AGGREGATE_TERM => {
+                format!("{}<{}>", term(function), term(var))
+            }
+            _ => format!("{}({})", atom_text(name), terms(args)),
+        },
         TermKind::List(items, None) => format!("[{}]", terms(items)),
         TermKind::List(items, Some(tail)) => format!("[{} | {}]", terms(items), term(tail)),
         TermKind::Set(items) => format!("{{{}}}", terms(items)),

@@ -166,6 +166,9 @@ pub enum Tok {
     ShiftLeft,
     #[token(">>")]
     ShiftRight,
+    /// ProbLog's aggregate `<V>` in `sum<V>`: never lexed, the parser driver makes it from the tokens
+    /// `<`, a variable and `>` after a name and before `,` or `)` (`parser.rs`, `aggregate_tokens`).
+    AggregateVar(String),
 }
 
 /// `0x1F`, `0o17`, `0b101`: an integer in another base.
@@ -360,6 +363,7 @@ impl std::fmt::Display for Tok {
             Tok::Str(_) => write!(f, "string"),
             Tok::Int(value) => write!(f, "number `{value}`"),
             Tok::Float(value) => write!(f, "number `{value}`"),
+            Tok::AggregateVar(name) => write!(f, "aggregate `<{name}>`"),
             other => write!(f, "`{}`", symbol_text(other)),
         }
     }

@@ -162,6 +162,7 @@ fn check_unused(file: &ast::SourceFile, symbols: &Symbols, diagnostics: &mut Vec
         // the predicate.
         if *key == entry
             || key.name == coco_grammar::ast::QUERY_RULE_HEAD
+            || key.name == coco_grammar::ast::EVIDENCE_RULE_HEAD
             || file.unparsed_names.contains(&key.name)
             || symbols.builtins.contains_key(key)
             || symbol

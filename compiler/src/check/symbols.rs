@@ -301,6 +301,7 @@ const GOAL_ARGUMENTS: &[(&str, usize, &[usize], bool)] = &[
     ("all", 3, &[1], true),
     ("all_or_none", 3, &[1], true),
     ("aggregate_all", 3, &[1], true),
+    ("aggregate", 5, &[3], true),
     ("forall", 2, &[0, 1], true),
     ("once", 1, &[0], false),
     ("call", 1, &[0], false),

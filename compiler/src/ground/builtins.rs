@@ -47,6 +47,7 @@ pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
     ("all_or_none", 3),
     ("aggregate_all", 3),
     ("forall", 2),
+    ("aggregate", 5),
 ];
 
 /// Largest number of solutions one builtin call may enumerate (`between(1, 1000000000, X)` is refused).

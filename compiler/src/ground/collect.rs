@@ -1,5 +1,6 @@
 //! All-solutions builtins, with ProbLog's meaning over probabilistic goals: `findall/3`, `all/3`,
-//! `all_or_none/3`, `aggregate_all/3` (over the `findall/3` list) and `forall/2` (`\+ (C, \+ A)`).
+//! `all_or_none/3`, `aggregate_all/3` (over the `findall/3` list), `forall/2` (`\+ (C, \+ A)`) and
+//! `aggregate/5` (ProbLog's `library(aggregate)`, over the `all/3` answers, for aggregate heads).
 //!
 //! How it works. The inner goal is solved like a negated goal (its tables are complete when it runs: the
 //! program is stratified through these builtins, as through negation). In one possible world the list holds
@@ -40,6 +41,15 @@ enum Unlistable {
     /// An atom whose proofs go through itself: ProbLog's list of proofs is not defined there.
     Cycle(AtomId),
     TooMany,
+}
+
+/// The aggregate functions of ProbLog's `library(aggregate)` (`sum<V>`, ...).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum AggregateFn {
+    Sum,
+    Avg,
+    Min,
+    Max,
 }
 
 /// What a collecting builtin makes of the list of values.
@@ -100,8 +110,166 @@ impl Grounder<'_> {
                 };
                 self.findall(&template, inner, result, finish, span, state)
             }
+            ("aggregate", [function, var, group, body, result]) => {
+                self.aggregate(function, var, group, body, result, span, state)
+            }
             _ => return None,
         })
+    }
+
+    /// ProbLog's `aggregate/5` (`library(aggregate)`), which an aggregate head `p(G, sum<V>) :- Body.`
+    /// calls (classify.rs): the distinct answers of `Body`, as `all/3` finds them, grouped by the
+    /// group's value in the order found; in each possible world, every group with an answer that holds
+    /// gives `(Group, F(Values))`, the values of its answers that hold. ProbLog selects among all the
+    /// answers at once and then enumerates the groups; a group's result depends on its own answers
+    /// only, so the selections are made per group, which gives the same probabilities with `2^k`
+    /// selections for a group of `k` uncertain answers instead of `2^n` for all of them.
+    #[allow(clippy::too_many_arguments)]
+    fn aggregate(
+        &mut self,
+        function: &T,
+        var: &T,
+        group: &T,
+        body: &T,
+        result: &T,
+        span: Span,
+        state: State,
+    ) -> Vec<State> {
+        let Some(function) = self.aggregate_function(function, span) else {
+            return Vec::new();
+        };
+        let comma = self.interner.intern(",");
+        let template = T::Compound(comma, std::rc::Rc::from(vec![group.clone(), var.clone()]));
+        let Some(solutions) = self.inner_solutions(&template, body, span, &state) else {
+            return Vec::new();
+        };
+        // Each group's distinct answers (value, goal variables, proofs), groups and answers in the
+        // order found.
+        type Answer = (T, Vec<T>, Vec<Vec<Lit>>);
+        let mut groups: Vec<(T, Vec<Answer>)> = Vec::new();
+        for (pair, lits, key) in solutions {
+            let [group_value, value] = pair.args() else {
+                continue;
+            };
+            let index = match groups.iter().position(|(g, _)| g == group_value) {
+                Some(index) => index,
+                None => {
+                    groups.push((group_value.clone(), Vec::new()));
+                    groups.len() - 1
+                }
+            };
+            let Some((_, answers)) = groups.get_mut(index) else {
+                continue;
+            };
+            match answers
+                .iter_mut()
+                .find(|answer| answer.0 == *value && answer.1 == key)
+            {
+                Some(answer) => answer.2.push(lits),
+                None => answers.push((value.clone(), key, vec![lits])),
+            }
+        }
+        let mut out = Vec::new();
+        let mut certain = HashMap::new();
+        for (group_value, answers) in groups {
+            let mut start = state.clone();
+            if !start.subst.unify(group, &group_value) {
+                continue;
+            }
+            let branches = answers
+                .into_iter()
+                .map(|(value, _, proofs)| self.answer_branch(value, proofs, &mut certain))
+                .collect();
+            let finish = |grounder: &mut Self, values: Vec<T>| {
+                let value = grounder.aggregate_value(function, values, span)?;
+                Some(T::Compound(
+                    comma,
+                    std::rc::Rc::from(vec![group_value.clone(), value]),
+                ))
+            };
+            out.extend(self.selections(branches, result, &finish, false, span, start));
+        }
+        out
+    }
+
+    /// The aggregate function of `F<V>`: the ones ProbLog's `library(aggregate)` defines.
+    fn aggregate_function(&mut self, function: &T, span: Span) -> Option<AggregateFn> {
+        let name = match function {
+            T::Atom(sym) => self.interner.name(*sym),
+            _ => "",
+        };
+        let found = match name {
+            "sum" => AggregateFn::Sum,
+            "avg" => AggregateFn::Avg,
+            "min" => AggregateFn::Min,
+            "max" => AggregateFn::Max,
+            _ => {
+                let text = self.text(function);
+                self.error(
+                    Code::Unsupported,
+                    span,
+                    format!("the aggregate `{text}<_>` is not one of ProbLog's"),
+                    Some(
+                        "ProbLog's library(aggregate) defines `sum`, `avg`, `min` and `max`"
+                            .to_string(),
+                    ),
+                );
+                return None;
+            }
+        };
+        Some(found)
+    }
+
+    /// `F(Values)` as ProbLog's `library(aggregate)` clauses compute it: `sum` adds with `is` from the
+    /// integer 0, `avg` is that sum `/` the count (a float), `min` keeps the first of equal values and
+    /// `max` the last (its clauses compare with `<` and `>=`), both the element as it is.
+    fn aggregate_value(&mut self, function: AggregateFn, values: Vec<T>, span: Span) -> Option<T> {
+        let mut numbers = Vec::with_capacity(values.len());
+        for value in &values {
+            match builtins::eval(&self.interner, value, &|_| false) {
+                Ok(number) => numbers.push(number),
+                Err(error) => {
+                    self.eval_error(&error, span);
+                    return None;
+                }
+            }
+        }
+        let step = |grounder: &mut Self, op: &str, a: builtins::Num, b: builtins::Num| {
+            match arithmetic::apply(op, &[a, b]) {
+                Some(Ok(value)) => Some(value.stored()),
+                Some(Err(error)) => {
+                    grounder.eval_error(&error, span);
+                    None
+                }
+                None => None,
+            }
+        };
+        match function {
+            AggregateFn::Sum | AggregateFn::Avg => {
+                let mut total = builtins::Num::Int(0);
+                for &number in &numbers {
+                    total = step(self, "+", total, number)?;
+                }
+                if function == AggregateFn::Avg {
+                    total = step(self, "/", total, builtins::Num::Int(numbers.len() as i64))?;
+                }
+                Some(total.to_term())
+            }
+            AggregateFn::Min | AggregateFn::Max => {
+                let mut best = 0;
+                for (index, number) in numbers.iter().enumerate().skip(1) {
+                    let order = number.compare(*numbers.get(best)?)?;
+                    let replace = match function {
+                        AggregateFn::Min => order == std::cmp::Ordering::Less,
+                        _ => order != std::cmp::Ordering::Less,
+                    };
+                    if replace {
+                        best = index;
+                    }
+                }
+                values.into_iter().nth(best)
+            }
+        }
     }
 
     /// `findall/3` and the aggregates over its list.
@@ -137,7 +305,8 @@ impl Grounder<'_> {
                 }
             }
         }
-        self.selections(branches, result, finish, true, span, state)
+        let finish = |grounder: &mut Self, values| grounder.finish(finish, values, span);
+        self.selections(branches, result, &finish, true, span, state)
     }
 
     /// `all/3` (`or_none`: `all_or_none/3`): one element per distinct answer of the goal.
@@ -162,19 +331,31 @@ impl Grounder<'_> {
             }
         }
         let mut certain = HashMap::new();
-        let mut branches = Vec::new();
-        for (value, _, proofs) in groups {
-            let always = proofs
-                .iter()
-                .any(|proof| proof.iter().all(|lit| self.lit_certain(lit, &mut certain)));
-            let leaves = match (always, proofs.as_slice()) {
-                (true, _) => Vec::new(),
-                (false, [only]) => only.clone(),
-                (false, _) => vec![Lit::Neg(vec![vec![Lit::Neg(proofs)]])],
-            };
-            branches.push(Branch { value, leaves });
-        }
-        self.selections(branches, result, Finish::List, or_none, span, state)
+        let branches = groups
+            .into_iter()
+            .map(|(value, _, proofs)| self.answer_branch(value, proofs, &mut certain))
+            .collect();
+        let finish = |grounder: &mut Self, values| grounder.finish(Finish::List, values, span);
+        self.selections(branches, result, &finish, or_none, span, state)
+    }
+
+    /// The branch of one distinct answer with its proofs: always there when a proof is certain, else
+    /// the proof, or the disjunction of the proofs (a negated negation).
+    fn answer_branch(
+        &mut self,
+        value: T,
+        proofs: Vec<Vec<Lit>>,
+        certain: &mut HashMap<AtomId, bool>,
+    ) -> Branch {
+        let always = proofs
+            .iter()
+            .any(|proof| proof.iter().all(|lit| self.lit_certain(lit, certain)));
+        let leaves = match (always, proofs.as_slice()) {
+            (true, _) => Vec::new(),
+            (false, [only]) => only.clone(),
+            (false, _) => vec![Lit::Neg(vec![vec![Lit::Neg(proofs)]])],
+        };
+        Branch { value, leaves }
     }
 
     /// The inner goal's solutions: the template's value, the literals and the goal's variables of each, in
@@ -220,7 +401,7 @@ impl Grounder<'_> {
         &mut self,
         branches: Vec<Branch>,
         result: &T,
-        finish: Finish,
+        finish: &dyn Fn(&mut Self, Vec<T>) -> Option<T>,
         allow_empty: bool,
         span: Span,
         state: State,
@@ -277,7 +458,7 @@ impl Grounder<'_> {
             if values.is_empty() && !allow_empty {
                 continue;
             }
-            let Some(value) = self.finish(finish, values, span) else {
+            let Some(value) = finish(self, values) else {
                 continue;
             };
             let mut next = state.clone();

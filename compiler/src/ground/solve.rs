@@ -262,7 +262,9 @@ impl Grounder<'_> {
             }
             let collecting = matches!(
                 (self.interner.name(sym), arity),
-                ("findall" | "all" | "all_or_none" | "aggregate_all", 3) | ("forall", 2)
+                ("findall" | "all" | "all_or_none" | "aggregate_all", 3)
+                    | ("forall", 2)
+                    | ("aggregate", 5)
             );
             if collecting {
                 return self.all_solutions(&goal, span, state).unwrap_or_default();

@@ -11,7 +11,7 @@
 use super::position::PositionIndex;
 use coco_compiler::FrontConfig;
 use coco_compiler::Symbols;
-use coco_grammar::{ast, Diagnostic, Severity, SourceMap};
+use coco_grammar::{ast, Diagnostic, FileId, Severity, SourceMap};
 use lsp_types::{
     DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString, Position, Range,
     TextDocumentContentChangeEvent, Uri,
@@ -30,16 +30,32 @@ pub struct Document {
 
 impl Document {
     /// Parses and checks `text` through the driver.
+    ///
+    /// The files its `consult/1` and `csv_load/2` directives name are read from disk through the loader
+    /// the CLI uses (`coco_eval::load`), so their predicates are known here as in `coco check`. What
+    /// the editor shows stays in this document: diagnostics and symbol positions in the other files are
+    /// left out (`coco check` reports those files).
     pub fn analyse(uri: Uri, text: String) -> Document {
-        let sources = SourceMap::single(uri.as_str(), text.clone());
+        let mut sources = SourceMap::single(uri.as_str(), text.clone());
+        if let Some(path) = super::features::document_path(&uri) {
+            coco_eval::load::load_files(&mut sources, &path);
+        }
         let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let main = FileId::default();
+        let file = analysis.program().clone();
+        let mut symbols = analysis.symbols;
+        keep_in_file(&mut symbols, main);
         Document {
             uri,
             index: PositionIndex::new(&text),
             text,
-            file: analysis.program().clone(),
-            diagnostics: analysis.diagnostics,
-            symbols: analysis.symbols,
+            file,
+            diagnostics: analysis
+                .diagnostics
+                .into_iter()
+                .filter(|diagnostic| diagnostic.span.file == main)
+                .collect(),
+            symbols,
         }
     }
 
@@ -114,6 +130,25 @@ impl Document {
             ..lsp_types::Diagnostic::default()
         }
     }
+}
+
+/// Drops the positions the symbol table has in other files than `file` (consulted programs, CSV rows):
+/// every range the server answers with is a range of the open document.
+fn keep_in_file(symbols: &mut Symbols, file: FileId) {
+    for predicate in symbols.predicates.values_mut() {
+        predicate.clauses.retain(|span| span.file == file);
+        predicate.heads.retain(|span| span.file == file);
+        predicate.uses.retain(|used| used.span.file == file);
+    }
+    for builtin in symbols.builtins.values_mut() {
+        builtin.uses.retain(|used| used.span.file == file);
+    }
+    symbols
+        .doubt_features
+        .retain(|_, feature| feature.name_span.file == file);
+    symbols
+        .unresolved
+        .retain(|(_, used)| used.span.file == file);
 }
 
 #[cfg(test)]

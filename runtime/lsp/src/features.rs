@@ -166,6 +166,11 @@ fn stdlib_location(stdlib_dir: &Path, file: &str, span: Span) -> Option<Location
 
 /// The folder of a `file://` document (percent-decoded), where its workspace's `coco.toml` is looked for.
 pub fn document_folder(uri: &Uri) -> Option<PathBuf> {
+    document_path(uri)?.parent().map(Path::to_path_buf)
+}
+
+/// The path of a `file://` document, percent-decoded; `None` for another scheme.
+pub fn document_path(uri: &Uri) -> Option<PathBuf> {
     let path = uri.as_str().strip_prefix("file://")?;
     let bytes = path.as_bytes();
     let mut decoded = Vec::with_capacity(bytes.len());
@@ -186,8 +191,7 @@ pub fn document_folder(uri: &Uri) -> Option<PathBuf> {
             }
         }
     }
-    let path = PathBuf::from(String::from_utf8(decoded).ok()?);
-    path.parent().map(Path::to_path_buf)
+    Some(PathBuf::from(String::from_utf8(decoded).ok()?))
 }
 
 /// A `file://` URI for an absolute path, percent-encoding every byte outside the unreserved set and `/`.
