@@ -195,6 +195,40 @@ mod tests {
         Ok(())
     }
 
+    /// The consulted program and the CSV file are read from beside the document, as `coco check`
+    /// reads them: their predicates are defined, a missing file is still E0105 at its directive, and
+    /// nothing of the other files' positions reaches the editor.
+    #[test]
+    fn consulted_and_csv_files_are_read_from_disk() -> Result<(), String> {
+        let dir = std::env::temp_dir().join(format!("coco-lsp-consult-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|error| error.to_string())?;
+        let write = |name: &str, text: &str| {
+            std::fs::write(dir.join(name), text).map_err(|error| error.to_string())
+        };
+        write("rules.pl", "0.5::b.\nunused_there :- b.\n")?;
+        write("people.csv", "name,age\nann,30\n")?;
+        let text = ":- consult(rules).\n:- csv_load('people.csv', person).\n:- consult(missing).\n\
+                    a :- b, person(ann, 30).\nquery(a).\n";
+        let uri = Uri::from_str(&format!("file://{}/main.pl", dir.display()))
+            .map_err(|error| error.to_string())?;
+        let document = Document::analyse(uri, text.to_string());
+        let _ = std::fs::remove_dir_all(&dir);
+        let codes: Vec<(&str, u32)> = document
+            .diagnostics
+            .iter()
+            .map(|diagnostic| (diagnostic.code.as_str(), diagnostic.span.file.0))
+            .collect();
+        assert_eq!(codes, [("E0105", 0)], "{:?}", document.diagnostics);
+        let b = document
+            .symbols
+            .predicates
+            .get(&coco_compiler::PredicateKey::new("b", 0))
+            .ok_or("`b` of the consulted file is not known")?;
+        assert!(b.heads.is_empty() && b.clauses.is_empty());
+        assert_eq!(b.uses.len(), 1);
+        Ok(())
+    }
+
     #[test]
     fn ranged_changes_splice_the_text() -> Result<(), String> {
         let document = document("foo.\nbar.\n")?;
