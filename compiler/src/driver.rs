@@ -68,6 +68,12 @@ impl Analysis {
         &self.program
     }
 
+    /// The merged program, its diagnostics and its symbols, without a copy of the program (the language
+    /// server keeps all three).
+    pub fn into_parts(self) -> (ast::SourceFile, Vec<Diagnostic>, Symbols) {
+        (self.program, self.diagnostics, self.symbols)
+    }
+
     /// The checked program, or `None` when a diagnostic is an error; the diagnostics either way.
     pub fn into_checked(self) -> (Option<Checked>, Vec<Diagnostic>) {
         if has_errors(&self.diagnostics) {
@@ -153,7 +159,13 @@ pub fn add_flag_sources(sources: &mut SourceMap, flags: &Flags) {
 /// The files that the `consult/1` and `csv_load/2` directives of source `file` name, for a front end to
 /// read (`coco_compiler::load`); none for an id of another map.
 pub fn load_requests(sources: &SourceMap, file: FileId) -> Vec<crate::load::Request> {
-    let (parsed, _) = coco_grammar::parse(file, sources.text(file));
+    let text = sources.text(file);
+    // A lexer pass first: parsing a large source twice (here and in `analyse`) doubled the front end's
+    // time and peak memory for a source that loads nothing, which is nearly every source.
+    if !coco_grammar::mentions(text, crate::load::DIRECTIVES) {
+        return Vec::new();
+    }
+    let (parsed, _) = coco_grammar::parse(file, text);
     crate::load::requests(&parsed)
 }
 

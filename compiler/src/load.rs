@@ -36,6 +36,9 @@ pub struct Request {
     pub span: Span,
 }
 
+/// The directives that load files (a source that names neither loads nothing).
+pub const DIRECTIVES: &[&str] = &["consult", "csv_load"];
+
 /// The files the directives of one parsed source name, in order.
 pub fn requests(file: &ast::SourceFile) -> Vec<Request> {
     let mut found = Vec::new();

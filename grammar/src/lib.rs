@@ -27,6 +27,16 @@ pub fn parse(file: FileId, source: &str) -> (ast::SourceFile, Vec<Diagnostic>) {
     parser::parse(file, source)
 }
 
+/// Whether `source` has a name token (plain or quoted, escapes read) among `names`: a lexer pass that
+/// lets a caller skip parsing a large source for a directive it does not contain.
+pub fn mentions(source: &str, names: &[&str]) -> bool {
+    use logos::Logos;
+    token::Tok::lexer(source).any(|token| match token {
+        Ok(token::Tok::Name(name) | token::Tok::QuotedName(name)) => names.contains(&name.as_str()),
+        _ => false,
+    })
+}
+
 /// Parses a source that holds one atom (a `--query` or `--evidence` value, the REPL's `?- QUERY`): the small
 /// parser for values given outside a file. The text is read as if it ended with `.`; every span is in source
 /// `file`. `None` (with an E0017 diagnostic, or the syntax errors) when the text is not exactly one atom.

@@ -55,50 +55,34 @@ pub(crate) struct DocComment {
 
 pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
-    let mut tokens = Vec::new();
     let mut doc_comments = Vec::new();
-    let mut lexer = Tok::lexer(source);
-    while let Some(result) = lexer.next() {
-        let span = lexer.span();
-        match result {
-            Ok(Tok::DocComment(text)) => doc_comments.push(DocComment {
-                span: Span::in_file(file, span.start, span.end),
-                text,
-            }),
-            Ok(Tok::Comment) => {}
-            Ok(tok) => tokens.push((span.start, tok, span.end)),
-            Err(error) => {
-                // A run of characters the lexer rejects one by one (a pasted binary, a long line of
-                // stray symbols) is one diagnostic, not one per character.
-                let extends_previous = diagnostics.last().is_some_and(|last: &Diagnostic| {
-                    last.code == error.code()
-                        && last.code == Code::UnexpectedCharacter
-                        && last.span.end as usize == span.start
-                });
-                match diagnostics.last_mut() {
-                    Some(last) if extends_previous => {
-                        last.span.end = span.end as u32;
-                        last.label = "not part of the language".to_string();
-                        last.message = "unexpected characters".to_string();
-                    }
-                    _ => diagnostics.push(lex_diagnostic(
-                        &error,
-                        Span::in_file(file, span.start, span.end),
-                        source,
-                    )),
-                }
-            }
-        }
-    }
-
     let mut recoveries = Vec::new();
     let mut error_locations = Vec::new();
-    let all_tokens = tokens.clone();
-    let clauses = match generated::ProgramParser::new().parse(
-        &mut recoveries,
-        file,
-        tokens.iter().cloned().map(Ok::<_, Recovered>),
-    ) {
+    // The lexer feeds the parser directly: a source's tokens are not collected first (at 10^6 goals
+    // that vector and its copy were a third of the parse's peak memory). Only a syntax error needs the
+    // tokens again, and then they are lexed again (`significant_tokens`).
+    let parsed = {
+        let mut lexer = Tok::lexer(source);
+        let mut tokens = std::iter::from_fn(|| loop {
+            let result = lexer.next()?;
+            let span = lexer.span();
+            match result {
+                Ok(Tok::DocComment(text)) => doc_comments.push(DocComment {
+                    span: Span::in_file(file, span.start, span.end),
+                    text,
+                }),
+                Ok(Tok::Comment) => {}
+                Ok(tok) => return Some(Ok::<_, Recovered>((span.start, tok, span.end))),
+                Err(error) => lex_error(&mut diagnostics, &error, file, span, source),
+            }
+        });
+        let parsed = generated::ProgramParser::new().parse(&mut recoveries, file, &mut tokens);
+        // A syntax error without recovery ends the parse early: the rest of the source is still lexed,
+        // for its lexing errors and doc comments.
+        tokens.for_each(drop);
+        parsed
+    };
+    let clauses = match parsed {
         Ok(clauses) => clauses,
         Err(error) => {
             // Recovery failed: no `.` follows the error, so the tail of the file is one broken clause. Parse
@@ -106,6 +90,7 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
             let location = error_location(&error);
             error_locations.push(location);
             diagnostics.push(parse_diagnostic(error, file, source));
+            let mut tokens = significant_tokens(source);
             let last_dot = tokens
                 .iter()
                 .rposition(|(start, tok, _)| *tok == Tok::Dot && *start < location);
@@ -155,10 +140,53 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
         })
         .collect();
     let mut file_ast = classify::classify(clauses, &doc_comments, &mut diagnostics);
-    file_ast.unparsed_names = unparsed_names(&all_tokens, &error_locations);
+    if !error_locations.is_empty() {
+        file_ast.unparsed_names = unparsed_names(&significant_tokens(source), &error_locations);
+    }
     file_ast.unparsed_names.extend(too_deep_names);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
     (file_ast, diagnostics)
+}
+
+/// A lexing error: one diagnostic, or the previous one extended. A run of characters the lexer rejects one
+/// by one (a pasted binary, a long line of stray symbols) is one diagnostic, not one per character.
+fn lex_error(
+    diagnostics: &mut Vec<Diagnostic>,
+    error: &crate::token::LexError,
+    file: FileId,
+    span: std::ops::Range<usize>,
+    source: &str,
+) {
+    let extends_previous = diagnostics.last().is_some_and(|last: &Diagnostic| {
+        last.code == error.code()
+            && last.code == Code::UnexpectedCharacter
+            && last.span.end as usize == span.start
+    });
+    match diagnostics.last_mut() {
+        Some(last) if extends_previous => {
+            last.span.end = span.end as u32;
+            last.label = "not part of the language".to_string();
+            last.message = "unexpected characters".to_string();
+        }
+        _ => diagnostics.push(lex_diagnostic(
+            error,
+            Span::in_file(file, span.start, span.end),
+            source,
+        )),
+    }
+}
+
+/// The tokens the parser reads (no comments, no lexing errors), for the work after a syntax error.
+fn significant_tokens(source: &str) -> Vec<(usize, Tok, usize)> {
+    let mut lexer = Tok::lexer(source);
+    let mut tokens = Vec::new();
+    while let Some(result) = lexer.next() {
+        match result {
+            Ok(Tok::DocComment(_) | Tok::Comment) | Err(_) => {}
+            Ok(tok) => tokens.push((lexer.span().start, tok, lexer.span().end)),
+        }
+    }
+    tokens
 }
 
 /// The atoms named in the clauses the parser had to skip: for each error, the tokens from just after the

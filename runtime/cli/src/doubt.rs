@@ -4,7 +4,7 @@
 
 use crate::common::Failure;
 use crate::output::{write, Outcome, Stream};
-use coco_doubt::calibrate::{CalibrationConfig, Method, Outside, Raster};
+use coco_doubt::calibrate::{CalibrationConfig, Method, Outside, Prepared, Raster};
 use coco_doubt::commands::{self, FitOptions, ShowOptions};
 use coco_doubt::flow::FlowShape;
 use coco_doubt::train::TrainConfig;
@@ -315,13 +315,17 @@ fn run_fit(args: &FitArgs) -> Result<String, DoubtError> {
 /// A calibrated landscape and the message for stderr.
 pub type Calibration = (Vec<f64>, String);
 
-/// Applies `--doubt` to an evaluated landscape; `Ok(None)` when no model was given. The message for
-/// stderr is returned beside the values.
-pub fn apply_doubt(
-    args: &DoubtEvalArgs,
-    program_text: &str,
-    raster: Raster<'_>,
-) -> Result<Option<Calibration>, Failure> {
+/// `--doubt` read and checked before the landscape is evaluated: the model at its theta (checked against
+/// the program's doubt features) and the calibration's settings.
+pub struct DoubtEval {
+    model: commands::ModelAtTheta,
+    config: CalibrationConfig,
+    model_path: PathBuf,
+    theta_text: String,
+}
+
+/// Reads the `--doubt` flags and the model; `Ok(None)` when no model was given.
+pub fn load_doubt(args: &DoubtEvalArgs, program_text: &str) -> Result<Option<DoubtEval>, Failure> {
     let Some(model_path) = &args.doubt else {
         return Ok(None);
     };
@@ -353,36 +357,63 @@ pub fn apply_doubt(
         tolerance: args.doubt_tolerance,
         seed: 0,
     };
-    let start = std::time::Instant::now();
-    let (calibrated, warnings) = commands::calibrate_for_eval(
+    let model = commands::ModelAtTheta::load(
         program_text,
         model_path,
         &theta,
         out_of_domain(args.clamp_theta),
-        raster,
-        &config,
     )
     .map_err(to_failure)?;
-    let mut message: String = warnings
-        .into_iter()
-        .map(|warning| format!("warning: {warning}\n"))
-        .collect();
-    let seconds = start.elapsed().as_secs_f64();
-    match method {
-        Method::Fft => message.push_str(&format!(
-            "doubt: {} with theta {theta_text}, fft kernel {}x{} cells (mass on the evaluated box {:.4}), {seconds:.3} s",
-            model_path.display(),
-            calibrated.kernel_size.0,
-            calibrated.kernel_size.1,
-            calibrated.kernel_mass
-        )),
-        Method::MonteCarlo { samples } => {
-            let max_error = calibrated.standard_error.as_ref().map(|errors| errors.iter().cloned().fold(0.0, f64::max)).unwrap_or(0.0);
-            message.push_str(&format!(
-                "doubt: {} with theta {theta_text}, Monte Carlo with {samples} samples (largest standard error {max_error:.4}), {seconds:.3} s",
-                model_path.display()
-            ))
-        }
+    Ok(Some(DoubtEval {
+        model,
+        config,
+        model_path: model_path.clone(),
+        theta_text: theta_text.clone(),
+    }))
+}
+
+impl DoubtEval {
+    /// The calibration of `grid` (its FFT kernel built; see `Prepared::estimated_bytes`).
+    pub fn prepare(&self, grid: &coco_eval::grid::Grid) -> Result<Prepared<'_>, Failure> {
+        self.model
+            .prepare(
+                [grid.n_x, grid.n_y],
+                [grid.cell_width(), grid.cell_height()],
+                &self.config,
+            )
+            .map_err(fail)
     }
-    Ok(Some((calibrated.values, message)))
+
+    /// The calibrated landscape, and the message for stderr (the theta warnings, then a summary line).
+    pub fn apply(
+        &self,
+        prepared: &Prepared<'_>,
+        raster: Raster<'_>,
+    ) -> Result<Calibration, Failure> {
+        let start = std::time::Instant::now();
+        let calibrated = prepared.apply(raster).map_err(fail)?;
+        let mut message: String = self
+            .model
+            .warnings
+            .iter()
+            .map(|warning| format!("warning: {warning}\n"))
+            .collect();
+        let seconds = start.elapsed().as_secs_f64();
+        let (model_path, theta_text) = (self.model_path.display(), &self.theta_text);
+        match self.config.method {
+            Method::Fft => message.push_str(&format!(
+                "doubt: {model_path} with theta {theta_text}, fft kernel {}x{} cells (mass on the evaluated box {:.4}), {seconds:.3} s",
+                calibrated.kernel_size.0,
+                calibrated.kernel_size.1,
+                calibrated.kernel_mass
+            )),
+            Method::MonteCarlo { samples } => {
+                let max_error = calibrated.standard_error.as_ref().map(|errors| errors.iter().cloned().fold(0.0, f64::max)).unwrap_or(0.0);
+                message.push_str(&format!(
+                    "doubt: {model_path} with theta {theta_text}, Monte Carlo with {samples} samples (largest standard error {max_error:.4}), {seconds:.3} s"
+                ))
+            }
+        }
+        Ok((calibrated.values, message))
+    }
 }

@@ -124,14 +124,37 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     let Some(prepared) = prepare_program(&args.file, &flags, &args.budget)? else {
         return Ok(Outcome::InputErrors);
     };
+    // `--doubt`: the model is read and its FFT kernel built before the StaR Map, so that the
+    // calibration's buffers count against the memory budget before anything grid-sized is allocated.
+    let doubt = match args.doubt_args.is_off() {
+        true => None,
+        false => {
+            let name = args.file.display().to_string();
+            let text = crate::common::read_source(&args.file)
+                .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
+            crate::doubt::load_doubt(&args.doubt_args, &text)?
+        }
+    };
+    let memory_budget = args.budget.limits()?.max_bytes;
     let compiled_at = Instant::now();
     let is_star = args
         .map
         .extension()
         .is_some_and(|extension| extension.eq_ignore_ascii_case("star"));
     // The full grid, and the band of it this run evaluates (all of it without --tile).
-    let (star_map, overlay, frame, full_grid, rows) = if is_star {
+    let (star_map, overlay, frame, full_grid, rows, calibration) = if is_star {
         let (star_map, extras) = read_star(&args.map, &args.map_args)?;
+        let calibration = prepare_doubt(doubt.as_ref(), &star_map.grid)?;
+        let needed = landscape::estimated_bytes(&prepared, star_map.grid.n_cells())
+            .saturating_add(calibration.as_ref().map_or(0, |c| c.estimated_bytes()));
+        if calibration.is_some() && needed > memory_budget {
+            return Err(Failure::usage(format!(
+                "the landscape of {} cells and its doubt calibration need about {}, more than the memory budget of {}; use a coarser grid or raise --memory-budget",
+                star_map.grid.n_cells(),
+                crate::budget::bytes_text(needed),
+                crate::budget::bytes_text(memory_budget)
+            )));
+        }
         let full_grid = star_map.grid.clone();
         let rows = match tile {
             Some(tile) => tile::rows_of(tile, &full_grid)?,
@@ -142,7 +165,7 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         })?;
         let frame =
             Frame::from_origin(extras.origin).map_err(|error| Failure::input(error.message))?;
-        (band, extras.overlay, frame, full_grid, rows)
+        (band, extras.overlay, frame, full_grid, rows, calibration)
     } else {
         let (map, config) = load_map(&args.map, &args.map_args)?;
         warn_missing_tags(&prepared, &map);
@@ -151,6 +174,9 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             Some(tile) => tile::rows_of(tile, &grid)?,
             None => 0..grid.n_y,
         };
+        let calibration = prepare_doubt(doubt.as_ref(), &grid)?;
+        let beside = landscape::estimated_bytes(&prepared, rows.len().saturating_mul(grid.n_x))
+            .saturating_add(calibration.as_ref().map_or(0, |c| c.estimated_bytes()));
         let star_map = build_starmap_rows(
             &map,
             &config,
@@ -159,18 +185,35 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
             &prepared.keys,
             &args.map_args,
             crate::starmap::Sampling {
-                memory_budget: args.budget.limits()?.max_bytes,
-                beside: landscape::estimated_bytes(&prepared, rows.len().saturating_mul(grid.n_x)),
+                memory_budget,
+                beside,
+                beside_what: match calibration {
+                    Some(_) => "and its landscape and doubt calibration",
+                    None => "and its landscape",
+                },
             },
         )?;
         let frame =
             Frame::from_origin(config.origin).map_err(|error| Failure::input(error.message))?;
-        (star_map, Overlay::from_map(&map), frame, grid, rows)
+        (
+            star_map,
+            Overlay::from_map(&map),
+            frame,
+            grid,
+            rows,
+            calibration,
+        )
     };
     let sampled_at = Instant::now();
     let values =
         landscape::evaluate(&prepared, &star_map, args.min_sigma).map_err(Failure::input)?;
-    let values = match calibrate(args, &star_map, &values)? {
+    let calibrated = match (&doubt, &calibration) {
+        (Some(doubt), Some(calibration)) => {
+            Some(doubt.apply(calibration, raster(&star_map, &values))?)
+        }
+        _ => None,
+    };
+    let values = match calibrated {
         Some((calibrated, message)) => {
             // The model's warnings print under --quiet too; the summary line does not.
             for line in message.lines() {
@@ -254,27 +297,24 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
     Ok(Outcome::Success)
 }
 
-/// `--doubt`: the landscape smeared by the doubt model (see `doubt.rs`).
-fn calibrate(
-    args: &EvalArgs,
-    star_map: &StarMap,
-    values: &[f64],
-) -> Result<Option<crate::doubt::Calibration>, Failure> {
-    if args.doubt_args.is_off() {
-        return Ok(None);
-    }
-    let name = args.file.display().to_string();
-    let text = crate::common::read_source(&args.file)
-        .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
+/// `--doubt`: the calibration of `grid` (see `doubt.rs`), or `None` without a model.
+fn prepare_doubt<'d>(
+    doubt: Option<&'d crate::doubt::DoubtEval>,
+    grid: &coco_eval::grid::Grid,
+) -> Result<Option<coco_doubt::calibrate::Prepared<'d>>, Failure> {
+    doubt.map(|doubt| doubt.prepare(grid)).transpose()
+}
+
+/// The landscape as the doubt model reads it.
+fn raster<'v>(star_map: &StarMap, values: &'v [f64]) -> coco_doubt::calibrate::Raster<'v> {
     let grid = &star_map.grid;
-    let raster = coco_doubt::calibrate::Raster {
+    coco_doubt::calibrate::Raster {
         values,
         n_x: grid.n_x,
         n_y: grid.n_y,
         cell_width: grid.cell_width(),
         cell_height: grid.cell_height(),
-    };
-    crate::doubt::apply_doubt(&args.doubt_args, &text, raster)
+    }
 }
 
 /// Reads a `.star` file; `--grid` and `--bbox` cannot change a saved StaR Map (and `--samples`,

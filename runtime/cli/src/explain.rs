@@ -11,8 +11,6 @@ use crate::common::{read_source, Failure};
 use crate::output::{write, Outcome, Stream};
 use crate::starmap::{flag_config_of, MapArgs};
 use coco_cli::session::Session;
-use coco_compiler::FrontConfig;
-use coco_grammar::{ast, SourceMap};
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -35,7 +33,8 @@ pub struct ExplainArgs {
 
 pub fn run(args: &ExplainArgs) -> Result<Outcome, Failure> {
     let name = args.file.display().to_string();
-    let text = read_source(&args.file)
+    // Read here for the usage error (exit 2) of a file that cannot be read; the session loads it.
+    read_source(&args.file)
         .map_err(|reason| Failure::usage(format!("cannot read '{name}': {reason}")))?;
     let point = match &args.at {
         Some(text) => Some(parse_point(text)?),
@@ -63,7 +62,7 @@ pub fn run(args: &ExplainArgs) -> Result<Outcome, Failure> {
     }
     let queries = match &args.query {
         Some(query) => vec![query.clone()],
-        None => file_queries(&name, &text),
+        None => session.queries(),
     };
     if queries.is_empty() {
         return Err(Failure::usage(format!(
@@ -87,19 +86,4 @@ pub fn run(args: &ExplainArgs) -> Result<Outcome, Failure> {
 fn parse_point(text: &str) -> Result<[f64; 2], Failure> {
     coco_eval::grid::parse_point(text)
         .ok_or_else(|| Failure::usage(format!("--at `{text}` must be X,Y (two numbers)")))
-}
-
-/// The file's queries as text.
-fn file_queries(name: &str, text: &str) -> Vec<String> {
-    let sources = SourceMap::single(name, text);
-    let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
-    analysis
-        .program()
-        .items
-        .iter()
-        .filter_map(|item| match item {
-            ast::Item::Query(query) => Some(coco_grammar::print::term(&query.atom)),
-            _ => None,
-        })
-        .collect()
 }

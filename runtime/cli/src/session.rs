@@ -30,12 +30,11 @@ mod maps;
 
 pub use interrupt::{Cancelled, Evaluated, MAX_CANCELLED_RUNNING};
 
-use coco_compiler::{Flags, FrontConfig};
+use coco_compiler::{Analysis, Flags, FrontConfig};
 use coco_eval::landscape_output::TerminalStyle;
 use coco_eval::query::{self, QueryRequest};
 use coco_eval::render::render_text;
 use coco_grammar::ast::{self, Item};
-use coco_grammar::diagnostic::has_errors;
 use coco_grammar::{Diagnostic, FileId, SourceKind, SourceMap};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -86,6 +85,10 @@ pub struct Session {
     set_clauses: Vec<(String, String)>,
     /// `:retract`ed predicates (`name/arity` or `name`).
     retracted: Vec<String>,
+    /// The front end's analysis of [`Session::program_sources`], kept from the line that made the program
+    /// what it is (`:load`, a clause line, `:set`), so that `:explain`, `:list`, `:type`, completion and
+    /// the tools do not analyse the program again; `None` after a change that was not analysed as a whole.
+    analysed: Option<Arc<Analysis>>,
     /// Lines read so far (names the next line's source).
     n_read: usize,
     evidence: Vec<(String, bool)>,
@@ -188,10 +191,9 @@ impl Session {
                 let name = path.display().to_string();
                 let mut sources = SourceMap::single(name.clone(), text.clone());
                 coco_eval::load::load_files(&mut sources, &path);
-                let diagnostics =
-                    coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
-                let mut out = render_text(&diagnostics, &sources, false);
-                if has_errors(&diagnostics) {
+                let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+                let mut out = render_text(&analysis.diagnostics, &sources, false);
+                if analysis.has_errors() {
                     out.push_str(&format!("not loaded: '{name}' has errors\n"));
                     return out;
                 }
@@ -200,6 +202,8 @@ impl Session {
                 self.set_clauses.clear();
                 self.retracted.clear();
                 self.file = Some(path);
+                // These sources are `program_sources()` now: the file (same name) and what it loads.
+                self.analysed = Some(Arc::new(analysis));
                 out.push_str(&format!("loaded '{name}'\n"));
                 out
             }
@@ -227,9 +231,33 @@ impl Session {
             .map_or_else(|| "<repl>".to_string(), |path| path.display().to_string())
     }
 
+    /// The analysis of the session's program: the one kept from the line that made it, else a new one.
+    fn program_analysis(&self) -> Arc<Analysis> {
+        match &self.analysed {
+            Some(analysis) => Arc::clone(analysis),
+            None => Arc::new(coco_compiler::analyse(
+                &self.program_sources(),
+                &FrontConfig::default(),
+            )),
+        }
+    }
+
+    /// The program's queries as text, in order (`coco explain` without a QUERY explains each).
+    pub fn queries(&self) -> Vec<String> {
+        self.program_analysis()
+            .program()
+            .items
+            .iter()
+            .filter_map(|item| match item {
+                Item::Query(query) => Some(coco_grammar::print::term(&query.atom)),
+                _ => None,
+            })
+            .collect()
+    }
+
     /// The predicate names of the program and the map's tags, for completion.
     pub fn completion_words(&self) -> Vec<String> {
-        let analysis = coco_compiler::analyse(&self.program_sources(), &FrontConfig::default());
+        let analysis = self.program_analysis();
         let mut words: Vec<String> = analysis
             .symbols
             .predicates
@@ -355,6 +383,7 @@ impl Session {
                 _ => "usage: :evidence ATOM=true|false\n".to_string(),
             },
             "clear" | "c" => {
+                self.analysed = None;
                 self.text.clear();
                 self.lines.clear();
                 self.set_clauses.clear();
@@ -422,15 +451,21 @@ impl Session {
         let mut sources = self.program_sources();
         let name = self.line_name();
         let file = sources.add(name.clone(), clause.to_string(), SourceKind::ReplLine);
-        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
         // Only problems in the new line block it; the rest of the program was accepted before.
-        let in_clause: Vec<_> = diagnostics
-            .into_iter()
+        let in_clause: Vec<_> = analysis
+            .diagnostics
+            .iter()
             .filter(|d| d.span.file == file && d.is_error())
+            .cloned()
             .collect();
         if !in_clause.is_empty() {
             return render_text(&in_clause, &sources, false);
         }
+        // Without `:set` and `:retract` sources (which `program_sources` puts after the lines) these
+        // sources are `program_sources()` with the line: the analysis is the new program's.
+        let in_order = self.set_clauses.is_empty() && self.retracted.is_empty();
+        self.analysed = in_order.then(|| Arc::new(analysis));
         self.lines.push((name, clause.to_string()));
         "ok\n".to_string()
     }
@@ -449,16 +484,21 @@ impl Session {
         let mut sources = self.program_sources();
         let name = format!(":set ({})", self.line_name());
         let file = sources.add(name.clone(), clause.to_string(), SourceKind::Set);
-        let diagnostics = coco_compiler::analyse(&sources, &FrontConfig::default()).diagnostics;
-        let in_clause: Vec<_> = diagnostics
-            .into_iter()
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let in_clause: Vec<_> = analysis
+            .diagnostics
+            .iter()
             .filter(|d| d.span.file == file && d.is_error())
+            .cloned()
             .collect();
         if !in_clause.is_empty() {
-            // The session keeps what it had.
+            // The session keeps what it had (the set clauses in another order: analysed anew when needed).
             self.set_clauses.extend(replaced);
+            self.analysed = None;
             return render_text(&in_clause, &sources, false);
         }
+        // The set clause is the last source of `program_sources()` too.
+        self.analysed = Some(Arc::new(analysis));
         self.set_clauses.push((name, clause.to_string()));
         format!("set {clause}\n")
     }
@@ -499,6 +539,7 @@ impl Session {
             return format!("no clause of `{head}` to retract\n");
         }
         self.retracted.push(head.to_string());
+        self.analysed = None;
         format!(
             "retracted {total} clause{} of `{head}`\n",
             if total == 1 { "" } else { "s" }
@@ -572,9 +613,7 @@ impl Session {
     /// The program as one text for tools that take a file's text (the planner): the file and the lines
     /// added; the `:set` clauses replace theirs as `--set` would.
     fn program_text_for_tools(&self) -> String {
-        let sources = self.program_sources();
-        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
-        analysis
+        self.program_analysis()
             .program()
             .items
             .iter()
@@ -584,7 +623,7 @@ impl Session {
 
     /// `:list [PRED]`: the program's clauses, or those of one predicate.
     fn list(&self, predicate: &str) -> String {
-        let analysis = coco_compiler::analyse(&self.program_sources(), &FrontConfig::default());
+        let analysis = self.program_analysis();
         let wanted = |item: &Item| -> bool {
             if predicate.is_empty() {
                 return true;
@@ -636,7 +675,7 @@ impl Session {
             }
         }
         let sources = self.program_sources();
-        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let analysis = self.program_analysis();
         for (key, symbol) in &analysis.symbols.predicates {
             if key.name != name {
                 continue;

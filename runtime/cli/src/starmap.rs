@@ -197,6 +197,8 @@ pub struct Sampling {
     pub memory_budget: usize,
     /// Bytes allocated beside the StaR Map while it is held (0 for `coco starmap`).
     pub beside: usize,
+    /// What those bytes are, for the message: "and its landscape" (unused when `beside` is 0).
+    pub beside_what: &'static str,
 }
 
 /// Builds the StaR Map of `keys`, with a progress bar on long work.
@@ -224,6 +226,7 @@ pub fn build_starmap_rows(
     let Sampling {
         memory_budget,
         beside,
+        beside_what,
     } = sampling;
     if args.samples == 0 {
         return Err(Failure::usage("--samples must be at least 1"));
@@ -235,9 +238,9 @@ pub fn build_starmap_rows(
         starmap::estimated_bytes(map, keys, n_band_cells, args.samples).saturating_add(beside);
     if needed > memory_budget {
         let what = if beside > 0 {
-            "and its landscape need"
+            format!("{beside_what} need")
         } else {
-            "needs"
+            "needs".to_string()
         };
         return Err(Failure::usage(format!(
             "a StaR Map of {n_band_cells} cells x {} samples x {} relations {what} about {}, more than the memory budget of {}; use fewer --samples or a coarser --grid, or raise --memory-budget",
@@ -299,6 +302,7 @@ pub fn run(args: &StarmapArgs) -> Result<Outcome, Failure> {
         Sampling {
             memory_budget,
             beside: 0,
+            beside_what: "",
         },
     )?;
     // The outlines and the frame go into the file, so a landscape evaluated from it draws the map and

@@ -373,13 +373,123 @@ fn cut_kernel(kernel: &mut Kernel, budget: f64) {
     kernel.height = y1 - y0;
 }
 
-/// The calibrated landscape.
-pub fn calibrate(
-    landscape: Raster<'_>,
-    model: &dyn DoubtModel,
-    context: &[f64],
+/// A calibration made ready before its landscape exists: the model's context and, for the FFT method,
+/// its kernel, which fixes the size of the FFT's buffers. `coco eval --doubt` counts
+/// [`Prepared::estimated_bytes`] against its memory budget before it samples the StaR Map.
+pub struct Prepared<'m> {
+    model: &'m dyn DoubtModel,
+    context: Vec<f64>,
+    config: CalibrationConfig,
+    n_x: usize,
+    n_y: usize,
+    kernel: Option<Kernel>,
+}
+
+/// Prepares the calibration of a landscape on an `n_x` x `n_y` grid of cells `cell_size` (metres): the FFT
+/// kernel is built here (it depends on the model, the context and the grid, not on the values).
+pub fn prepare<'m>(
+    model: &'m dyn DoubtModel,
+    context: Vec<f64>,
+    [n_x, n_y]: [usize; 2],
+    cell_size: [f64; 2],
     config: &CalibrationConfig,
-) -> Result<Calibrated, DoubtError> {
+) -> Result<Prepared<'m>, DoubtError> {
+    if n_x == 0 || n_y == 0 {
+        return Err(DoubtError::Usage(format!(
+            "a {n_x}x{n_y} grid has no cell to calibrate"
+        )));
+    }
+    if context.len() != model.schema().context_width() {
+        return Err(DoubtError::Schema(format!(
+            "the context has {} entries, the model's schema ({}) needs {}",
+            context.len(),
+            model.schema().describe(),
+            model.schema().context_width()
+        )));
+    }
+    let kernel = match config.method {
+        Method::Fft => Some(build_kernel(
+            model,
+            &context,
+            cell_size,
+            [n_x as i64, n_y as i64],
+            config.tolerance,
+            config.seed,
+        )?),
+        Method::MonteCarlo { samples: 0 } => {
+            return Err(DoubtError::Usage(
+                "--doubt-samples must be at least 1".to_string(),
+            ))
+        }
+        Method::MonteCarlo { .. } => None,
+    };
+    Ok(Prepared {
+        model,
+        context,
+        config: *config,
+        n_x,
+        n_y,
+        kernel,
+    })
+}
+
+impl Prepared<'_> {
+    /// The bytes the calibration allocates beside the landscape it reads, at their peak: for the FFT the
+    /// padded signal and filter and the transposed copy of one 2-D pass (16-byte complex numbers each) and
+    /// the calibrated values; for Monte Carlo the displacements and the values with their standard errors.
+    pub fn estimated_bytes(&self) -> usize {
+        let cells = self.n_x.saturating_mul(self.n_y);
+        match (&self.kernel, self.config.method) {
+            (Some(kernel), _) => {
+                let (rows, cols) = fft_shape(self.n_x, self.n_y, kernel);
+                let complex = std::mem::size_of::<Complex<f64>>();
+                rows.saturating_mul(cols)
+                    .saturating_mul(3 * complex)
+                    .saturating_add(cells.saturating_mul(8))
+            }
+            (None, Method::MonteCarlo { samples }) => samples
+                .saturating_mul(2 * 16)
+                .saturating_add(cells.saturating_mul(3 * 16)),
+            (None, Method::Fft) => 0,
+        }
+    }
+
+    /// The calibrated landscape (its grid must be the one the calibration was prepared for).
+    pub fn apply(&self, landscape: Raster<'_>) -> Result<Calibrated, DoubtError> {
+        if (landscape.n_x, landscape.n_y) != (self.n_x, self.n_y) {
+            return Err(DoubtError::Usage(format!(
+                "a calibration prepared for a {}x{} grid was given a {}x{} landscape",
+                self.n_x, self.n_y, landscape.n_x, landscape.n_y
+            )));
+        }
+        check_landscape(&landscape)?;
+        match (&self.kernel, self.config.method) {
+            (Some(kernel), _) => Ok(Calibrated {
+                values: correlate_fft(landscape, kernel, self.config.outside),
+                standard_error: None,
+                kernel_size: (kernel.width, kernel.height),
+                kernel_mass: kernel.mass,
+            }),
+            (None, Method::MonteCarlo { samples }) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
+                let errors = self.model.sample(samples, &self.context, &mut rng);
+                let (values, standard_error) = monte_carlo(landscape, &errors, self.config.outside);
+                Ok(Calibrated {
+                    values,
+                    standard_error: Some(standard_error),
+                    kernel_size: (0, 0),
+                    kernel_mass: f64::NAN,
+                })
+            }
+            (None, Method::Fft) => Err(DoubtError::Usage(
+                "internal error: an FFT calibration without its kernel, please report".to_string(),
+            )),
+        }
+    }
+}
+
+/// The landscape's values fit its grid and every cell has one.
+fn check_landscape(landscape: &Raster<'_>) -> Result<(), DoubtError> {
     if landscape.values.len() != landscape.n_x * landscape.n_y || landscape.values.is_empty() {
         return Err(DoubtError::Usage(format!(
             "the landscape has {} values for a {}x{} grid",
@@ -393,48 +503,25 @@ pub fn calibrate(
             "the landscape has cells without a value (impossible evidence): it cannot be calibrated".to_string(),
         ));
     }
-    if context.len() != model.schema().context_width() {
-        return Err(DoubtError::Schema(format!(
-            "the context has {} entries, the model's schema ({}) needs {}",
-            context.len(),
-            model.schema().describe(),
-            model.schema().context_width()
-        )));
-    }
-    match config.method {
-        Method::Fft => {
-            let kernel = build_kernel(
-                model,
-                context,
-                [landscape.cell_width, landscape.cell_height],
-                [landscape.n_x as i64, landscape.n_y as i64],
-                config.tolerance,
-                config.seed,
-            )?;
-            Ok(Calibrated {
-                values: correlate_fft(landscape, &kernel, config.outside),
-                standard_error: None,
-                kernel_size: (kernel.width, kernel.height),
-                kernel_mass: kernel.mass,
-            })
-        }
-        Method::MonteCarlo { samples } => {
-            if samples == 0 {
-                return Err(DoubtError::Usage(
-                    "--doubt-samples must be at least 1".to_string(),
-                ));
-            }
-            let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-            let errors = model.sample(samples, context, &mut rng);
-            let (values, standard_error) = monte_carlo(landscape, &errors, config.outside);
-            Ok(Calibrated {
-                values,
-                standard_error: Some(standard_error),
-                kernel_size: (0, 0),
-                kernel_mass: f64::NAN,
-            })
-        }
-    }
+    Ok(())
+}
+
+/// The calibrated landscape.
+pub fn calibrate(
+    landscape: Raster<'_>,
+    model: &dyn DoubtModel,
+    context: &[f64],
+    config: &CalibrationConfig,
+) -> Result<Calibrated, DoubtError> {
+    check_landscape(&landscape)?;
+    prepare(
+        model,
+        context.to_vec(),
+        [landscape.n_x, landscape.n_y],
+        [landscape.cell_width, landscape.cell_height],
+        config,
+    )?
+    .apply(landscape)
 }
 
 /// The landscape value at cell (ix, iy), possibly outside the grid.
@@ -467,6 +554,15 @@ fn fft_size(n: usize) -> usize {
         }
         size += 1;
     }
+}
+
+/// The padded size (rows, columns) of the FFT that correlates an `n_x` x `n_y` landscape with `kernel`:
+/// the landscape extended by the kernel, rounded up to fast FFT sizes.
+fn fft_shape(n_x: usize, n_y: usize, kernel: &Kernel) -> (usize, usize) {
+    (
+        fft_size(n_y + kernel.height - 1),
+        fft_size(n_x + kernel.width - 1),
+    )
 }
 
 /// In-place 2-D FFT of a row-major `rows x cols` array.
@@ -511,8 +607,7 @@ fn correlate_fft(landscape: Raster<'_>, kernel: &Kernel, outside: Outside) -> Ve
     // The extended landscape E(jx, jy) = P(jx + dx_min, jy + dy_min) covers every cell the kernel reads.
     let ext_x = n_x + kernel.width - 1;
     let ext_y = n_y + kernel.height - 1;
-    let cols = fft_size(ext_x);
-    let rows = fft_size(ext_y);
+    let (rows, cols) = fft_shape(n_x, n_y, kernel);
     let mut signal = vec![Complex::new(0.0, 0.0); rows * cols];
     for jy in 0..ext_y {
         for jx in 0..ext_x {

@@ -7,7 +7,7 @@
 //! The panels of `show` vary the continuous features named `velocity` (or `speed`) and `heading`; every
 //! other feature comes from `--theta`.
 
-use crate::calibrate::{calibrate, Calibrated, CalibrationConfig, Raster};
+use crate::calibrate::{calibrate, prepare, Calibrated, CalibrationConfig, Prepared, Raster};
 use crate::error::{write_atomically, DoubtError};
 use crate::frame::ErrorFrame;
 use crate::logs::{read_logs, LogMapping, LogOptions, MappingValue};
@@ -433,6 +433,49 @@ pub fn load_model_for_program(
     Ok((model, program_schema))
 }
 
+/// A doubt model checked against a program's schema, with the context of one theta: what `coco eval
+/// --doubt` calibrates with, loaded before the landscape so that the calibration's buffers can be
+/// counted against the memory budget first ([`ModelAtTheta::prepare`]).
+pub struct ModelAtTheta {
+    model: Box<dyn DoubtModel>,
+    context: Vec<f64>,
+    /// Out-of-domain theta values that were clamped.
+    pub warnings: Vec<String>,
+}
+
+impl ModelAtTheta {
+    pub fn load(
+        program_text: &str,
+        model_path: &Path,
+        theta: &Theta,
+        out_of_domain: OutOfDomain,
+    ) -> Result<ModelAtTheta, DoubtError> {
+        let (model, program_schema) = load_model_for_program(model_path, program_text)?;
+        let (context, warnings) = program_schema.context(theta, out_of_domain)?;
+        Ok(ModelAtTheta {
+            model,
+            context,
+            warnings,
+        })
+    }
+
+    /// The calibration of an `n_x` x `n_y` grid of cells `cell_size` metres (see [`prepare`]).
+    pub fn prepare(
+        &self,
+        grid: [usize; 2],
+        cell_size: [f64; 2],
+        config: &CalibrationConfig,
+    ) -> Result<Prepared<'_>, DoubtError> {
+        prepare(
+            self.model.as_ref(),
+            self.context.clone(),
+            grid,
+            cell_size,
+            config,
+        )
+    }
+}
+
 pub fn calibrate_for_eval(
     program_text: &str,
     model_path: &Path,
@@ -441,10 +484,9 @@ pub fn calibrate_for_eval(
     landscape: Raster<'_>,
     config: &CalibrationConfig,
 ) -> Result<(Calibrated, Vec<String>), DoubtError> {
-    let (model, program_schema) = load_model_for_program(model_path, program_text)?;
-    let (context, warnings) = program_schema.context(theta, out_of_domain)?;
-    let calibrated = calibrate(landscape, model.as_ref(), &context, config)?;
-    Ok((calibrated, warnings))
+    let model = ModelAtTheta::load(program_text, model_path, theta, out_of_domain)?;
+    let calibrated = calibrate(landscape, model.model.as_ref(), &model.context, config)?;
+    Ok((calibrated, model.warnings))
 }
 
 /// `coco doubt simulate`: synthetic testbed-like logs under `folder/<prefix>-<speed>/<k>.csv`.

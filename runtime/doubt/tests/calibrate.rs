@@ -9,7 +9,7 @@
     clippy::needless_range_loop
 )]
 
-use coco_doubt::calibrate::{calibrate, CalibrationConfig, Method, Outside, Raster};
+use coco_doubt::calibrate::{calibrate, prepare, CalibrationConfig, Method, Outside, Raster};
 use coco_doubt::gaussian::ConditionalGaussian;
 use coco_doubt::model::{DoubtModel, Standardisation};
 use coco_doubt::schema::DoubtSchema;
@@ -195,4 +195,67 @@ fn an_agent_lagging_behind_its_target_ends_up_behind_it() {
     .is_err());
     assert!(calibrate(raster, &model, &[1.0], &CalibrationConfig::default()).is_err());
     assert!(model.log_prob(&[[0.0, 0.0]], &[1.0])[0].is_nan());
+}
+
+/// `coco eval --doubt` counts a prepared calibration's buffers against its memory budget before the
+/// landscape exists: the estimate covers the padded FFT of the kernel the calibration then uses (three
+/// complex arrays of at least the landscape extended by the kernel) and grows with the model's spread,
+/// and a prepared calibration gives what `calibrate` gives.
+#[test]
+fn a_prepared_calibration_estimates_its_fft_buffers() {
+    let (values, n_x, n_y) = landscape();
+    let raster = Raster {
+        values: &values,
+        n_x,
+        n_y,
+        cell_width: 0.02,
+        cell_height: 0.02,
+    };
+    let config = CalibrationConfig::default();
+    let mut estimates = Vec::new();
+    for sigma in [0.02, 0.2] {
+        let model = gaussian([0.0, 0.0], [sigma, sigma], 0.0);
+        let prepared = prepare(&model, Vec::new(), [n_x, n_y], [0.02, 0.02], &config).unwrap();
+        let calibrated = prepared.apply(raster).unwrap();
+        let (width, height) = calibrated.kernel_size;
+        let padded = (n_x + width - 1) * (n_y + height - 1);
+        let estimate = prepared.estimated_bytes();
+        assert!(
+            estimate >= 3 * 16 * padded + 8 * n_x * n_y,
+            "sigma {sigma}: estimate {estimate} for a {width}x{height} kernel"
+        );
+        // fast FFT sizes (2^a 3^b 5^c) are within a factor 1.25 per axis of any size
+        assert!(estimate <= 3 * 16 * padded * 2 + 8 * n_x * n_y);
+        assert_eq!(
+            calibrated.values,
+            calibrate(raster, &model, &[], &config).unwrap().values
+        );
+        estimates.push(estimate);
+    }
+    assert!(estimates[1] > estimates[0], "{estimates:?}");
+    let model = gaussian([0.0, 0.0], [0.02, 0.02], 0.0);
+    let monte_carlo = |samples| CalibrationConfig {
+        method: Method::MonteCarlo { samples },
+        ..config
+    };
+    let small = prepare(
+        &model,
+        Vec::new(),
+        [n_x, n_y],
+        [0.02, 0.02],
+        &monte_carlo(10),
+    )
+    .unwrap();
+    let large = prepare(
+        &model,
+        Vec::new(),
+        [n_x, n_y],
+        [0.02, 0.02],
+        &monte_carlo(10_010),
+    )
+    .unwrap();
+    assert_eq!(
+        large.estimated_bytes() - small.estimated_bytes(),
+        10_000 * 32
+    );
 }

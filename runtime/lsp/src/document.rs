@@ -32,14 +32,15 @@ impl Document {
     /// Parses and checks `text` through the driver.
     pub fn analyse(uri: Uri, text: String) -> Document {
         let sources = SourceMap::single(uri.as_str(), text.clone());
-        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let (file, diagnostics, symbols) =
+            coco_compiler::analyse(&sources, &FrontConfig::default()).into_parts();
         Document {
             uri,
             index: PositionIndex::new(&text),
             text,
-            file: analysis.program().clone(),
-            diagnostics: analysis.diagnostics,
-            symbols: analysis.symbols,
+            file,
+            diagnostics,
+            symbols,
         }
     }
 

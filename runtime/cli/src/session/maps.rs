@@ -450,7 +450,7 @@ impl Session {
             }
         }
         let program_sources = self.program_sources();
-        let analysis = coco_compiler::analyse(&program_sources, &FrontConfig::default());
+        let analysis = self.program_analysis();
         let sample_config = self.maps.sample_config();
         let attached = self.maps.attached.as_ref();
         let request = self.request();
