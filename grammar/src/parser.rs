@@ -380,3 +380,35 @@ fn expected_help(expected: &[String]) -> Option<String> {
         _ => Some(format!("expected {}, ...", names[..6].join(", "))),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lexer feeds the parser: a syntax error that ends the parse (no `.` after it) still leaves the
+    /// rest of the source lexed, so its lexing errors are reported and the clauses before it are kept,
+    /// and the skipped clause's names are known (the tokens are lexed again for them).
+    #[test]
+    fn the_source_after_an_unrecovered_error_is_still_lexed() {
+        let (file, diagnostics) = parse(FileId::default(), "a.\nb :- (c, d \u{0} e");
+        let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
+        assert!(codes.contains(&Code::UnexpectedCharacter), "{codes:?}");
+        assert_eq!(file.items.len(), 1, "{:?}", file.items);
+        assert!(
+            file.unparsed_names.contains("e"),
+            "{:?}",
+            file.unparsed_names
+        );
+    }
+
+    /// `mentions` reads quoted names with their escapes, as the parser does.
+    #[test]
+    fn mentions_finds_plain_and_quoted_names_only() {
+        assert!(crate::mentions(":- consult(x).", &["consult"]));
+        assert!(crate::mentions(":- 'cons\\x75\\lt'(x).", &["consult"]));
+        assert!(!crate::mentions(
+            "% consult\nconsulted :- \"consult\".",
+            &["consult"]
+        ));
+    }
+}
