@@ -12,7 +12,7 @@ use crate::span::{FileId, Span};
 use crate::token::Tok;
 use lalrpop_util::{lalrpop_mod, ParseError};
 use logos::Logos;
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, VecDeque};
 
 lalrpop_mod!(
     #[allow(
@@ -55,51 +55,35 @@ pub(crate) struct DocComment {
 
 pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
-    let mut tokens = Vec::new();
     let mut doc_comments = Vec::new();
-    let mut lexer = Tok::lexer(source);
-    while let Some(result) = lexer.next() {
-        let span = lexer.span();
-        match result {
-            Ok(Tok::DocComment(text)) => doc_comments.push(DocComment {
-                span: Span::in_file(file, span.start, span.end),
-                text,
-            }),
-            Ok(Tok::Comment) => {}
-            Ok(tok) => tokens.push((span.start, tok, span.end)),
-            Err(error) => {
-                // A run of characters the lexer rejects one by one (a pasted binary, a long line of
-                // stray symbols) is one diagnostic, not one per character.
-                let extends_previous = diagnostics.last().is_some_and(|last: &Diagnostic| {
-                    last.code == error.code()
-                        && last.code == Code::UnexpectedCharacter
-                        && last.span.end as usize == span.start
-                });
-                match diagnostics.last_mut() {
-                    Some(last) if extends_previous => {
-                        last.span.end = span.end as u32;
-                        last.label = "not part of the language".to_string();
-                        last.message = "unexpected characters".to_string();
-                    }
-                    _ => diagnostics.push(lex_diagnostic(
-                        &error,
-                        Span::in_file(file, span.start, span.end),
-                        source,
-                    )),
-                }
-            }
-        }
-    }
-
-    let mut tokens = aggregate_tokens(tokens);
     let mut recoveries = Vec::new();
     let mut error_locations = Vec::new();
-    let all_tokens = tokens.clone();
-    let clauses = match generated::ProgramParser::new().parse(
-        &mut recoveries,
-        file,
-        tokens.iter().cloned().map(Ok::<_, Recovered>),
-    ) {
+    // The lexer feeds the parser directly: a source's tokens are not collected first (at 10^6 goals
+    // that vector and its copy were a third of the parse's peak memory). Only a syntax error needs the
+    // tokens again, and then they are lexed again (`significant_tokens`).
+    let parsed = {
+        let mut lexer = Tok::lexer(source);
+        let mut tokens = AggregateTokens::new(std::iter::from_fn(|| loop {
+            let result = lexer.next()?;
+            let span = lexer.span();
+            match result {
+                Ok(Tok::DocComment(text)) => doc_comments.push(DocComment {
+                    span: Span::in_file(file, span.start, span.end),
+                    text,
+                }),
+                Ok(Tok::Comment) => {}
+                Ok(tok) => return Some((span.start, tok, span.end)),
+                Err(error) => lex_error(&mut diagnostics, &error, file, span, source),
+            }
+        }))
+        .map(Ok::<_, Recovered>);
+        let parsed = generated::ProgramParser::new().parse(&mut recoveries, file, &mut tokens);
+        // A syntax error without recovery ends the parse early: the rest of the source is still lexed,
+        // for its lexing errors and doc comments.
+        tokens.for_each(drop);
+        parsed
+    };
+    let clauses = match parsed {
         Ok(clauses) => clauses,
         Err(error) => {
             // Recovery failed: no `.` follows the error, so the tail of the file is one broken clause. Parse
@@ -107,6 +91,7 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
             let location = error_location(&error);
             error_locations.push(location);
             diagnostics.push(parse_diagnostic(error, file, source));
+            let mut tokens = significant_tokens(source);
             let last_dot = tokens
                 .iter()
                 .rposition(|(start, tok, _)| *tok == Tok::Dot && *start < location);
@@ -156,7 +141,9 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
         })
         .collect();
     let mut file_ast = classify::classify(clauses, &doc_comments, &mut diagnostics);
-    file_ast.unparsed_names = unparsed_names(&all_tokens, &error_locations);
+    if !error_locations.is_empty() {
+        file_ast.unparsed_names = unparsed_names(&significant_tokens(source), &error_locations);
+    }
     file_ast.unparsed_names.extend(too_deep_names);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
     (file_ast, diagnostics)
@@ -165,23 +152,87 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
 /// ProbLog's aggregate heads, `p(X, sum<V>) :- Body.`: the tokens `<`, a variable and `>` after an atom
 /// and before `,` or `)` become one `Tok::AggregateVar`, which the grammar reads as the term `sum<V>`.
 /// Nothing else changes: `sum < V >` cannot end an argument in Prolog's syntax (`<` and `>` are `xfx`).
-fn aggregate_tokens(tokens: Vec<(usize, Tok, usize)>) -> Vec<(usize, Tok, usize)> {
-    let mut out = Vec::with_capacity(tokens.len());
-    let mut idx = 0;
-    while let Some(token) = tokens.get(idx) {
-        if let Some(
-            [(_, Tok::Name(_) | Tok::QuotedName(_), _), (start, Tok::Lt, _), (_, Tok::Var(var), _), (_, Tok::Gt, end), (_, Tok::Comma | Tok::RParen, _)],
-        ) = tokens.get(idx..idx + 5)
-        {
-            out.push(token.clone());
-            out.push((*start, Tok::AggregateVar(var.clone()), *end));
-            idx += 4;
-            continue;
+/// A stream adapter with five tokens of lookahead, so the lexer still feeds the parser directly.
+struct AggregateTokens<I: Iterator<Item = (usize, Tok, usize)>> {
+    tokens: I,
+    lookahead: VecDeque<(usize, Tok, usize)>,
+}
+
+impl<I: Iterator<Item = (usize, Tok, usize)>> AggregateTokens<I> {
+    fn new(tokens: I) -> Self {
+        AggregateTokens {
+            tokens,
+            lookahead: VecDeque::with_capacity(5),
         }
-        out.push(token.clone());
-        idx += 1;
     }
-    out
+}
+
+impl<I: Iterator<Item = (usize, Tok, usize)>> Iterator for AggregateTokens<I> {
+    type Item = (usize, Tok, usize);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while self.lookahead.len() < 5 {
+            match self.tokens.next() {
+                Some(token) => self.lookahead.push_back(token),
+                None => break,
+            }
+        }
+        let first = self.lookahead.pop_front()?;
+        if let (Tok::Name(_) | Tok::QuotedName(_), Some(((start, Tok::Lt, _), (_, Tok::Var(var), _), (_, Tok::Gt, end), (_, Tok::Comma | Tok::RParen, _)))) = (
+            &first.1,
+            self.lookahead
+                .get(0)
+                .zip(self.lookahead.get(1))
+                .zip(self.lookahead.get(2))
+                .zip(self.lookahead.get(3))
+                .map(|(((a, b), c), d)| (a, b, c, d)),
+        ) {
+            let merged = (*start, Tok::AggregateVar(var.clone()), *end);
+            self.lookahead.drain(..3);
+            self.lookahead.push_front(merged);
+        }
+        Some(first)
+    }
+}
+
+/// A lexing error: one diagnostic, or the previous one extended. A run of characters the lexer rejects one
+/// by one (a pasted binary, a long line of stray symbols) is one diagnostic, not one per character.
+fn lex_error(
+    diagnostics: &mut Vec<Diagnostic>,
+    error: &crate::token::LexError,
+    file: FileId,
+    span: std::ops::Range<usize>,
+    source: &str,
+) {
+    let extends_previous = diagnostics.last().is_some_and(|last: &Diagnostic| {
+        last.code == error.code()
+            && last.code == Code::UnexpectedCharacter
+            && last.span.end as usize == span.start
+    });
+    match diagnostics.last_mut() {
+        Some(last) if extends_previous => {
+            last.span.end = span.end as u32;
+            last.label = "not part of the language".to_string();
+            last.message = "unexpected characters".to_string();
+        }
+        _ => diagnostics.push(lex_diagnostic(
+            error,
+            Span::in_file(file, span.start, span.end),
+            source,
+        )),
+    }
+}
+
+/// The tokens the parser reads (no comments, no lexing errors), for the work after a syntax error.
+fn significant_tokens(source: &str) -> Vec<(usize, Tok, usize)> {
+    let mut lexer = Tok::lexer(source);
+    AggregateTokens::new(std::iter::from_fn(|| loop {
+        match lexer.next()? {
+            Ok(Tok::DocComment(_) | Tok::Comment) | Err(_) => {}
+            Ok(tok) => return Some((lexer.span().start, tok, lexer.span().end)),
+        }
+    }))
+    .collect()
 }
 
 /// The atoms named in the clauses the parser had to skip: for each error, the tokens from just after the
@@ -373,5 +424,37 @@ fn expected_help(expected: &[String]) -> Option<String> {
         0 => None,
         1..=6 => Some(format!("expected {}", names.join(", "))),
         _ => Some(format!("expected {}, ...", names[..6].join(", "))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lexer feeds the parser: a syntax error that ends the parse (no `.` after it) still leaves the
+    /// rest of the source lexed, so its lexing errors are reported and the clauses before it are kept,
+    /// and the skipped clause's names are known (the tokens are lexed again for them).
+    #[test]
+    fn the_source_after_an_unrecovered_error_is_still_lexed() {
+        let (file, diagnostics) = parse(FileId::default(), "a.\nb :- (c, d \u{0} e");
+        let codes: Vec<Code> = diagnostics.iter().map(|d| d.code).collect();
+        assert!(codes.contains(&Code::UnexpectedCharacter), "{codes:?}");
+        assert_eq!(file.items.len(), 1, "{:?}", file.items);
+        assert!(
+            file.unparsed_names.contains("e"),
+            "{:?}",
+            file.unparsed_names
+        );
+    }
+
+    /// `mentions` reads quoted names with their escapes, as the parser does.
+    #[test]
+    fn mentions_finds_plain_and_quoted_names_only() {
+        assert!(crate::mentions(":- consult(x).", &["consult"]));
+        assert!(crate::mentions(":- 'cons\\x75\\lt'(x).", &["consult"]));
+        assert!(!crate::mentions(
+            "% consult\nconsulted :- \"consult\".",
+            &["consult"]
+        ));
     }
 }

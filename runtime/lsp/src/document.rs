@@ -40,18 +40,16 @@ impl Document {
         if let Some(path) = super::features::document_path(&uri) {
             coco_eval::load::load_files(&mut sources, &path);
         }
-        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let (file, diagnostics, mut symbols) =
+            coco_compiler::analyse(&sources, &FrontConfig::default()).into_parts();
         let main = FileId::default();
-        let file = analysis.program().clone();
-        let mut symbols = analysis.symbols;
         keep_in_file(&mut symbols, main);
         Document {
             uri,
             index: PositionIndex::new(&text),
             text,
             file,
-            diagnostics: analysis
-                .diagnostics
+            diagnostics: diagnostics
                 .into_iter()
                 .filter(|diagnostic| diagnostic.span.file == main)
                 .collect(),
