@@ -8,7 +8,7 @@
 #   graph_20_17 bench/programs/graph_20_17.pl (20 edges on 8 nodes with cycles, 17 rules, 7 queries);
 #   noisy_or_K  K = 10 .. 10^4 independent causes of one atom;
 #   chain_K     K = 10^3 .. 10^5 rules `cI :- cJ, fI.` in a row, each step with its own fact;
-#   disj_K      K = 10^3 .. 1.6 * 10^4 rules `q :- xI, xJ.` (J = I + 1): one long connected disjunction;
+#   disj_K      K = 10^3, 10^4, 10^5 rules `q :- xI, xJ.` (J = I + 1): one long connected disjunction;
 #   nl_*_K      non-linear transitive closure from one source over plain edges (chain, ring, random);
 #   edges_40_*  reachability over 40 probabilistic edges on 10 nodes: one pair, and all 100 pairs.
 # ProbLog is $PROBLOG, else `problog` on the PATH, else /tmp/plvenv/bin/problog (make it with
@@ -106,7 +106,7 @@ for n in 3 4 5 6 7; do programs+=("$(grid "$n")"); done
 programs+=("$root/bench/programs/graph_20_17.pl")
 for k in 10 100 1000 10000; do programs+=("$(noisy_or "$k")"); done
 for k in 1000 10000 100000; do programs+=("$(chain "$k")"); done
-for k in 1000 2000 4000 16000; do programs+=("$(disjunction "$k")"); done
+for k in 1000 10000 100000; do programs+=("$(disjunction "$k")"); done
 for k in 100 200; do programs+=("$(nonlinear chain "$k")"); done
 for k in 50 100; do programs+=("$(nonlinear ring "$k")"); done
 for k in 100 200; do programs+=("$(nonlinear rand "$k")"); done

@@ -1,4 +1,7 @@
-//! Compile time and circuit size of noisy-or formulas `or_i (cause_i & fact_i)` for k = 20 .. 10000.
+//! Compile time and circuit size of noisy-or formulas `or_i (cause_i & fact_i)` for k = 20 .. 10000, and
+//! of long connected disjunctions `or_i (x_i & x_i+1)` for k = 10^3 .. 10^5 (one variable shared by each
+//! pair of neighbouring disjuncts: `knowledge/diagram.rs`, which must stay linear where branching was
+//! quadratic; the time per disjunct is printed after the timings, so the growth is one column).
 //!
 //! The formulas are built once per k; the measured routine is `knowledge::compile` alone. Circuit sizes are
 //! printed before the timings (they are deterministic, so a size change shows up as a diff in the output).
@@ -50,5 +53,52 @@ fn bench_noisy_or(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_noisy_or);
+fn connected_disjunction(k: usize) -> (FormulaArena, FormulaId) {
+    let mut arena = FormulaArena::new();
+    let xs: Vec<FormulaId> = (0..=k)
+        .map(|idx| {
+            let var = arena.add_var(RandomVar::boolean(format!("x{idx}"), 0.5));
+            arena.boolean(var)
+        })
+        .collect();
+    let pairs: Vec<FormulaId> = xs
+        .windows(2)
+        .map(|pair| arena.and(pair.iter().copied()))
+        .collect();
+    let root = arena.or(pairs);
+    (arena, root)
+}
+
+fn bench_connected_disjunction(c: &mut Criterion) {
+    let mut group = c.benchmark_group("connected_disjunction_compile");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2));
+    let mut per_disjunct: Vec<(usize, f64)> = Vec::new();
+    for k in [1000usize, 10_000, 100_000] {
+        let (arena, root) = connected_disjunction(k);
+        let circuit = to_ddnnf(&arena, &[root]);
+        println!(
+            "connected_disjunction k = {k}: {} nodes, {} edges",
+            circuit.n_nodes(),
+            circuit.n_edges()
+        );
+        group.bench_with_input(BenchmarkId::from_parameter(k), &k, |b, _| {
+            b.iter(|| to_ddnnf(&arena, &[root]))
+        });
+        // One timed run beside criterion's, for the per-disjunct column.
+        let start = std::time::Instant::now();
+        let circuit = to_ddnnf(&arena, &[root]);
+        let seconds = start.elapsed().as_secs_f64();
+        drop(circuit);
+        per_disjunct.push((k, seconds * 1e9 / k as f64));
+    }
+    group.finish();
+    for (k, ns) in per_disjunct {
+        println!("connected_disjunction k = {k}: {ns:.0} ns per disjunct (one run)");
+    }
+}
+
+criterion_group!(benches, bench_noisy_or, bench_connected_disjunction);
 criterion_main!(benches);

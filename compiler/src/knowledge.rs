@@ -202,8 +202,8 @@ impl Compiler {
                 }
             }
             Formula::Or(children) => {
-                if let Some((var, residuals)) = self.if_then_else(&children) {
-                    return self.decide_within_budget(formula, var, &residuals, context);
+                if let Some(decision) = self.if_then_else(&children) {
+                    return self.branch_on(formula, Some(decision), context);
                 }
                 match components::components(&self.arena, &mut self.var_sets, &children) {
                     Some(groups) => self.junction(groups, false, context),
@@ -434,25 +434,26 @@ impl Compiler {
         None
     }
 
-    /// [`Self::decide`] unless the circuit is over its budget or the compilation was cancelled.
-    fn decide_within_budget(
+    /// `sum_k [var = k] * compile(f | var = k)` on the branching variable, each child padded for the
+    /// variables of `f` that its residual lost.
+    fn branch(&mut self, formula: FormulaId, context: Context) -> Compiled {
+        self.branch_on(formula, None, context)
+    }
+
+    /// [`Self::decide`] on `decision` (a variable and its residuals, found without conditioning), else on
+    /// the branching variable with the residuals conditioning gives; the zero node instead once the
+    /// circuit is over its budget or the compilation was cancelled (checked before any conditioning).
+    fn branch_on(
         &mut self,
         formula: FormulaId,
-        var: VarId,
-        residuals: &[FormulaId],
+        decision: Option<(VarId, [FormulaId; 2])>,
         context: Context,
     ) -> Compiled {
         if let Some(stopped) = self.stopped() {
             return stopped;
         }
-        self.decide(formula, var, residuals, context)
-    }
-
-    /// `sum_k [var = k] * compile(f | var = k)` on the branching variable, each child padded for the
-    /// variables of `f` that its residual lost.
-    fn branch(&mut self, formula: FormulaId, context: Context) -> Compiled {
-        if let Some(stopped) = self.stopped() {
-            return stopped;
+        if let Some((var, residuals)) = decision {
+            return self.decide(formula, var, &residuals, context);
         }
         let Some(var) = condition::most_frequent_var(&self.arena, &mut self.var_sets, formula)
         else {

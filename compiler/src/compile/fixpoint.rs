@@ -181,11 +181,13 @@ fn collection_threshold(live: usize, node_budget: usize) -> usize {
     live.saturating_add(growth.min(halfway).max(1 << 16))
 }
 
-/// Solves the component whose (sorted) atoms are given.
+/// Solves the component whose (sorted) atoms are given; `own_order` when only queries read its atoms
+/// (`scc.rs`): then, if every leaf is a Boolean variable, its levels follow its own frontier order.
 pub(crate) fn solve(
     builder: &mut FormulaBuilder<'_>,
     atoms: &[AtomId],
     node_budget: usize,
+    own_order: bool,
 ) -> Result<SolvedComponent, BddBudgetExceeded> {
     let local = |atom: AtomId| atoms.binary_search(&atom).ok();
     // Breadth-first over the component from its smallest atom: the order leaves are built in, so the
@@ -279,7 +281,33 @@ pub(crate) fn solve(
         .map(|leaf| (leaf_order_key(&builder.arena, *leaf), *leaf))
         .collect();
     keyed.sort_unstable();
-    let leaf_of_level: Vec<FormulaId> = keyed.iter().map(|(_, leaf)| *leaf).collect();
+    let mut leaf_of_level: Vec<FormulaId> = keyed.iter().map(|(_, leaf)| *leaf).collect();
+    let all_boolean = leaf_of_level.iter().all(|leaf| {
+        matches!(builder.arena.formula(*leaf),
+            Formula::Value(var, 1) if builder.arena.var(*var).map(|v| v.n_values()) == Some(2))
+    });
+    if own_order && all_boolean {
+        // Every leaf a Boolean variable and only queries reading the atoms: the diagrams are written out
+        // straight (`knowledge/solved.rs`), which does not need the global order, so the levels follow
+        // this component's own frontier order: the leaves in the order its rules first mention them,
+        // breadth-first over its atoms. (A component read by other rules keeps the global order: its
+        // formulas meet other components' in conjunctions, which the compiler branches on by variable
+        // id; there the own order doubled `graph_20_17`'s circuit.)
+        let mut first_seen: HashMap<FormulaId, usize> = HashMap::with_capacity(leaf_of_level.len());
+        for leaves in bfs_order
+            .iter()
+            .filter_map(|idx| raw_rules.get(*idx))
+            .flatten()
+            .map(|(leaves, _)| leaves)
+        {
+            for leaf in leaves {
+                let base = signed(&builder.arena, *leaf).0;
+                let next = first_seen.len();
+                first_seen.entry(base).or_insert(next);
+            }
+        }
+        leaf_of_level.sort_by_key(|leaf| first_seen.get(leaf).copied().unwrap_or(usize::MAX));
+    }
     let level_of: HashMap<FormulaId, u32> = leaf_of_level
         .iter()
         .enumerate()

@@ -155,7 +155,13 @@ impl<'a> FormulaBuilder<'a> {
             if let Some(slot) = self.solved.get_mut(component) {
                 *slot = Some(SolvedComponent::all_false(&atoms));
             }
-            let solved = match fixpoint::solve(self, &atoms, self.bdd_node_budget) {
+            let own_order = self
+                .cyclic
+                .read_by_queries_only
+                .get(component)
+                .copied()
+                .unwrap_or(false);
+            let solved = match fixpoint::solve(self, &atoms, self.bdd_node_budget, own_order) {
                 Ok(solved) => solved,
                 Err(BddBudgetExceeded) => {
                     if self.over_budget.is_none() {

@@ -18,6 +18,10 @@ use std::collections::HashMap;
 pub(crate) struct CyclicComponents {
     pub components: Vec<Vec<AtomId>>,
     pub component_of: HashMap<AtomId, usize>,
+    /// Per component: whether only queries read its atoms (no rule of an atom outside it mentions one,
+    /// positively or under a negation, and the program has no evidence), so its atoms' formulas reach
+    /// the knowledge compiler alone and never in a conjunction with another component's.
+    pub read_by_queries_only: Vec<bool>,
 }
 
 /// The positive body atoms of every rule of `atom`, in rule order (repeats kept: they are cheap).
@@ -109,5 +113,32 @@ pub(crate) fn cyclic_components(program: &GroundProgram) -> CyclicComponents {
             }
         }
     }
+    result.read_by_queries_only = read_by_queries_only(program, &result);
     result
+}
+
+/// [`CyclicComponents::read_by_queries_only`]: the components that no rule outside them reads.
+fn read_by_queries_only(program: &GroundProgram, cyclic: &CyclicComponents) -> Vec<bool> {
+    let mut only = vec![program.evidence.is_empty(); cyclic.components.len()];
+    let mut lits: Vec<&Lit> = Vec::new();
+    for (atom, rules) in &program.rules {
+        let own = cyclic.component_of.get(atom).copied();
+        lits.extend(rules.iter().flat_map(|rule| rule.body.iter()));
+        while let Some(lit) = lits.pop() {
+            match lit {
+                Lit::Pos(read) => {
+                    if let Some(component) = cyclic.component_of.get(read).copied() {
+                        if own != Some(component) {
+                            if let Some(slot) = only.get_mut(component) {
+                                *slot = false;
+                            }
+                        }
+                    }
+                }
+                Lit::Neg(proofs) => lits.extend(proofs.iter().flatten()),
+                Lit::Compare(_) => {}
+            }
+        }
+    }
+    only
 }
