@@ -68,8 +68,8 @@ pub struct CompileConfig {
     /// Draws of the Monte Carlo fallback (default 10,000) and its seed (default 0).
     pub samples: Option<usize>,
     pub seed: Option<u64>,
-    /// Nodes the compilation may build (each cyclic component's decision diagrams, and the circuit);
-    /// default [`DEFAULT_NODE_BUDGET`]. Past it, compilation stops with an error naming the largest
+    /// Nodes the compilation may build (each cyclic component's decision diagrams, and the circuit, whose
+    /// nodes count [`CIRCUIT_NODE_WEIGHT`] each); default [`DEFAULT_NODE_BUDGET`]. Past it, compilation stops with an error naming the largest
     /// predicates instead of running out of memory.
     pub node_budget: Option<usize>,
     /// Set from outside to stop grounding and compilation early, with E0413 (`cancel.rs`).
@@ -365,6 +365,14 @@ fn mentions_any(
 /// more than any program that finishes in minutes needs (the 6 x 6 grid reliability takes 19 million).
 pub const DEFAULT_NODE_BUDGET: usize = 25_000_000;
 
+/// What one circuit node weighs against the node budget, in decision-diagram nodes: its memory while the
+/// knowledge compiler builds it (the node, its hash-consing key, the compiler's memo entries and
+/// conditioned residual formulas: 0.84-1.14 KB a node measured, docs/notes/inference.md) over a live
+/// diagram node's (a triple, its unique-table entry and a share of the computed table: about 110 bytes,
+/// what the command line's default budget assumes). So the circuit may have a tenth of the budget's nodes,
+/// and a circuit too big for the memory stops with E0411 before the machine runs out of it.
+pub const CIRCUIT_NODE_WEIGHT: usize = 10;
+
 /// Draws of the Monte Carlo fallback when the caller does not say.
 pub const DEFAULT_SAMPLES: usize = 10_000;
 
@@ -531,13 +539,17 @@ fn compile_ground(
         return None;
     }
     let solved = builder.solved_diagrams();
+    let circuit_budget = (node_budget / CIRCUIT_NODE_WEIGHT).max(16);
     let compiled =
-        crate::knowledge::to_ddnnf_solved(&builder.arena, &roots, node_budget, cancel, solved);
+        crate::knowledge::to_ddnnf_solved(&builder.arena, &roots, circuit_budget, cancel, solved);
     let Some(circuit) = compiled.filter(|_| !cancel.is_set()) else {
         diagnostics.push(if cancel.is_set() {
             crate::cancel::cancelled(query_span, "compilation")
         } else {
-            over_budget(program, &[], node_budget, "the circuit")
+            over_budget(program, &[], circuit_budget, "the circuit").with_note(format!(
+                "a circuit node counts as {CIRCUIT_NODE_WEIGHT} nodes of the node budget ({node_budget}): \
+                 it takes about {CIRCUIT_NODE_WEIGHT} times a decision-diagram node's memory"
+            ))
         });
         return None;
     };

@@ -267,6 +267,42 @@ fn a_compilation_over_its_node_budget_names_the_largest_predicates() {
     assert!(compiled.is_some());
 }
 
+/// A circuit node weighs ten nodes of the budget (its memory while compiled, against a diagram node's):
+/// all 36 pairs of a 6-node circulant digraph take 3,004 circuit nodes, whose diagrams fit in a budget of
+/// 20,000 nodes but whose circuit does not fit in the tenth of it.
+#[test]
+fn a_circuit_node_weighs_ten_nodes_of_the_budget() {
+    let mut source = String::new();
+    for from in 0..6 {
+        for (k, step) in [1, 2, 5].into_iter().enumerate() {
+            let p = 0.2 + 0.1 * ((from + k) % 6) as f64;
+            source.push_str(&format!("{p}::edge(n{from},n{}).\n", (from + step) % 6));
+        }
+    }
+    source.push_str(
+        "path(X,Y) :- edge(X,Y).\npath(X,Y) :- edge(X,Z), path(Z,Y).\nquery(path(X,Y)).\n",
+    );
+    let (file, _) = coco_grammar::parse(coco_grammar::FileId::default(), &source);
+    let compile = |budget: usize| {
+        let config = CompileConfig {
+            node_budget: Some(budget),
+            ..CompileConfig::default()
+        };
+        testing::compile_program(&file, &BTreeMap::new(), &config)
+    };
+    let (compiled, diagnostics) = compile(20_000);
+    assert!(compiled.is_none());
+    let rendered = format!("{diagnostics:?}");
+    assert!(
+        rendered.contains("compiling the circuit needs more than 2000 nodes"),
+        "{rendered}"
+    );
+    assert!(rendered.contains("path/2"), "{rendered}");
+    assert!(rendered.contains("counts as 10 nodes"), "{rendered}");
+    let (compiled, diagnostics) = compile(40_000);
+    assert!(compiled.is_some(), "{diagnostics:?}");
+}
+
 /// All pairs of a dense cyclic digraph at once (`query(path(X, Y))`: one cyclic component per target,
 /// every pair's formula written out from its component's diagram, `knowledge/solved.rs`), against
 /// enumerating every subset of the edges, with and without evidence.
