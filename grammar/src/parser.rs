@@ -178,7 +178,15 @@ impl<I: Iterator<Item = (usize, Tok, usize)>> Iterator for AggregateTokens<I> {
             }
         }
         let first = self.lookahead.pop_front()?;
-        if let (Tok::Name(_) | Tok::QuotedName(_), Some(((start, Tok::Lt, _), (_, Tok::Var(var), _), (_, Tok::Gt, end), (_, Tok::Comma | Tok::RParen, _)))) = (
+        if let (
+            Tok::Name(_) | Tok::QuotedName(_),
+            Some((
+                (start, Tok::Lt, _),
+                (_, Tok::Var(var), _),
+                (_, Tok::Gt, end),
+                (_, Tok::Comma | Tok::RParen, _),
+            )),
+        ) = (
             &first.1,
             self.lookahead
                 .get(0)

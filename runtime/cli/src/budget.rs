@@ -17,8 +17,9 @@ pub use coco_cli::limits::{bytes_text, machine_limits};
 
 #[derive(Debug, Default, clap::Args)]
 pub struct BudgetArgs {
-    /// Most circuit (and decision-diagram) nodes exact compilation may build before giving up with
-    /// E0411 (default: what the memory budget holds at about 110 bytes a node, at most 25,000,000).
+    /// Most decision-diagram nodes exact compilation may build before giving up with E0411; a circuit
+    /// node counts as ten, as it takes about ten times the memory (default: what the memory budget
+    /// holds at about 110 bytes a node, at most 25,000,000).
     #[arg(long, value_name = "N")]
     pub node_budget: Option<usize>,
     /// Most memory grounding may hold, and a StaR Map may take, e.g. `512M` or `2G` (default: an eighth
