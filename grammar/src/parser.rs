@@ -178,24 +178,23 @@ impl<I: Iterator<Item = (usize, Tok, usize)>> Iterator for AggregateTokens<I> {
             }
         }
         let first = self.lookahead.pop_front()?;
-        if let (
-            Tok::Name(_) | Tok::QuotedName(_),
-            Some((
-                (start, Tok::Lt, _),
-                (_, Tok::Var(var), _),
-                (_, Tok::Gt, end),
-                (_, Tok::Comma | Tok::RParen, _),
-            )),
-        ) = (
+        let merged = match (
             &first.1,
-            self.lookahead
-                .get(0)
-                .zip(self.lookahead.get(1))
-                .zip(self.lookahead.get(2))
-                .zip(self.lookahead.get(3))
-                .map(|(((a, b), c), d)| (a, b, c, d)),
+            self.lookahead.front(),
+            self.lookahead.get(1),
+            self.lookahead.get(2),
+            self.lookahead.get(3),
         ) {
-            let merged = (*start, Tok::AggregateVar(var.clone()), *end);
+            (
+                Tok::Name(_) | Tok::QuotedName(_),
+                Some((start, Tok::Lt, _)),
+                Some((_, Tok::Var(var), _)),
+                Some((_, Tok::Gt, end)),
+                Some((_, Tok::Comma | Tok::RParen, _)),
+            ) => Some((*start, Tok::AggregateVar(var.clone()), *end)),
+            _ => None,
+        };
+        if let Some(merged) = merged {
             self.lookahead.drain(..3);
             self.lookahead.push_front(merged);
         }

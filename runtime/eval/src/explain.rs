@@ -582,6 +582,9 @@ fn unify_head(head_args: &[Term], goal_args: &[Term]) -> Option<BTreeMap<String,
     for (head_arg, goal_arg) in head_args.iter().zip(goal_args) {
         match (&head_arg.kind, &goal_arg.kind) {
             (TermKind::Var(name), _) if name == "_" => {}
+            // An anonymous goal argument binds nothing: the head's variable stays one variable in the
+            // body (`p(X) :- q(X), r(X)` asked as `p(_)` is `q(X), r(X)`, not `q(_), r(_)`).
+            (TermKind::Var(_), TermKind::Var(goal)) if goal == "_" => {}
             (TermKind::Var(name), _) => match substitution.get(name) {
                 Some(bound) if print::term(bound) != print::term(goal_arg) => return None,
                 _ => {
@@ -783,6 +786,40 @@ mod tests {
                 .map(|literal| literal.text.as_str()),
             Some("edge(1, Z)")
         );
+        Ok(())
+    }
+
+    #[test]
+    fn an_anonymous_goal_argument_keeps_the_clause_variable_shared_by_its_literals(
+    ) -> Result<(), String> {
+        let sources = SourceMap::single(
+            "shared.pl",
+            "0.5::q(1).\n0.5::q(2).\n0.5::r(1).\n0.6::r(2).\np(X) :- q(X), r(X).\n",
+        );
+        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
+        let (goal, _) = coco_grammar::parse_atom(coco_grammar::FileId(7), "p(_)");
+        let goal = goal.ok_or("no goal")?;
+        let explanation = explain(
+            &sources,
+            analysis.program(),
+            &goal,
+            false,
+            ExplainConfig::default(),
+            &mut exact,
+        )
+        .map_err(|error| format!("{:?}", error.diagnostics))?;
+        // Some X with q(X) and r(X): 1 - (1 - 0.25)(1 - 0.3) = 0.475; the clause's body is that same
+        // event (read as q(_), r(_) it was 0.75 * 0.8 = 0.6).
+        let [clause] = explanation.clauses.as_slice() else {
+            return Err(format!("{} clauses", explanation.clauses.len()));
+        };
+        assert!((explanation.probability - 0.475).abs() < 1e-12);
+        assert!(
+            (clause.probability - 0.475).abs() < 1e-12,
+            "{}",
+            clause.probability
+        );
+        assert_eq!(clause.literals[0].text, "q(X)");
         Ok(())
     }
 }
