@@ -11,25 +11,45 @@
 //! node was compiled from and passes explicit padding factors.
 
 // FxHash: the keys are short lists of node ids, and SipHash on them was a tenth of compiling all 100
-// pairs of a 40-edge reachability (bench/scale.sh, `edges_40_all`).
-use rustc_hash::FxHashMap as HashMap;
+// pairs of a 40-edge reachability (bench/scale.sh, `edges_40_all`). The table holds node ids and hashes
+// the node they name, so a node's children are stored once, in `nodes` (a map keyed by a copy of them was
+// two allocations a node, and 38 % of compiling a long disjunction was malloc).
+use hashbrown::HashTable;
+use rustc_hash::FxHasher;
+use std::hash::{Hash, Hasher};
 
 use super::{Circuit, Node, NodeId};
 use crate::logic::{RandomVar, VarId};
 
-/// The hash key of a node: like [`Node`] but with the constant as bits, so it can be hashed.
-#[derive(Clone, PartialEq, Eq, Hash)]
-enum Key {
-    Indicator(VarId, u32),
-    Const(u64),
-    Product(Vec<NodeId>),
-    Sum(Vec<NodeId>),
-}
-
 pub(crate) struct CircuitBuilder {
     vars: Vec<RandomVar>,
     nodes: Vec<Node>,
-    index: HashMap<Key, NodeId>,
+    index: HashTable<NodeId>,
+}
+
+/// The hash of a node, with the constant as bits (as `same_node` compares it).
+fn hash_node(node: &Node) -> u64 {
+    let mut hasher = FxHasher::default();
+    match node {
+        Node::Indicator { var, value } => (0u8, var, value).hash(&mut hasher),
+        Node::Const(value) => (1u8, value.to_bits()).hash(&mut hasher),
+        Node::Product(children) => (2u8, children).hash(&mut hasher),
+        Node::Sum(children) => (3u8, children).hash(&mut hasher),
+    }
+    hasher.finish()
+}
+
+/// Whether two nodes are the same node: constants by their bits (so `-0.0` and `0.0` stay apart, and a
+/// NaN is itself), the rest structurally.
+fn same_node(a: &Node, b: &Node) -> bool {
+    match (a, b) {
+        (Node::Const(x), Node::Const(y)) => x.to_bits() == y.to_bits(),
+        _ => a == b,
+    }
+}
+
+fn hash_of(nodes: &[Node], id: NodeId) -> u64 {
+    nodes.get(id.0 as usize).map_or(0, hash_node)
 }
 
 impl CircuitBuilder {
@@ -39,7 +59,7 @@ impl CircuitBuilder {
         CircuitBuilder {
             vars,
             nodes: Vec::with_capacity(n_nodes),
-            index: HashMap::with_capacity_and_hasher(n_nodes, Default::default()),
+            index: HashTable::with_capacity(n_nodes),
         }
     }
 
@@ -50,11 +70,11 @@ impl CircuitBuilder {
 
     /// The node `[var = value]`.
     pub(crate) fn indicator(&mut self, var: VarId, value: u32) -> NodeId {
-        self.intern(Key::Indicator(var, value), Node::Indicator { var, value })
+        self.intern(Node::Indicator { var, value })
     }
 
     pub(crate) fn constant(&mut self, value: f64) -> NodeId {
-        self.intern(Key::Const(value.to_bits()), Node::Const(value))
+        self.intern(Node::Const(value))
     }
 
     /// The sum over all values of `var`: the padding that makes a sum smooth.
@@ -81,7 +101,7 @@ impl CircuitBuilder {
         match kept.as_slice() {
             [] => self.constant(1.0),
             [only] => *only,
-            _ => self.intern(Key::Product(kept.clone()), Node::Product(kept)),
+            _ => self.intern(Node::Product(kept)),
         }
     }
 
@@ -95,7 +115,7 @@ impl CircuitBuilder {
         match kept.as_slice() {
             [] => self.constant(0.0),
             [only] => *only,
-            _ => self.intern(Key::Sum(kept.clone()), Node::Sum(kept)),
+            _ => self.intern(Node::Sum(kept)),
         }
     }
 
@@ -156,13 +176,21 @@ impl CircuitBuilder {
         self.nodes.get(id.0 as usize).unwrap_or(&ZERO)
     }
 
-    fn intern(&mut self, key: Key, node: Node) -> NodeId {
-        if let Some(id) = self.index.get(&key) {
+    fn intern(&mut self, node: Node) -> NodeId {
+        let hash = hash_node(&node);
+        let nodes = &self.nodes;
+        let found = self.index.find(hash, |id| {
+            nodes
+                .get(id.0 as usize)
+                .is_some_and(|stored| same_node(stored, &node))
+        });
+        if let Some(id) = found {
             return *id;
         }
         let id = NodeId(u32::try_from(self.nodes.len()).unwrap_or(u32::MAX));
         self.nodes.push(node);
-        self.index.insert(key, id);
+        let nodes = &self.nodes;
+        self.index.insert_unique(hash, id, |id| hash_of(nodes, *id));
         id
     }
 }
