@@ -743,14 +743,13 @@ mod tests {
             .collect())
     }
 
-    #[test]
-    fn a_recursive_query_breaks_down_into_exact_clause_and_literal_probabilities(
-    ) -> Result<(), String> {
-        let sources = SourceMap::single("graph.pl", GRAPH);
+    /// The explanation of `goal` in the program `text`, with exact answers.
+    fn explain_text(text: &str, goal: &str) -> Result<Explanation, String> {
+        let sources = SourceMap::single("program.pl", text);
         let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
-        let (goal, _) = coco_grammar::parse_atom(coco_grammar::FileId(7), "path(1, 5)");
+        let (goal, _) = coco_grammar::parse_atom(coco_grammar::FileId(7), goal);
         let goal = goal.ok_or("no goal")?;
-        let explanation = explain(
+        explain(
             &sources,
             analysis.program(),
             &goal,
@@ -758,7 +757,13 @@ mod tests {
             ExplainConfig::default(),
             &mut exact,
         )
-        .map_err(|error| format!("{:?}", error.diagnostics))?;
+        .map_err(|error| format!("{:?}", error.diagnostics))
+    }
+
+    #[test]
+    fn a_recursive_query_breaks_down_into_exact_clause_and_literal_probabilities(
+    ) -> Result<(), String> {
+        let explanation = explain_text(GRAPH, "path(1, 5)")?;
         // P(path(1,5)) = 1 - (1 - 0.6*0.4)(1 - 0.1*0.8) = 0.3008.
         assert!(
             (explanation.probability - 0.3008).abs() < 1e-12,
@@ -792,22 +797,10 @@ mod tests {
     #[test]
     fn an_anonymous_goal_argument_keeps_the_clause_variable_shared_by_its_literals(
     ) -> Result<(), String> {
-        let sources = SourceMap::single(
-            "shared.pl",
+        let explanation = explain_text(
             "0.5::q(1).\n0.5::q(2).\n0.5::r(1).\n0.6::r(2).\np(X) :- q(X), r(X).\n",
-        );
-        let analysis = coco_compiler::analyse(&sources, &FrontConfig::default());
-        let (goal, _) = coco_grammar::parse_atom(coco_grammar::FileId(7), "p(_)");
-        let goal = goal.ok_or("no goal")?;
-        let explanation = explain(
-            &sources,
-            analysis.program(),
-            &goal,
-            false,
-            ExplainConfig::default(),
-            &mut exact,
-        )
-        .map_err(|error| format!("{:?}", error.diagnostics))?;
+            "p(_)",
+        )?;
         // Some X with q(X) and r(X): 1 - (1 - 0.25)(1 - 0.3) = 0.475; the clause's body is that same
         // event (read as q(_), r(_) it was 0.75 * 0.8 = 0.6).
         let [clause] = explanation.clauses.as_slice() else {
