@@ -13,7 +13,7 @@ use coco_compiler::Limits;
 use coco_eval::query::QueryRequest;
 
 /// The machine-fitted defaults live in the library, where the REPL session uses them too.
-pub use coco_cli::limits::{bytes_text, machine_limits};
+pub use coco_cli::limits::{bytes_over_budget_text, machine_limits};
 
 #[derive(Debug, Default, clap::Args)]
 pub struct BudgetArgs {

@@ -148,11 +148,13 @@ pub fn run(args: &EvalArgs) -> Result<Outcome, Failure> {
         let needed = landscape::estimated_bytes(&prepared, star_map.grid.n_cells())
             .saturating_add(calibration.as_ref().map_or(0, |c| c.estimated_bytes()));
         if calibration.is_some() && needed > memory_budget {
+            let (needed_text, budget_text) =
+                crate::budget::bytes_over_budget_text(needed, memory_budget);
             return Err(Failure::usage(format!(
                 "the landscape of {} cells and its doubt calibration need about {}, more than the memory budget of {}; use a coarser grid or raise --memory-budget",
                 star_map.grid.n_cells(),
-                crate::budget::bytes_text(needed),
-                crate::budget::bytes_text(memory_budget)
+                needed_text,
+                budget_text
             )));
         }
         let full_grid = star_map.grid.clone();

@@ -11,6 +11,29 @@ pub use coco_compiler::bytes_text;
 use coco_compiler::Limits;
 use coco_eval::query::QueryRequest;
 
+/// `needed` and `budget` as `bytes_text` writes them, with more decimals while the two would read the
+/// same (1.5 GiB against 1.5 GiB), so a message that says one is more than the other shows it: both in
+/// the unit of the larger, with up to three decimals, else both in bytes.
+pub fn bytes_over_budget_text(needed: usize, budget: usize) -> (String, String) {
+    let larger = needed.max(budget);
+    let (unit, name) = if larger >= 1 << 30 {
+        (f64::from(1u32 << 30), "GiB")
+    } else if larger >= 1 << 20 {
+        (f64::from(1u32 << 20), "MiB")
+    } else {
+        return (bytes_text(needed), bytes_text(budget));
+    };
+    let text = |bytes: usize, decimals: usize| format!("{:.decimals$} {name}", bytes as f64 / unit);
+    let mut decimals = 1;
+    while decimals <= 3 {
+        if text(needed, decimals) != text(budget, decimals) {
+            return (text(needed, decimals), text(budget, decimals));
+        }
+        decimals += 1;
+    }
+    (format!("{needed} bytes"), format!("{budget} bytes"))
+}
+
 /// Bytes one decision-diagram node holds with its unique and computed tables (measured: the grid 6 x 6
 /// reliability builds 19 million nodes in 2.1 GB).
 const BYTES_PER_NODE: usize = 110;
@@ -92,5 +115,30 @@ mod tests {
         assert!(fitted.is_some_and(|bytes| (16 << 20..=3 << 29).contains(&bytes)));
         assert_eq!(bytes_text(3 << 29), "1.5 GiB");
         assert_eq!(bytes_text(1000), "1 KiB");
+    }
+
+    #[test]
+    fn an_amount_over_the_budget_reads_larger_than_it() {
+        let over = |needed, budget| bytes_over_budget_text(needed, budget);
+        assert_eq!(
+            over(1_610_612_736 + 30_000_000, 3 << 29),
+            ("1.53 GiB".to_string(), "1.50 GiB".to_string())
+        );
+        assert_eq!(
+            over(5 << 30, 3 << 29),
+            ("5.0 GiB".to_string(), "1.5 GiB".to_string())
+        );
+        assert_eq!(
+            over(300 << 20, 256 << 20),
+            ("300.0 MiB".to_string(), "256.0 MiB".to_string())
+        );
+        assert_eq!(
+            over(2 << 30, (2 << 30) - 4096),
+            (
+                "2147483648 bytes".to_string(),
+                "2147479552 bytes".to_string()
+            )
+        );
+        assert_eq!(over(2000, 1000), ("2 KiB".to_string(), "1 KiB".to_string()));
     }
 }

@@ -242,12 +242,14 @@ pub fn build_starmap_rows(
         } else {
             "needs".to_string()
         };
+        let (needed_text, budget_text) =
+            crate::budget::bytes_over_budget_text(needed, memory_budget);
         return Err(Failure::usage(format!(
             "a StaR Map of {n_band_cells} cells x {} samples x {} relations {what} about {}, more than the memory budget of {}; use fewer --samples or a coarser --grid, or raise --memory-budget",
             args.samples,
             keys.len(),
-            crate::budget::bytes_text(needed),
-            crate::budget::bytes_text(memory_budget)
+            needed_text,
+            budget_text
         )));
     }
     let work = rows

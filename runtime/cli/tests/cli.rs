@@ -16,6 +16,11 @@
 //! - `json-length: 3`: stdout is one JSON array of that length;
 //! - `json-fields: file code ...`: every element of that array is an object with these fields.
 //!
+//! `$SCRATCH` in any value is a folder of this run's own (under the system's temporary folder, named by
+//! the test process's id), so two runs at once on one machine never write each other's files. The cases
+//! share it and run in name order, so one case may read what an earlier one wrote (`starmap_1_save`,
+//! then `starmap_2_eval`). It is removed when every case passed and kept, named in the report, otherwise.
+//!
 //! All cases run in one test, which reports every failing case, each with what the program printed.
 
 use std::path::{Path, PathBuf};
@@ -38,16 +43,26 @@ fn cli_cases() {
         cases_dir.display()
     );
 
+    let scratch = std::env::temp_dir().join(format!("coco-cli-cases-{}", std::process::id()));
+    let made = std::fs::create_dir_all(&scratch);
+    assert!(made.is_ok(), "cannot make {}: {made:?}", scratch.display());
     let failures: Vec<String> = case_paths
         .iter()
-        .filter_map(|path| run_case(path, &cases_dir).err())
+        .filter_map(|path| run_case(path, &cases_dir, &scratch).err())
         .collect();
     assert!(
         failures.is_empty(),
-        "{} of {} CLI cases failed:\n\n{}",
+        "{} of {} CLI cases failed (their files are in {}):\n\n{}",
         failures.len(),
         case_paths.len(),
+        scratch.display(),
         failures.join("\n\n")
+    );
+    let removed = std::fs::remove_dir_all(&scratch);
+    assert!(
+        removed.is_ok(),
+        "cannot remove {}: {removed:?}",
+        scratch.display()
     );
 }
 
@@ -72,7 +87,10 @@ struct Case {
     checks: Vec<Check>,
 }
 
-fn parse_case(text: &str) -> Result<Case, String> {
+fn parse_case(text: &str, scratch: &Path) -> Result<Case, String> {
+    let scratch = scratch
+        .to_str()
+        .ok_or_else(|| format!("the scratch folder {} is not UTF-8", scratch.display()))?;
     let mut args = None;
     let mut exit = None;
     let mut checks = Vec::new();
@@ -84,7 +102,7 @@ fn parse_case(text: &str) -> Result<Case, String> {
         let (directive, value) = line
             .split_once(':')
             .map_or((line, ""), |(d, v)| (d.trim(), v.trim()));
-        let value = value.replace("\\e", "\x1b");
+        let value = value.replace("\\e", "\x1b").replace("$SCRATCH", scratch);
         match directive {
             "args" => args = Some(value.split_whitespace().map(str::to_string).collect()),
             "exit" => {
@@ -118,13 +136,13 @@ fn parse_case(text: &str) -> Result<Case, String> {
     })
 }
 
-fn run_case(path: &Path, cases_dir: &Path) -> Result<(), String> {
+fn run_case(path: &Path, cases_dir: &Path, scratch: &Path) -> Result<(), String> {
     let name = path
         .file_name()
         .map_or_else(String::new, |name| name.to_string_lossy().into_owned());
     let text =
         std::fs::read_to_string(path).map_err(|error| format!("{name}: cannot read: {error}"))?;
-    let case = parse_case(&text).map_err(|error| format!("{name}: {error}"))?;
+    let case = parse_case(&text, scratch).map_err(|error| format!("{name}: {error}"))?;
     let output = Command::new(env!("CARGO_BIN_EXE_coco"))
         .args(&case.args)
         .current_dir(cases_dir)

@@ -247,13 +247,15 @@ impl MapState {
                 starmap::estimated_bytes(&attached.map, &all, grid.n_cells(), self.samples)
                     .saturating_add(beside);
             if needed > memory_budget {
+                let (needed_text, budget_text) =
+                    crate::limits::bytes_over_budget_text(needed, memory_budget);
                 return Err(format!(
                     "a StaR Map of {} cells x {} samples x {} relations and its landscape need about {}, more than the memory budget of {}; use fewer :samples or a coarser :grid, or start the REPL with a larger --memory-budget",
                     grid.n_cells(),
                     self.samples,
                     all.len(),
-                    crate::limits::bytes_text(needed),
-                    crate::limits::bytes_text(memory_budget)
+                    needed_text,
+                    budget_text
                 ));
             }
             let built = starmap::build(
