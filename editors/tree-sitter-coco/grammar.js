@@ -18,12 +18,23 @@ const PREC = {
   conjunction: 3,
   negation: 4,
   comparison: 5,
-  additive: 6,
-  multiplicative: 7,
+  // ProbLog's `:` (priority 600, xfy): `s1:a`, `s1:p(X) = Y`, between comparison and `+`.
+  scope: 6,
+  additive: 7,
+  multiplicative: 8,
   // Unary minus is looser than power, as in Prolog: `-X ** 2` is `-(X ** 2)`.
-  unary: 8,
-  power: 9,
+  unary: 9,
+  power: 10,
 };
+
+// The operators that stand alone as an atom, in parentheses anywhere (`O = (<)`) or bare as a whole
+// argument or list element (`f(+, -)`, `[(+), 1]`): the real parser's `OpAtom` and `OpWord`, and `:`.
+// `,` and `|` are not atoms, as in ProbLog.
+const OPERATOR_ATOMS = [
+  '=', '\\=', '==', '\\==', '<', '>', '=<', '>=', '=:=', '=\\=', '::', '~', '=..', '@<', '@>', '@=<', '@>=',
+  ':-', '<-', ';', '->', '*->', '\\+', 'not', '+', '-', '*', '/', '//', '**', '^', '\\', '/\\', '\\/', '<<', '>>',
+  'is', 'mod', 'rem', 'div', 'xor', ':',
+];
 
 const commaSep1 = (rule) => seq(rule, repeat(seq(',', rule)));
 
@@ -33,6 +44,9 @@ module.exports = grammar({
   extras: $ => [/\s/, $.line_comment, $.doc_comment, $.block_comment],
 
   word: $ => $.atom,
+
+  // `sum<V>` and the comparison `sum < V`: decided by what follows the `>` (`,` or `)` for the aggregate).
+  conflicts: $ => [[$.aggregate, $._term]],
 
   rules: {
     source_file: $ => repeat(choice($.clause, $.directive)),
@@ -113,9 +127,29 @@ module.exports = grammar({
       $.comparison,
       $.binary_expression,
       $.unary_expression,
+      $.scoped,
     ),
 
-    parenthesized: $ => seq('(', $._body, ')'),
+    // `(Body)`, or an operator as an atom in parentheses: `O = (<)`.
+    parenthesized: $ => seq('(', choice($._body, $.operator_atom), ')'),
+
+    // An operator as an atom: `(<)`, `(\+)`, `f(+, -)`.
+    operator_atom: _ => choice(...OPERATOR_ATOMS),
+
+    // A whole list element: any term or a bare operator atom (`[+, -]`). The precedence reads `not(a, b)`
+    // as the compound rather than `not` applied to the parenthesized `(a, b)`: where a term could be
+    // either an argument or a parenthesized body, it is an argument.
+    _element: $ => prec(1, choice($._term, $.operator_atom)),
+
+    // A whole argument: a list element or (as the last argument of a clause head, which the compiler
+    // checks) ProbLog's aggregate `sum<V>`.
+    _argument: $ => choice($._element, $.aggregate),
+
+    // ProbLog's aggregate `sum<V>` (library(aggregate)): `dept_total(D, sum<S>) :- salary(D, S).`
+    aggregate: $ => seq(field('function', $.atom), '<', field('variable', $.variable), '>'),
+
+    // ProbLog's scope `s1:a` (the `:` operator, priority 600, right-associative): `query(s1:a)`.
+    scoped: $ => prec.right(PREC.scope, seq(field('scope', $._term), ':', field('goal', $._term))),
 
     // The cut is parsed so that editors show it; the compiler rejects it (E0103).
     cut: _ => '!',
@@ -145,16 +179,18 @@ module.exports = grammar({
     // `f(a, B)`. Like the real parser (and unlike standard Prolog) it accepts a space before the `(`; no
     // other reading of an atom followed by `(` exists, so this is not ambiguous.
     compound: $ => seq(
-      field('functor', choice($.atom, $.quoted_atom)),
+      // `not(Goal)` is a compound, as ProbLog reads it (the keyword `not` as its functor atom), not `not`
+      // applied to a parenthesized goal.
+      field('functor', choice($.atom, $.quoted_atom, prec(1, alias('not', $.atom)))),
       '(',
-      commaSep1(field('argument', $._term)),
+      commaSep1(field('argument', $._argument)),
       ')',
     ),
 
     list: $ => seq(
       '[',
       optional(seq(
-        commaSep1(field('element', $._term)),
+        commaSep1(field('element', $._element)),
         optional(seq('|', field('tail', $._term))),
       )),
       ']',

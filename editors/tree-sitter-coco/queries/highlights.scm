@@ -74,6 +74,7 @@
   "//"
   "**"
   "^"
+  ":"
 ] @operator
 
 ; ProbLog's further operators, matched by text so that this file also compiles against a parser generated
@@ -136,9 +137,9 @@
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
     "sum_list" "max_list" "min_list"
-    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
+    "call" "once" "try_call" "subquery" "cut" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
     "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
-    "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
+    "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg" "clause"))
 
 ((directive
   body: (compound functor: (atom) @function.call))
@@ -149,10 +150,25 @@
 ((clause head: (compound functor: (atom) @function))
   (#not-any-of? @function "query" "evidence" "doubt_feature"))
 (clause head: (atom) @function)
-(probabilistic_head atom: (compound functor: (atom) @function))
+; A probabilistic fact of a builtin (`0.2::over(x, red).`, the program giving the relation's data) is the
+; builtin's colour: the builtin patterns below capture it.
+((probabilistic_head atom: (compound functor: (atom) @function))
+  (#not-any-of? @function
+    "over" "distance" "depth"
+    "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
+    "sum_list" "max_list" "min_list"
+    "call" "once" "try_call" "subquery" "cut" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
+    "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
+    "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg" "clause"))
 (probabilistic_head atom: (atom) @function)
 (distributional_head atom: (compound functor: (atom) @function))
 (distributional_head atom: (atom) @function)
+
+; ProbLog's aggregate `sum<V>` in a head, and the scope of `s1:a`.
+
+(aggregate function: (atom) @function.builtin)
+
+(scoped scope: (atom) @module)
 
 ; `not(Goal)` is negation as failure.
 
@@ -167,6 +183,7 @@
   (clause body: (compound functor: (atom) @function.builtin))
   (directive body: (compound functor: (atom) @function.builtin))
   (_ probability: (compound functor: (atom) @function.builtin))
+  (probabilistic_head atom: (compound functor: (atom) @function.builtin))
   (_ left: (compound functor: (atom) @function.builtin))
   (_ right: (compound functor: (atom) @function.builtin))
   (_ condition: (compound functor: (atom) @function.builtin))
@@ -181,9 +198,9 @@
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
     "sum_list" "max_list" "min_list"
-    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
+    "call" "once" "try_call" "subquery" "cut" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
     "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
-    "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
+    "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg" "clause"))
 
 ; The distribution of a distributional clause; any other name is not a distribution.
 

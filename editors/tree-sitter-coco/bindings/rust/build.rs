@@ -5,7 +5,10 @@
 use std::path::PathBuf;
 
 fn main() {
-    let grammar_src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../src");
+    // The manifest folder at run time, not `env!` at the build script's compile time: a build script
+    // compiled in another checkout (a copied target folder) must still compile this checkout's parser.
+    let manifest_dir = std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default();
+    let grammar_src = PathBuf::from(manifest_dir).join("../../src");
     let parser_c = grammar_src.join("parser.c");
     println!("cargo:rerun-if-changed={}", parser_c.display());
     cc::Build::new()
