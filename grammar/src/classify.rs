@@ -14,26 +14,39 @@ use crate::diagnostic::Diagnostic;
 use crate::parser::DocComment;
 use crate::span::Span;
 
+/// The items of the parsed clause terms, and the start offsets of the clauses dropped with an error: the
+/// parser adds the names in those to `unparsed_names`, as for a clause it skipped, so that the checker
+/// does not call what a dropped clause defined unknown, nor what it used unused.
 pub(crate) fn classify(
     terms: Vec<Term>,
     doc_comments: &[DocComment],
     diagnostics: &mut Vec<Diagnostic>,
-) -> SourceFile {
+) -> (SourceFile, Vec<usize>) {
     let mut items = Vec::new();
+    let mut dropped_starts = Vec::new();
     let mut previous_end = 0u32;
     for term in terms {
         let doc = doc_before(doc_comments, previous_end, term.span.start);
         previous_end = term.span.end;
+        let start = term.span.start as usize;
+        let (n_items, n_diagnostics) = (items.len(), diagnostics.len());
         if let Some(query_rule) = classify_query_rule(&term, diagnostics) {
             items.extend(query_rule);
         } else if let Some(item) = classify_clause(term, doc, diagnostics) {
             items.push(item);
         }
+        let refused = diagnostics[n_diagnostics..]
+            .iter()
+            .any(Diagnostic::is_error);
+        if items.len() == n_items && refused {
+            dropped_starts.push(start);
+        }
     }
-    SourceFile {
+    let file = SourceFile {
         items,
         unparsed_names: Default::default(),
-    }
+    };
+    (file, dropped_starts)
 }
 
 /// The doc comment lines between the end of the previous clause and the start of this one.

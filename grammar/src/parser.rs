@@ -140,7 +140,9 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
             false
         })
         .collect();
-    let mut file_ast = classify::classify(clauses, &doc_comments, &mut diagnostics);
+    let (mut file_ast, dropped_starts) =
+        classify::classify(clauses, &doc_comments, &mut diagnostics);
+    error_locations.extend(dropped_starts);
     if !error_locations.is_empty() {
         file_ast.unparsed_names = unparsed_names(&significant_tokens(source), &error_locations);
     }
