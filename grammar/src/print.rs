@@ -3,8 +3,8 @@
 //! `dump` prints an indented tree, the expected output of the parser tests.
 
 use crate::ast::{
-    Body, BodyKind, BuiltinDecl, DoubtDomain, Head, Item, SourceFile, Term, TermKind,
-    AGGREGATE_TERM,
+    Body, BodyKind, BuiltinDecl, Clause, DoubtDomain, Head, Item, SourceFile, Term, TermKind,
+    AGGREGATE_TERM, EVIDENCE_RULE_HEAD, QUERY_RULE_HEAD,
 };
 use std::fmt::Write;
 
@@ -49,6 +49,161 @@ pub fn item_text(item: &Item) -> String {
     }
     out.push('.');
     out
+}
+
+/// An item as its author wrote it, for people (the REPL's `:list`, `coco explain`): a clause with the
+/// classifier's rewrites undone ([`clause_as_written`]), after its doc comment lines. `None` for the
+/// query or evidence a rule gives (`query(Q) :- Body.`), which its clause shows already.
+pub fn item_as_written(item: &Item) -> Option<String> {
+    match item {
+        Item::Query(query) if query.rule => None,
+        Item::Evidence(evidence) if evidence.rule => None,
+        Item::Clause(clause) => {
+            let mut out = String::new();
+            write_doc(&mut out, clause.doc.as_deref());
+            out.push_str(&clause_as_written(clause));
+            Some(out)
+        }
+        _ => Some(item_text(item)),
+    }
+}
+
+/// A clause as written, ending with `.` (without its doc comment): a query rule as `query(Q) :- Body.`
+/// rather than the `'$query'(Q) :- Body.` it becomes, an evidence rule as `evidence(E, Value) :- Body.`,
+/// and an aggregate head as `p(G, sum<V>) :- Body.` rather than its call of `aggregate/5`. Reading the
+/// text back gives the same clause.
+pub fn clause_as_written(clause: &Clause) -> String {
+    let (head, body) = match aggregate_as_written(clause) {
+        Some((head, body)) => (head, Some(body)),
+        None => (
+            rule_head_as_written(&clause.head),
+            clause.body.as_ref().map(body_text),
+        ),
+    };
+    match body {
+        Some(body) => format!("{head} :- {body}."),
+        None => format!("{head}."),
+    }
+}
+
+/// `query(Q)` for the head `'$query'(Q)`, `evidence(E)` for `'$evidence'(E, true)` (`evidence(E, V)` for
+/// another value), else the head.
+fn rule_head_as_written(head: &Head) -> String {
+    if let Head::Atom { prob: None, atom } = head {
+        if let TermKind::Compound(name, args) = &atom.kind {
+            match args.as_slice() {
+                [written] if name == QUERY_RULE_HEAD => return format!("query({})", term(written)),
+                [atom, value] if name == EVIDENCE_RULE_HEAD => {
+                    return match &value.kind {
+                        TermKind::Atom(value) if value == "true" => {
+                            format!("evidence({})", term(atom))
+                        }
+                        _ => format!("evidence({}, {})", term(atom), term(value)),
+                    };
+                }
+                _ => {}
+            }
+        }
+    }
+    head_text(head)
+}
+
+/// The head `p(G1, ..., Gn, F<V>)` and the body of a clause `p(G1, ..., Gn, R) :- aggregate(F, V,
+/// [G1, ..., Gn], Body, ([G1, ..., Gn], R)).`, the rewrite of an aggregate head (`classify.rs`).
+fn aggregate_as_written(clause: &Clause) -> Option<(String, String)> {
+    let Head::Atom { prob, atom } = &clause.head else {
+        return None;
+    };
+    let BodyKind::Goal(call) = &clause.body.as_ref()?.kind else {
+        return None;
+    };
+    let TermKind::Compound(name, call_args) = &call.kind else {
+        return None;
+    };
+    let [function, var, group, body, pair] = call_args.as_slice() else {
+        return None;
+    };
+    let TermKind::Compound(head_name, head_args) = &atom.kind else {
+        return None;
+    };
+    let (result, groups) = head_args.split_last()?;
+    let same = |a: &Term, b: &Term| term(a) == term(b);
+    let rewritten = name == "aggregate"
+        && matches!(&result.kind, TermKind::Var(_))
+        && matches!(&group.kind, TermKind::List(items, None)
+            if items.len() == groups.len() && items.iter().zip(groups).all(|(a, b)| same(a, b)))
+        && matches!(&pair.kind, TermKind::Compound(comma, parts)
+            if comma == "," && parts.len() == 2 && same(&parts[0], group) && same(&parts[1], result));
+    if !rewritten {
+        return None;
+    }
+    let mut args: Vec<String> = groups.iter().map(term).collect();
+    args.push(format!("{}<{}>", term(function), term(var)));
+    let written = format!("{}({})", atom_text(head_name), args.join(", "));
+    let head = match prob {
+        Some(prob) => format!("{} :: {written}", term(prob)),
+        None => written,
+    };
+    Some((head, goal_term_text(body)))
+}
+
+/// A goal given as a term (the body inside `aggregate/5`, `findall/3`, ...) as a clause body is
+/// written: `a, b, X > 1` rather than the term's `(a, b, (X > 1))`.
+pub fn goal_term_text(goal: &Term) -> String {
+    chain_parts(goal, ",").join(", ")
+}
+
+/// The operands of a chain `a, b, c` (or `a; b; c` for `link` `;`), each as [`goal_part_text`], in one
+/// loop: a body given as a term may be 10^5 goals long.
+fn chain_parts(chain: &Term, link: &str) -> Vec<String> {
+    let mut parts = Vec::new();
+    let mut rest = chain;
+    while let TermKind::Compound(name, args) = &rest.kind {
+        match args.as_slice() {
+            [left, right] if name == link => {
+                parts.push(goal_part_text(left));
+                rest = right;
+            }
+            _ => break,
+        }
+    }
+    parts.push(goal_part_text(rest));
+    parts
+}
+
+/// One conjunct or disjunct: an operator binding tighter than `,` without the parentheses [`term`] puts
+/// around it.
+fn goal_part_text(goal: &Term) -> String {
+    let text = term(goal);
+    match &goal.kind {
+        TermKind::Compound(name, args)
+            if !matches!(name.as_str(), "," | ";" | "->" | "*->" | ":-" | "::" | "~")
+                && operator_arity(name, args.len()) =>
+        {
+            text[1..text.len() - 1].to_string()
+        }
+        _ => text,
+    }
+}
+
+/// The binary operators the parser reads into compounds (`X < 1` is `'<'(X, 1)`): `term` prints them
+/// infix. The arithmetic ones with an [`crate::ast::ArithOp`] are `BinOp`s, not compounds.
+const INFIX_OPERATORS: &[&str] = &[
+    ":-", ";", "->", "*->", ",", "=", "\\=", "==", "\\==", "<", ">", "=<", ">=", "=:=", "=\\=",
+    "is", "::", "~", "=..", "@<", "@>", "@=<", "@>=", "xor", "/\\", "\\/", "rem", "div", "<<",
+    ">>",
+];
+
+/// The prefix operators the parser reads into compounds (`\+ a` is `'\+'(a)`).
+const PREFIX_OPERATORS: &[&str] = &[":-", "\\+", "not", "\\", "+"];
+
+/// True when `name/arity` is an operator [`term`] prints as one (in parentheses).
+fn operator_arity(name: &str, arity: usize) -> bool {
+    match arity {
+        2 => INFIX_OPERATORS.contains(&name),
+        1 => PREFIX_OPERATORS.contains(&name),
+        _ => false,
+    }
 }
 
 fn write_doc(out: &mut String, doc: Option<&str>) {
@@ -132,7 +287,8 @@ fn terms(items: &[Term]) -> String {
     items.iter().map(term).collect::<Vec<_>>().join(", ")
 }
 
-/// Canonical text of a term.
+/// Canonical text of a term. A compound of an operator the parser reads (`X < 1`, `(a, b)`, `\+ a`) is
+/// written with it, in parentheses, so that it reads back as the same term.
 pub fn term(t: &Term) -> String {
     match &t.kind {
         TermKind::Var(name) => name.clone(),
@@ -144,6 +300,12 @@ pub fn term(t: &Term) -> String {
             [function, var] if name == AGGREGATE_TERM => {
                 format!("{}<{}>", term(function), term(var))
             }
+            [_, _] if name == "," => format!("({})", chain_parts(t, name).join(", ")),
+            [_, _] if name == ";" => format!("({})", chain_parts(t, name).join("; ")),
+            [lhs, rhs] if operator_arity(name, 2) => {
+                format!("({} {name} {})", term(lhs), term(rhs))
+            }
+            [operand] if operator_arity(name, 1) => format!("({name} {})", term(operand)),
             _ => format!("{}({})", atom_text(name), terms(args)),
         },
         TermKind::List(items, None) => format!("[{}]", terms(items)),

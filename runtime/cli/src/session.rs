@@ -617,7 +617,8 @@ impl Session {
             .program()
             .items
             .iter()
-            .map(|item| format!("{}\n", coco_grammar::print::item_text(item)))
+            .filter_map(coco_grammar::print::item_as_written)
+            .map(|text| format!("{text}\n"))
             .collect()
     }
 
@@ -641,7 +642,8 @@ impl Session {
             .items
             .iter()
             .filter(|item| wanted(item))
-            .map(|item| format!("{}\n", coco_grammar::print::item_text(item)))
+            .filter_map(coco_grammar::print::item_as_written)
+            .map(|text| format!("{text}\n"))
             .collect();
         match (lines.is_empty(), predicate.is_empty()) {
             (true, true) => "(empty program)\n".to_string(),

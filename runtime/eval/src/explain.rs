@@ -287,7 +287,7 @@ impl Plan<'_> {
                 continue;
             };
             let substitution = compose(&renaming, &substitution);
-            let text = clause_text(clause);
+            let text = print::clause_as_written(clause);
             match &clause.body {
                 None => {
                     let fact = print::term(&substitute(&head, &substitution));
@@ -531,18 +531,6 @@ fn render_proof(explanation: &Explanation, depth: usize, out: &mut String) {
                 );
             }
         }
-    }
-}
-
-/// A clause as one line, without its doc comment.
-fn clause_text(clause: &ast::Clause) -> String {
-    match &clause.body {
-        Some(body) => format!(
-            "{} :- {}.",
-            print::head_text(&clause.head),
-            print::body_text(body)
-        ),
-        None => format!("{}.", print::head_text(&clause.head)),
     }
 }
 

@@ -63,7 +63,10 @@ pub fn hover(document: &Document, position: Position) -> Option<Hover> {
     let markdown = match symbol {
         SymbolAt::Predicate(key) => {
             let predicate = symbols.predicates.get(key)?;
-            let mut text = format!("**{key}** ({})\n\n", kind_text(predicate.kind));
+            let mut text = match rule_directive(&key.name) {
+                Some(directive) => format!("**{directive}** rule\n\n"),
+                None => format!("**{key}** ({})\n\n", kind_text(predicate.kind)),
+            };
             if let Some(doc) = &predicate.doc {
                 text.push_str(doc.trim());
                 text.push_str("\n\n");
@@ -304,11 +307,26 @@ fn kind_text(kind: PredicateKind) -> &'static str {
     }
 }
 
+/// `query` for the predicate `'$query'` that query rules (`query(Q) :- Body.`) define, `evidence` for
+/// `'$evidence'`: the front end's names for them, which the editor does not show.
+fn rule_directive(name: &str) -> Option<&'static str> {
+    match name {
+        ast::QUERY_RULE_HEAD => Some("query"),
+        ast::EVIDENCE_RULE_HEAD => Some("evidence"),
+        _ => None,
+    }
+}
+
 pub fn document_symbols(document: &Document) -> Vec<DocumentSymbol> {
     let symbols = &document.symbols;
     // (start, symbol): sorted by position at the end, so the outline follows the file.
     let mut outline: Vec<(u32, DocumentSymbol)> = Vec::new();
-    for (key, predicate) in &symbols.predicates {
+    // The clauses of query and evidence rules are in the outline as the queries and evidence below.
+    let written = symbols
+        .predicates
+        .iter()
+        .filter(|(key, _)| rule_directive(&key.name).is_none());
+    for (key, predicate) in written {
         let (Some(clause), Some(head)) = (predicate.clauses.first(), predicate.heads.first())
         else {
             continue;
@@ -455,6 +473,63 @@ mod tests {
             assert!(completion(document).len() > stdlib::builtins().decls.len());
         }
         assert!(n_hovers > 100, "only {n_hovers} hovers");
+        Ok(())
+    }
+
+    /// The rules the front end rewrites (an aggregate head into a call of `aggregate/5`, evidence and
+    /// query rules into clauses of `'$evidence'` and `'$query'`) are shown as written: the hover quotes
+    /// the clause's text, and the outline names no internal predicate.
+    #[test]
+    fn rewritten_rules_are_shown_as_written() -> Result<(), String> {
+        let uri = Uri::from_str("file:///t.pl").map_err(|error| error.to_string())?;
+        let text = "person(ann).\n0.5::salary(ann, 10).\n\
+            total(sum<S>) :- person(P), salary(P, S), S > 5.\n\
+            evidence(person(X)) :- salary(X, _).\n\
+            query(total(T)) :- salary(_, T).\n";
+        let document = Document::analyse(uri, text.to_string());
+        assert!(
+            document.diagnostics.is_empty(),
+            "{:?}",
+            document.diagnostics
+        );
+        let hover = hover(&document, Position::new(2, 1)).ok_or("no hover")?;
+        let HoverContents::Markup(contents) = hover.contents else {
+            return Err("not markup".to_string());
+        };
+        assert!(
+            contents
+                .value
+                .contains("total(sum<S>) :- person(P), salary(P, S), S > 5.\n"),
+            "{}",
+            contents.value
+        );
+        let hover = super::hover(&document, Position::new(4, 1)).ok_or("no hover")?;
+        let HoverContents::Markup(contents) = hover.contents else {
+            return Err("not markup".to_string());
+        };
+        assert!(
+            contents.value.starts_with("**query** rule")
+                && contents
+                    .value
+                    .contains("query(total(T)) :- salary(_, T).\n"),
+            "{}",
+            contents.value
+        );
+        let names: Vec<String> = document_symbols(&document)
+            .into_iter()
+            .map(|symbol| symbol.name)
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "person/1",
+                "salary/2",
+                "total/1",
+                "evidence(person(X))",
+                "query(total(T))",
+            ],
+            "{names:?}"
+        );
         Ok(())
     }
 
