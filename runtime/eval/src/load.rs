@@ -14,6 +14,18 @@ use std::path::{Path, PathBuf};
 /// Adds the files named by the directives of the program file `main` (source `FileId(0)` of
 /// `sources`, read from `path`) and of every file it consults.
 pub fn load_files(sources: &mut SourceMap, path: &Path) {
+    load_files_with(sources, path, &mut |path| {
+        std::fs::read_to_string(path).ok()
+    });
+}
+
+/// [`load_files`], reading each file through `read` (`None`: it cannot be read); the language server
+/// passes a cache that reads a file again only when it changed on disk.
+pub fn load_files_with(
+    sources: &mut SourceMap,
+    path: &Path,
+    read: &mut dyn FnMut(&Path) -> Option<String>,
+) {
     // Each program source with its path on disk; the source names stay those the driver computes.
     let mut pending: Vec<(FileId, PathBuf)> = vec![(FileId::default(), path.to_path_buf())];
     while let Some((file, disk)) = pending.pop() {
@@ -41,7 +53,7 @@ pub fn load_files(sources: &mut SourceMap, path: &Path) {
                 if !candidate.is_file() {
                     return None;
                 }
-                let text = std::fs::read_to_string(candidate).ok()?;
+                let text = read(candidate)?;
                 Some((name.clone(), candidate.to_path_buf(), text))
             });
             let Some((name, candidate, text)) = read else {

@@ -16,6 +16,62 @@ use lsp_types::{
     DiagnosticRelatedInformation, DiagnosticSeverity, Location, NumberOrString, Position, Range,
     TextDocumentContentChangeEvent, Uri,
 };
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// The files the documents consult or load as CSV, by path, with the modification time and size they
+/// had when read. Analysing a document on every keystroke reads each such file once: after that only
+/// its metadata, and the text again when the time or the size changed.
+#[derive(Debug, Default)]
+pub struct FileCache {
+    files: HashMap<PathBuf, CachedFile>,
+    reads: usize,
+}
+
+#[derive(Debug)]
+struct CachedFile {
+    modified: SystemTime,
+    len: u64,
+    text: String,
+}
+
+impl FileCache {
+    /// The text of the file at `path`: the cached one while its modification time and size are
+    /// those it was read with, else read from disk. `None`: it cannot be read. A file system without
+    /// modification times is read every time.
+    pub fn read(&mut self, path: &Path) -> Option<String> {
+        let metadata = std::fs::metadata(path).ok();
+        let stamp = metadata
+            .as_ref()
+            .and_then(|metadata| Some((metadata.modified().ok()?, metadata.len())));
+        if let (Some((modified, len)), Some(cached)) = (stamp, self.files.get(path)) {
+            if cached.modified == modified && cached.len == len {
+                return Some(cached.text.clone());
+            }
+        }
+        self.files.remove(path);
+        let text = std::fs::read_to_string(path).ok()?;
+        self.reads += 1;
+        if let Some((modified, len)) = stamp {
+            self.files.insert(
+                path.to_path_buf(),
+                CachedFile {
+                    modified,
+                    len,
+                    text: text.clone(),
+                },
+            );
+        }
+        Some(text)
+    }
+
+    /// How many times a file was read from disk.
+    #[cfg(test)]
+    pub fn reads(&self) -> usize {
+        self.reads
+    }
+}
 
 /// An open document, analysed.
 #[derive(Debug)]
@@ -29,16 +85,23 @@ pub struct Document {
 }
 
 impl Document {
+    /// [`Document::analyse_with`] with a cache of its own, for the tests.
+    #[cfg(test)]
+    pub fn analyse(uri: Uri, text: String) -> Document {
+        Document::analyse_with(uri, text, &mut FileCache::default())
+    }
+
     /// Parses and checks `text` through the driver.
     ///
-    /// The files its `consult/1` and `csv_load/2` directives name are read from disk through the loader
-    /// the CLI uses (`coco_eval::load`), so their predicates are known here as in `coco check`. What
-    /// the editor shows stays in this document: diagnostics and symbol positions in the other files are
-    /// left out (`coco check` reports those files).
-    pub fn analyse(uri: Uri, text: String) -> Document {
+    /// The files its `consult/1` and `csv_load/2` directives name are read through the loader the CLI
+    /// uses (`coco_eval::load`), so their predicates are known here as in `coco check`; they are read
+    /// through `files`, which the server keeps for all its documents, so that an edit does not read them
+    /// again. What the editor shows stays in this document: diagnostics and symbol positions in the
+    /// other files are left out (`coco check` reports those files).
+    pub fn analyse_with(uri: Uri, text: String, files: &mut FileCache) -> Document {
         let mut sources = SourceMap::single(uri.as_str(), text.clone());
         if let Some(path) = super::features::document_path(&uri) {
-            coco_eval::load::load_files(&mut sources, &path);
+            coco_eval::load::load_files_with(&mut sources, &path, &mut |path| files.read(path));
         }
         let (file, diagnostics, mut symbols) =
             coco_compiler::analyse(&sources, &FrontConfig::default()).into_parts();
@@ -224,6 +287,54 @@ mod tests {
             .ok_or("`b` of the consulted file is not known")?;
         assert!(b.heads.is_empty() && b.clauses.is_empty());
         assert_eq!(b.uses.len(), 1);
+        Ok(())
+    }
+
+    /// Editing the document reads the consulted and CSV files once; changing one on disk reads it
+    /// again, and its new predicate is known.
+    #[test]
+    fn consulted_files_are_read_again_only_when_they_change() -> Result<(), String> {
+        let dir = std::env::temp_dir().join(format!("coco-lsp-cache-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|error| error.to_string())?;
+        let write = |name: &str, text: &str| {
+            std::fs::write(dir.join(name), text).map_err(|error| error.to_string())
+        };
+        write("rules.pl", "0.5::b.\n")?;
+        write("people.csv", "name,age\nann,30\n")?;
+        let uri = Uri::from_str(&format!("file://{}/main.pl", dir.display()))
+            .map_err(|error| error.to_string())?;
+        let text =
+            ":- consult(rules).\n:- csv_load('people.csv', person).\na :- b, person(ann, 30).\n";
+        let mut files = FileCache::default();
+        let knows = |document: &Document, name: &str| {
+            document
+                .symbols
+                .predicates
+                .contains_key(&coco_compiler::PredicateKey::new(name, 0))
+        };
+        let first = Document::analyse_with(uri.clone(), text.to_string(), &mut files);
+        assert_eq!(files.reads(), 2);
+        assert!(knows(&first, "b") && !knows(&first, "c"));
+        // Three edits of the document: the two files are not read again.
+        for edit in [
+            "query(a).\n",
+            "query(a).\nq :- a.\n",
+            "query(a).\nq :- c.\n",
+        ] {
+            let _ = Document::analyse_with(uri.clone(), format!("{text}{edit}"), &mut files);
+        }
+        assert_eq!(files.reads(), 2);
+        // The consulted program gains `c` (and a different size, whatever the clock's resolution).
+        write("rules.pl", "0.5::b.\n0.25::c.\n")?;
+        let changed = Document::analyse_with(uri, format!("{text}q :- c.\n"), &mut files);
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(files.reads(), 3);
+        assert!(knows(&changed, "c"), "{:?}", changed.diagnostics);
+        assert!(
+            !changed.diagnostics.iter().any(|d| d.is_error()),
+            "{:?}",
+            changed.diagnostics
+        );
         Ok(())
     }
 

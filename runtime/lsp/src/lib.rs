@@ -101,6 +101,7 @@ pub fn serve_with(
         state: State::Uninitialized,
         config: config.clone(),
         map_tags: workspace::MapTags::default(),
+        files: document::FileCache::default(),
     };
     while let Some(incoming) = transport::read(&mut input)? {
         match incoming {
@@ -160,6 +161,8 @@ struct Server {
     config: ServerConfig,
     /// The tags of the maps named by the workspaces' `coco.toml` files.
     map_tags: workspace::MapTags,
+    /// The consulted and CSV files of the open documents, read again only when they change on disk.
+    files: document::FileCache,
 }
 
 fn error(code: ErrorCode, message: impl Into<String>) -> ResponseError {
@@ -345,7 +348,7 @@ impl Server {
 
     /// Analyses a document's new text, stores it, and returns its diagnostics to publish.
     fn update(&mut self, uri: Uri, version: i32, text: String) -> Vec<Notification> {
-        let document = Document::analyse(uri.clone(), text);
+        let document = Document::analyse_with(uri.clone(), text, &mut self.files);
         let diagnostics = document.lsp_diagnostics();
         self.documents.insert(uri.clone(), document);
         vec![publish(uri, diagnostics, Some(version))]
