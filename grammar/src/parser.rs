@@ -63,7 +63,7 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
     // tokens again, and then they are lexed again (`significant_tokens`).
     let parsed = {
         let mut lexer = Tok::lexer(source);
-        let mut tokens = AggregateTokens::new(std::iter::from_fn(|| loop {
+        let mut tokens = adapted(std::iter::from_fn(|| loop {
             let result = lexer.next()?;
             let span = lexer.span();
             match result {
@@ -147,6 +147,79 @@ pub fn parse(file: FileId, source: &str) -> (SourceFile, Vec<Diagnostic>) {
     file_ast.unparsed_names.extend(too_deep_names);
     diagnostics.sort_by_key(|d| (d.span.start, d.code));
     (file_ast, diagnostics)
+}
+
+/// The lexer's tokens as the grammar reads them: aggregates merged, bare operators made atoms.
+fn adapted(
+    tokens: impl Iterator<Item = (usize, Tok, usize)>,
+) -> impl Iterator<Item = (usize, Tok, usize)> {
+    BareOperators::new(AggregateTokens::new(tokens))
+}
+
+/// An operator standing alone as an operand, as ProbLog reads it: `X == +`, `X = -, Y = 1`, `- = -`.
+/// An operator token after a token that expects an operand (an infix operator, `(`, `[`, `,`, `|`) and
+/// before one that cannot start a term (an infix-only operator, or `.`, `,`, `)`, `]`, `|`, `}`) is
+/// the atom of that name. A prefix operator before a term stays one (`X is - 1`, `- (1)`, `- - 1`), so
+/// the grammar has no new rule and no new conflict. A stream adapter with one token of lookahead.
+struct BareOperators<I: Iterator<Item = (usize, Tok, usize)>> {
+    tokens: std::iter::Peekable<I>,
+    /// Whether the previous token expects an operand after it.
+    expects_operand: bool,
+}
+
+impl<I: Iterator<Item = (usize, Tok, usize)>> BareOperators<I> {
+    fn new(tokens: I) -> Self {
+        BareOperators {
+            tokens: tokens.peekable(),
+            expects_operand: false,
+        }
+    }
+}
+
+impl<I: Iterator<Item = (usize, Tok, usize)>> Iterator for BareOperators<I> {
+    type Item = (usize, Tok, usize);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let (start, tok, end) = self.tokens.next()?;
+        let ends_operand = |next: &Tok| {
+            crate::token::infix_only(next)
+                || matches!(
+                    next,
+                    Tok::Dot | Tok::Comma | Tok::RParen | Tok::RBracket | Tok::Bar | Tok::RBrace
+                )
+        };
+        let bare = match crate::token::operator_atom(&tok) {
+            Some(name)
+                if self.expects_operand
+                    && self
+                        .tokens
+                        .peek()
+                        .is_some_and(|(_, next, _)| ends_operand(next)) =>
+            {
+                Some(name)
+            }
+            _ => None,
+        };
+        let tok = match bare {
+            Some(name) => Tok::QuotedName(name.to_string()),
+            None => tok,
+        };
+        self.expects_operand = crate::token::infix_only(&tok)
+            || matches!(
+                tok,
+                Tok::LParen
+                    | Tok::LBracket
+                    | Tok::LBrace
+                    | Tok::Comma
+                    | Tok::Bar
+                    | Tok::Plus
+                    | Tok::Minus
+                    | Tok::NotProvable
+                    | Tok::Not
+                    | Tok::BitNot
+            );
+        Some((start, tok, end))
+    }
 }
 
 /// ProbLog's aggregate heads, `p(X, sum<V>) :- Body.`: the tokens `<`, a variable and `>` after an atom
@@ -233,7 +306,7 @@ fn lex_error(
 /// The tokens the parser reads (no comments, no lexing errors), for the work after a syntax error.
 fn significant_tokens(source: &str) -> Vec<(usize, Tok, usize)> {
     let mut lexer = Tok::lexer(source);
-    AggregateTokens::new(std::iter::from_fn(|| loop {
+    adapted(std::iter::from_fn(|| loop {
         match lexer.next()? {
             Ok(Tok::DocComment(_) | Tok::Comment) | Err(_) => {}
             Ok(tok) => return Some((lexer.span().start, tok, lexer.span().end)),
@@ -366,16 +439,6 @@ fn parse_diagnostic(
                 expected_help(&expected).unwrap_or_else(|| "end every clause with `.`".to_string()),
             )
         }
-        ParseError::UnrecognizedToken {
-            token: (start, Tok::Colon, end),
-            ..
-        } => Diagnostic::new(
-            Code::Unsupported,
-            Span::in_file(file, start, end),
-            "ProbLog's scopes (`Scope:Goal`, the `:` operator) are not supported",
-        )
-        .with_label("a scope")
-        .with_help("give the scoped predicates names of their own (`s1_a` for `s1:a`)"),
         ParseError::UnrecognizedToken {
             token: (start, tok, end),
             expected,

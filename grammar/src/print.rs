@@ -144,13 +144,28 @@ pub fn term(t: &Term) -> String {
             [function, var] if name == AGGREGATE_TERM => {
                 format!("{}<{}>", term(function), term(var))
             }
+            // ProbLog's scope `s1:a` (`:` is xfy 600): a scope on the left is parenthesised.
+            [scope, goal] if name == ":" => format!("{}:{}", operand(scope), term(goal)),
             _ => format!("{}({})", atom_text(name), terms(args)),
         },
         TermKind::List(items, None) => format!("[{}]", terms(items)),
         TermKind::List(items, Some(tail)) => format!("[{} | {}]", terms(items), term(tail)),
         TermKind::Set(items) => format!("{{{}}}", terms(items)),
-        TermKind::BinOp(op, lhs, rhs) => format!("({} {} {})", term(lhs), op.as_str(), term(rhs)),
-        TermKind::Neg(inner) => format!("(- {})", term(inner)),
+        TermKind::BinOp(op, lhs, rhs) => {
+            format!("({} {} {})", operand(lhs), op.as_str(), operand(rhs))
+        }
+        TermKind::Neg(inner) => format!("(- {})", operand(inner)),
+    }
+}
+
+/// A term as the operand of an arithmetic operator or of a scope's left side: a scope, which binds
+/// more loosely than either, in parentheses (`(s1:a) - 1`, `(a:b):c`).
+fn operand(t: &Term) -> String {
+    match &t.kind {
+        TermKind::Compound(name, args) if name == ":" && args.len() == 2 => {
+            format!("({})", term(t))
+        }
+        _ => term(t),
     }
 }
 

@@ -83,7 +83,7 @@ pub enum Tok {
     Neck,
     #[token("::")]
     ProbSep,
-    /// ProbLog's scope operator (`Scope:Goal`): lexed so that the parser can refuse it by name.
+    /// ProbLog's scope operator (`Scope:Goal`, xfy 600): `s1:a` is the term `':'(s1, a)`.
     #[token(":")]
     Colon,
     #[token(";")]
@@ -408,8 +408,59 @@ fn symbol_text(tok: &Tok) -> &'static str {
         Tok::Mod => "mod",
         Tok::Power => "**",
         Tok::Caret => "^",
+        Tok::BackNeck => "<-",
+        Tok::Not => "not",
+        Tok::Univ => "=..",
+        Tok::TermLt => "@<",
+        Tok::TermGt => "@>",
+        Tok::TermLe => "@=<",
+        Tok::TermGe => "@>=",
+        Tok::Rem => "rem",
+        Tok::Div => "div",
+        Tok::Xor => "xor",
+        Tok::BitAnd => "/\\",
+        Tok::BitOr => "\\/",
+        Tok::BitNot => "\\",
+        Tok::ShiftLeft => "<<",
+        Tok::ShiftRight => ">>",
         _ => "?",
     }
+}
+
+/// The text of an operator token that can stand alone as an atom (`X == +`, `(<)`, `f(+, -)`): the
+/// grammar's `OpAtom` set. The operator words (`is`, `mod`, ...) are names already; brackets, `,`,
+/// `|`, `.` and `!` are no operators.
+pub(crate) fn operator_atom(tok: &Tok) -> Option<&'static str> {
+    let not_operator = matches!(
+        tok,
+        Tok::LParen
+            | Tok::RParen
+            | Tok::LBracket
+            | Tok::RBracket
+            | Tok::LBrace
+            | Tok::RBrace
+            | Tok::Comma
+            | Tok::Bar
+            | Tok::Dot
+            | Tok::Cut
+            | Tok::Is
+            | Tok::Mod
+            | Tok::Rem
+            | Tok::Div
+            | Tok::Xor
+    );
+    let text = symbol_text(tok);
+    (!not_operator && text != "?").then_some(text)
+}
+
+/// Whether a token is an infix operator that is no prefix operator too (`=`, `*`, `:`, `;` ... but not
+/// `-`, `+`, `\`, `\+`): no term can start with it.
+pub(crate) fn infix_only(tok: &Tok) -> bool {
+    !matches!(
+        tok,
+        Tok::Plus | Tok::Minus | Tok::BitNot | Tok::NotProvable | Tok::Not
+    ) && (operator_atom(tok).is_some()
+        || matches!(tok, Tok::Is | Tok::Mod | Tok::Rem | Tok::Div | Tok::Xor))
 }
 
 #[cfg(test)]
