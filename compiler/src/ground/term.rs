@@ -238,7 +238,10 @@ pub fn term_text(interner: &Interner, term: &T) -> String {
             if let (Some((priority, kind)), [lhs, rhs]) = (binary_operator(name), &args[..]) {
                 return operator_text(interner, name, priority, kind, lhs, rhs);
             }
-            let args: Vec<String> = args.iter().map(|arg| term_text(interner, arg)).collect();
+            let args: Vec<String> = args
+                .iter()
+                .map(|arg| argument_text(interner, arg))
+                .collect();
             format!(
                 "{}({})",
                 coco_grammar::print::atom_text(name),
@@ -289,6 +292,7 @@ fn binary_operator(name: &str) -> Option<(u16, Associativity)> {
     Some(match name {
         "=" | "\\=" | "==" | "\\==" | "@<" | "@>" | "@=<" | "@>=" | "is" | "<" | ">" | "=<"
         | ">=" | "=:=" | "=\\=" | "=.." => (700, None),
+        "," => (1000, Right),
         ":" => (600, Right),
         "+" | "-" | "/\\" | "\\/" | "xor" => (500, Left),
         "*" | "/" | "//" | "mod" | "rem" | "div" | "<<" | ">>" => (400, Left),
@@ -332,13 +336,23 @@ fn operator_text(
     }
 }
 
+/// A term as an argument or a list element, where a conjunction needs parentheses (`f((a,b))`).
+fn argument_text(interner: &Interner, term: &T) -> String {
+    match term {
+        T::Compound(functor, args) if interner.name(*functor) == "," && args.len() == 2 => {
+            format!("({})", term_text(interner, term))
+        }
+        _ => term_text(interner, term),
+    }
+}
+
 fn list_text(interner: &Interner, term: &T) -> String {
     let mut items = Vec::new();
     let mut current = term;
     loop {
         match current {
             T::Compound(functor, args) if interner.name(*functor) == "." && args.len() == 2 => {
-                items.push(term_text(interner, &args[0]));
+                items.push(argument_text(interner, &args[0]));
                 current = &args[1];
             }
             T::Atom(sym) if interner.name(*sym) == "[]" => return format!("[{}]", items.join(",")),
