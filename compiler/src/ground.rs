@@ -23,6 +23,7 @@ mod inspect;
 pub(crate) mod lower;
 mod program;
 mod record;
+mod reflect;
 mod solve;
 mod stratify;
 mod tables;

@@ -9,6 +9,11 @@
 //! driver drops its remarks about the library's own clauses (singletons, safety of `select/3`'s
 //! facts), which are the toolchain's business and checked clean by a test. A user's own `last/2` wins:
 //! then the library's is not added, as a program written for ProbLog without `use_module` expects.
+//!
+//! The modules (`stdlib::MODULES`: `library(scope)`, `library(cut)`) are different: ProbLog has them
+//! only when a program loads them, and `library(scope)` adds clauses to `':'/2`, which the program
+//! defines too. So a `:- use_module(library(Name)).` adds all of that module's clauses, whatever the
+//! program defines, and without it nothing of the module is added.
 
 use coco_grammar::ast::{self, Body, BodyKind, Item, Term, TermKind};
 use coco_grammar::{Diagnostic, FileId};
@@ -21,13 +26,16 @@ pub const LIBRARY_FILE: FileId = FileId(u32::MAX - 1);
 /// The library's clauses by predicate, and the parse problems (none for a healthy toolchain).
 struct Library {
     clauses: BTreeMap<(String, usize), Vec<ast::Clause>>,
+    /// The libraries a program loads by name (`stdlib::MODULES`), each with its clauses.
+    modules: BTreeMap<&'static str, Vec<ast::Clause>>,
     diagnostics: Vec<Diagnostic>,
 }
 
 fn library() -> &'static Library {
     static PARSED: OnceLock<Library> = OnceLock::new();
     PARSED.get_or_init(|| {
-        let (parsed, diagnostics) = crate::stdlib::parse_library(LIBRARY_FILE);
+        let (parsed, diagnostics) =
+            crate::stdlib::parse_library(LIBRARY_FILE, crate::stdlib::LISTS);
         let mut clauses: BTreeMap<(String, usize), Vec<ast::Clause>> = BTreeMap::new();
         for item in parsed.items {
             if let Item::Clause(clause) = item {
@@ -36,8 +44,24 @@ fn library() -> &'static Library {
                 }
             }
         }
+        let mut diagnostics = diagnostics;
+        let mut modules = BTreeMap::new();
+        for (name, text) in crate::stdlib::MODULES {
+            let (parsed, problems) = crate::stdlib::parse_library(LIBRARY_FILE, text);
+            diagnostics.extend(problems);
+            let module_clauses = parsed
+                .items
+                .into_iter()
+                .filter_map(|item| match item {
+                    Item::Clause(clause) => Some(clause),
+                    _ => None,
+                })
+                .collect();
+            modules.insert(*name, module_clauses);
+        }
         Library {
             clauses,
+            modules,
             diagnostics,
         }
     })
@@ -79,6 +103,14 @@ pub(crate) fn add_called(program: &mut ast::SourceFile) {
         item_names(item, &mut mentioned);
     }
     let library = library();
+    // The loaded modules' clauses join the program's, also for a predicate it defines (`':'/2`).
+    let loaded: BTreeSet<&str> = program.items.iter().filter_map(loaded_module).collect();
+    for module in loaded {
+        for clause in library.modules.get(module).into_iter().flatten() {
+            clause_names(clause, &mut mentioned);
+            program.items.push(Item::Clause(clause.clone()));
+        }
+    }
     let mut added: BTreeSet<&(String, usize)> = BTreeSet::new();
     loop {
         let next: Vec<&(String, usize)> = library
@@ -99,6 +131,26 @@ pub(crate) fn add_called(program: &mut ast::SourceFile) {
             }
         }
     }
+}
+
+/// The module a `:- use_module(library(Name)).` directive loads, when it is one of `stdlib::MODULES`.
+fn loaded_module(item: &Item) -> Option<&'static str> {
+    let Item::Directive(term) = item else {
+        return None;
+    };
+    let (Some(("use_module", 1)), [module]) = (term.functor(), term.args()) else {
+        return None;
+    };
+    let (Some(("library", 1)), [name]) = (module.functor(), module.args()) else {
+        return None;
+    };
+    let TermKind::Atom(name) = &name.kind else {
+        return None;
+    };
+    crate::stdlib::MODULES
+        .iter()
+        .map(|(module, _)| *module)
+        .find(|module| module == name)
 }
 
 /// Drops the library's own clauses and calls from the symbol table, whose spans are in no source: an
@@ -207,5 +259,11 @@ mod tests {
             assert!(!builtins.contains_key(key), "{key:?} is a builtin");
         }
         assert!(library_predicates().contains(&("maplist".to_string(), 3)));
+        for (module, clauses) in &library().modules {
+            assert!(!clauses.is_empty(), "library({module}) has no clauses");
+            for key in clauses.iter().filter_map(clause_key) {
+                assert!(!builtins.contains_key(&key), "{key:?} is a builtin");
+            }
+        }
     }
 }

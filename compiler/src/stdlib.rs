@@ -21,9 +21,20 @@ pub const SPATIAL: &str = include_str!("../../stdlib/spatial.coco");
 /// clauses, not declarations, so it is not one of [`FILES`].
 pub const LISTS: &str = include_str!("../../stdlib/lists.pl");
 
-/// The clause library parsed, its spans in `file`.
-pub(crate) fn parse_library(file: coco_grammar::FileId) -> (ast::SourceFile, Vec<Diagnostic>) {
-    coco_grammar::parse(file, LISTS)
+/// The clause libraries a program gets only by loading them (`:- use_module(library(scope)).`), with
+/// ProbLog's names: they add clauses to predicates a program may define itself (`':'/2`), or names
+/// ProbLog has only with the library (`cut/1`).
+pub const MODULES: &[(&str, &str)] = &[
+    ("scope", include_str!("../../stdlib/scope.pl")),
+    ("cut", include_str!("../../stdlib/cut.pl")),
+];
+
+/// A clause library parsed (`LISTS` or one of `MODULES`), its spans in `file`.
+pub(crate) fn parse_library(
+    file: coco_grammar::FileId,
+    text: &str,
+) -> (ast::SourceFile, Vec<Diagnostic>) {
+    coco_grammar::parse(file, text)
 }
 
 /// Every stdlib file as (path relative to the repository root, text).

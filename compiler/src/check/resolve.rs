@@ -190,7 +190,16 @@ fn check_variable_goals(body: &ast::Body, diagnostics: &mut Vec<Diagnostic>) {
 /// ProbLog's libraries that CoCo provides: `lists` and `apply` as clauses (`stdlib/lists.pl`), the
 /// all-solutions builtins of `aggregate` and `collect`.
 /// `db` is there for `csv_load/2` (its `sqlite_load/1` is refused by name).
-const PROVIDED_LIBRARIES: &[&str] = &["lists", "apply", "aggregate", "collect", "db"];
+/// `scope` and `cut` are clauses a program gets by loading them (`stdlib/scope.pl`, `stdlib/cut.pl`).
+const PROVIDED_LIBRARIES: &[&str] = &[
+    "lists",
+    "apply",
+    "aggregate",
+    "collect",
+    "db",
+    "scope",
+    "cut",
+];
 
 fn check_directive(term: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
     if let (Some(("use_module", 1)), [module]) = (term.functor(), term.args()) {
@@ -244,7 +253,7 @@ fn check_use_module(module: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
     } else if in_library {
         (
             format!("`library({name})` is not provided"),
-            "CoCo provides library(lists), library(apply), library(aggregate), library(collect) and library(db) for csv_load/2",
+            "CoCo provides library(lists), library(apply), library(aggregate), library(collect), library(scope), library(cut) and library(db) for csv_load/2",
         )
     } else {
         (
@@ -257,6 +266,15 @@ fn check_use_module(module: &ast::Term, diagnostics: &mut Vec<Diagnostic>) {
             .with_label(label)
             .with_note(FRAGMENT_NOTE),
     );
+}
+
+/// The help for a call of what a ProbLog library defines, which a program gets only by loading it.
+fn library_help(key: &PredicateKey) -> Option<&'static str> {
+    match (key.name.as_str(), key.arity) {
+        ("cut", 1 | 2) => Some("`cut/1` and `cut/2` are ProbLog's library(cut): load it with `:- use_module(library(cut)).`"),
+        (":", 2) => Some("a scope `S:G` calls `':'/2`: write clauses for the scope (`s1:a.`), or load library(scope) to see the global predicates in every scope (`:- use_module(library(scope)).`)"),
+        _ => None,
+    }
 }
 
 /// The diagnostic of an unresolved call; `suggest_name` computes its "did you mean".
@@ -300,6 +318,9 @@ fn unresolved(
         format!("unknown predicate `{key}`"),
     )
     .with_label("no clause or builtin defines it");
+    if let Some(help) = library_help(key) {
+        return diagnostic.with_help(help);
+    }
     match suggest_name
         .then(|| suggest(key, symbols.known_keys()))
         .flatten()

@@ -309,20 +309,32 @@ const GOAL_ARGUMENTS: &[(&str, usize, &[usize], bool)] = &[
 
 /// A term used as a goal: conjunctions, disjunctions and negations are looked through.
 fn add_goal_term_uses(term: &ast::Term, negated: bool, site: &UseSite, symbols: &mut Symbols) {
+    for_each_goal_term(term, negated, &mut |goal, negated| {
+        add_use(goal, negated, site.clone(), symbols)
+    });
+}
+
+/// Calls `visit` on each goal of a term called as a goal, with whether it sits under a negation:
+/// conjunctions, disjunctions and negations are looked through, and comparisons, `is` and unification
+/// are syntax, not predicates.
+fn for_each_goal_term<'a>(
+    term: &'a ast::Term,
+    negated: bool,
+    visit: &mut impl FnMut(&'a ast::Term, bool),
+) {
     match term.functor() {
         Some(("," | ";", 2)) => {
             for part in term.args() {
-                add_goal_term_uses(part, negated, site, symbols);
+                for_each_goal_term(part, negated, visit);
             }
         }
         Some(("\\+" | "not", 1)) => {
             for part in term.args() {
-                add_goal_term_uses(part, true, site, symbols);
+                for_each_goal_term(part, true, visit);
             }
         }
-        // Comparisons, `is` and unification are syntax, not predicates.
         Some((name, 2)) if GOAL_OPERATORS.contains(&name) => {}
-        Some(_) => add_use(term, negated, site.clone(), symbols),
+        Some(_) => visit(term, negated),
         None => {}
     }
 }
@@ -344,6 +356,11 @@ fn add_use(term: &ast::Term, negated: bool, site: UseSite, symbols: &mut Symbols
             if goals.contains(&idx) {
                 add_goal_term_uses(arg, negated || *negative, &site, symbols);
             }
+        }
+    }
+    if let Some(goal_index) = soft_goal_argument(&key) {
+        if let Some(goal) = term.args().get(goal_index) {
+            add_soft_goal_uses(goal, negated, &site, symbols);
         }
     }
     if let Some((extra, negative)) = closure_extra_arguments(&key) {
@@ -375,6 +392,30 @@ fn add_use(term: &ast::Term, negated: bool, site: UseSite, symbols: &mut Symbols
     push_use(key, used, symbols);
 }
 
+/// The goal argument of `try_call/1` and of a scope `Scope:Goal` (`library(scope)` calls the global
+/// predicate when no scoped clause answers): a call of what the program defines, and nothing when it
+/// defines no such predicate (`s1:a` may mean only the scoped `':'(s1, a)`).
+fn soft_goal_argument(key: &PredicateKey) -> Option<usize> {
+    match (key.name.as_str(), key.arity) {
+        ("try_call", 1) => Some(0),
+        (":", 2) => Some(1),
+        _ => None,
+    }
+}
+
+/// The uses of a soft goal argument: each goal a use only when a clause or a builtin defines its
+/// predicate.
+fn add_soft_goal_uses(term: &ast::Term, negated: bool, site: &UseSite, symbols: &mut Symbols) {
+    for_each_goal_term(term, negated, &mut |goal, negated| {
+        let known = PredicateKey::of(goal).is_some_and(|key| {
+            symbols.predicates.contains_key(&key) || symbols.builtins.contains_key(&key)
+        });
+        if known {
+            add_use(goal, negated, site.clone(), symbols);
+        }
+    });
+}
+
 /// For a meta-predicate whose first argument is a closure (`call/2..8` and the apply library's), how many
 /// arguments it appends when it calls the closure, and whether it also calls it under a negation.
 fn closure_extra_arguments(key: &PredicateKey) -> Option<(usize, bool)> {
@@ -383,6 +424,8 @@ fn closure_extra_arguments(key: &PredicateKey) -> Option<(usize, bool)> {
         ("include" | "exclude", 3) | ("partition", 4) => (1, true),
         ("convlist", 3) => (2, true),
         ("foldl", 4..=6) => (key.arity - 1, false),
+        // `library(cut)`'s `cut(r(A, B))` calls `r/3` (the index first), also under a negation.
+        ("cut", 1 | 2) => (1, true),
         _ => return None,
     })
 }

@@ -41,6 +41,9 @@ pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
     ("call", 7),
     ("call", 8),
     ("once", 1),
+    // Reflection (reflect.rs).
+    ("try_call", 1),
+    ("clause", 2),
     // All solutions (collect.rs).
     ("findall", 3),
     ("all", 3),

@@ -257,6 +257,10 @@ impl Grounder<'_> {
             return Vec::new();
         }
         if !self.by_predicate.contains_key(&(sym, arity)) {
+            let state = match self.reflect(&goal, span, state) {
+                Ok(out) => return out,
+                Err(state) => state,
+            };
             if let Some(called) = self.meta_call(&goal, span) {
                 return self.solve(&called, vec![state]);
             }
@@ -315,6 +319,9 @@ impl Grounder<'_> {
                 // Unknown predicate: the checker reports it; here it simply has no solutions.
                 None => Vec::new(),
             };
+        }
+        if self.unfolded((sym, arity)) {
+            return self.unfold(&goal, state);
         }
         let table_idx = self.table_for(&goal);
         let needs_evaluation = self
