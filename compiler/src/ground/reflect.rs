@@ -38,10 +38,15 @@ impl Grounder<'_> {
         }
     }
 
-    /// Whether a call of this user predicate is unfolded (`UNFOLDED`).
-    pub(super) fn unfolded(&self, key: (Sym, usize)) -> bool {
+    /// Whether this call of a user predicate is unfolded (`UNFOLDED`). A call whose first argument is a
+    /// variable is tabled instead: `'$cut_first'(L, I, C)` with L open would unfold without end.
+    pub(super) fn unfolded(&self, goal: &T) -> bool {
+        let Some(key) = goal.functor() else {
+            return false;
+        };
         let name = self.interner.name(key.0);
         UNFOLDED.contains(&(name, key.1))
+            && !matches!(goal.args().first(), Some(T::Var(_)))
             && self.by_predicate.get(&key).is_some_and(|clauses| {
                 clauses.iter().all(|&idx| {
                     self.input

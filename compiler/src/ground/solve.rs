@@ -320,7 +320,7 @@ impl Grounder<'_> {
                 None => Vec::new(),
             };
         }
-        if self.unfolded((sym, arity)) {
+        if self.unfolded(&goal) {
             return self.unfold(&goal, state);
         }
         let table_idx = self.table_for(&goal);
