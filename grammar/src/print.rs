@@ -300,19 +300,34 @@ pub fn term(t: &Term) -> String {
             [function, var] if name == AGGREGATE_TERM => {
                 format!("{}<{}>", term(function), term(var))
             }
+            // ProbLog's scope `s1:a` (`:` is xfy 600): a scope on the left is parenthesised.
+            [scope, goal] if name == ":" => format!("{}:{}", operand(scope), term(goal)),
             [_, _] if name == "," => format!("({})", chain_parts(t, name).join(", ")),
             [_, _] if name == ";" => format!("({})", chain_parts(t, name).join("; ")),
             [lhs, rhs] if operator_arity(name, 2) => {
-                format!("({} {name} {})", term(lhs), term(rhs))
+                format!("({} {name} {})", operand(lhs), operand(rhs))
             }
-            [operand] if operator_arity(name, 1) => format!("({name} {})", term(operand)),
+            [inner] if operator_arity(name, 1) => format!("({name} {})", operand(inner)),
             _ => format!("{}({})", atom_text(name), terms(args)),
         },
         TermKind::List(items, None) => format!("[{}]", terms(items)),
         TermKind::List(items, Some(tail)) => format!("[{} | {}]", terms(items), term(tail)),
         TermKind::Set(items) => format!("{{{}}}", terms(items)),
-        TermKind::BinOp(op, lhs, rhs) => format!("({} {} {})", term(lhs), op.as_str(), term(rhs)),
-        TermKind::Neg(inner) => format!("(- {})", term(inner)),
+        TermKind::BinOp(op, lhs, rhs) => {
+            format!("({} {} {})", operand(lhs), op.as_str(), operand(rhs))
+        }
+        TermKind::Neg(inner) => format!("(- {})", operand(inner)),
+    }
+}
+
+/// A term as the operand of an operator or of a scope's left side: a scope, which binds more loosely
+/// than the arithmetic operators, in parentheses (`(s1:a) - 1`, `(a:b):c`, `((s:a) xor b)`).
+fn operand(t: &Term) -> String {
+    match &t.kind {
+        TermKind::Compound(name, args) if name == ":" && args.len() == 2 => {
+            format!("({})", term(t))
+        }
+        _ => term(t),
     }
 }
 
