@@ -76,6 +76,13 @@ pub struct CompileConfig {
     pub cancel: crate::Cancel,
 }
 
+impl CompileConfig {
+    /// The node budget of this run: the configured one (at least 16) or the default.
+    fn effective_node_budget(&self) -> usize {
+        self.node_budget.unwrap_or(DEFAULT_NODE_BUDGET).max(16)
+    }
+}
+
 impl CompiledProgram {
     /// The probability of the evidence (1 without evidence).
     pub fn evidence_probability(&self, root_values: &[f64]) -> f64 {
@@ -120,14 +127,18 @@ pub fn compile(
         seed: config.seed.unwrap_or(0),
         first_input: program.inputs.len() as u32,
     };
-    let node_budget = config.node_budget.unwrap_or(DEFAULT_NODE_BUDGET).max(16);
+    let node_budget = config.effective_node_budget();
     let compiled = compile_ground(
         &program,
         sampling,
         node_budget,
         &config.cancel,
         &mut diagnostics,
-    );
+    )
+    .map(|compiled| CompiledProgram {
+        ground_text: program.dump(),
+        ..compiled
+    });
     (compiled, diagnostics)
 }
 
@@ -207,7 +218,15 @@ pub(crate) fn ground_file(
                 .iter()
                 .map(|(term, span, _)| (usize::MAX, term.clone(), *span, false)),
         );
-        match rule_query_instances(&clauses, builtins, limits, &config.cancel, &rules, interner) {
+        match rule_query_instances(
+            &clauses,
+            builtins,
+            limits,
+            config.effective_node_budget(),
+            &config.cancel,
+            &rules,
+            interner,
+        ) {
             Ok((mut instances, kept)) => {
                 interner = kept;
                 let evidence_instances = instances.split_off(rule_queries.len());
@@ -254,6 +273,7 @@ pub(crate) fn ground_file(
         queries,
         evidence,
         limits,
+        node_budget: config.effective_node_budget(),
         cancel: config.cancel.clone(),
     };
     let (program, ground_diagnostics) = ground::ground(&input, interner);
@@ -272,6 +292,7 @@ fn rule_query_instances(
     clauses: &[LoweredClause],
     builtins: &BTreeMap<(String, usize), BuiltinKind>,
     limits: Limits,
+    node_budget: usize,
     cancel: &crate::Cancel,
     rule_queries: &[(usize, ground::term::T, Span, bool)],
     interner: Interner,
@@ -289,6 +310,7 @@ fn rule_query_instances(
             .collect(),
         evidence: Vec::new(),
         limits,
+        node_budget,
         cancel: cancel.clone(),
     };
     let (program, diagnostics) = ground::ground(&input, interner);
@@ -580,9 +602,49 @@ fn compile_ground(
         queries,
         evidence_root,
         inputs: program.inputs.clone(),
-        ground_text: program.dump(),
+        // Filled in by `compile`: a subquery's compilation (`exact_point_values`) does not show it.
+        ground_text: String::new(),
         samples,
     })
+}
+
+/// Exact inference of a ground program without per-cell inputs, random variables or comparisons, at
+/// one point: the same compilation as [`compile`] and the scaled arithmetic `coco query` evaluates with
+/// (`runtime/eval/src/query.rs`), so evidence of tiny probability still conditions exactly. Gives, per
+/// compiled query instance (its text), the joint value with the evidence, and the evidence's value
+/// (`Scaled::ONE` without evidence); `None` when compilation stopped (budget, cancel), with its
+/// diagnostics. The grounder's `subquery/2,3,5` runs it on the part of the program it has grounded.
+pub(crate) fn exact_point_values(
+    program: &GroundProgram,
+    node_budget: usize,
+    cancel: &crate::Cancel,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<(
+    Vec<(String, crate::circuit::Scaled)>,
+    crate::circuit::Scaled,
+)> {
+    let sampling = continuous::SamplingConfig {
+        n_samples: 1,
+        seed: 0,
+        first_input: 0,
+    };
+    let compiled = compile_ground(program, sampling, node_budget, cancel, diagnostics)?;
+    let roots = crate::circuit::Tape::new(&compiled.circuit).evaluate_point_scaled(&[]);
+    let value = |root: usize| {
+        roots
+            .get(root)
+            .copied()
+            .unwrap_or(crate::circuit::Scaled::ZERO)
+    };
+    let evidence = compiled
+        .evidence_root
+        .map_or(crate::circuit::Scaled::ONE, value);
+    let joints = compiled
+        .queries
+        .iter()
+        .map(|query| (query.text.clone(), value(query.root)))
+        .collect();
+    Some((joints, evidence))
 }
 
 /// The predicate (`name/arity`) of a ground atom's text.

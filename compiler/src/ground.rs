@@ -12,7 +12,8 @@
 //!
 //! This file holds the grounder's state and the entry point; its work is split by responsibility:
 //! `tables.rs` (the call tables and their fixpoint), `solve.rs` (running a body's goals), `collect.rs`
-//! (`findall/3` and the other all-solutions builtins), `record.rs` (answers, ground rules, choices, map
+//! (`findall/3` and the other all-solutions builtins), `subquery.rs` (ProbLog's `subquery/2,3,5`: a
+//! nested exact inference), `record.rs` (answers, ground rules, choices, map
 //! inputs and random variables).
 
 pub(crate) mod arithmetic;
@@ -25,6 +26,7 @@ mod program;
 mod record;
 mod solve;
 mod stratify;
+mod subquery;
 mod tables;
 pub(crate) mod term;
 pub(crate) mod worlds;
@@ -49,6 +51,8 @@ pub struct GroundInput<'a> {
     pub queries: Vec<QueryInput>,
     pub evidence: Vec<(T, bool, Span)>,
     pub limits: Limits,
+    /// Nodes the knowledge compilation of one `subquery/2,3,5` may build (`CompileConfig::node_budget`).
+    pub node_budget: usize,
     /// Checked where the budget is (`budget.rs`): a set flag stops grounding with E0413.
     pub cancel: crate::Cancel,
 }
@@ -76,6 +80,8 @@ struct Table {
     evaluated_pass: usize,
     /// True while the table is being evaluated (a call of it then reads its current answers).
     on_stack: bool,
+    /// While on the stack: how many tables were being evaluated below it.
+    depth: usize,
 }
 
 /// One semi-naive run of a clause: its self call at position `new_at` reads only the answers new since
@@ -142,6 +148,13 @@ struct Grounder<'a> {
     grew_in_pass: BTreeSet<usize>,
     /// Answers added so far, over all tables: the stamp of the next answer (semi-naive windows).
     answer_clock: u64,
+    /// Tables being evaluated now (the depth of the next one).
+    stack_depth: usize,
+    /// Inside a `subquery`: the stack depth when it began and its span; a call of a table deeper in the
+    /// stack than that is a cycle through the subquery (`subquery.rs`).
+    subquery_floor: Option<(usize, Span)>,
+    /// The results of the subqueries run in this pass, by the variant of their goal and evidence.
+    subquery_cache: HashMap<T, std::rc::Rc<Vec<subquery::SubqueryAnswer>>>,
 }
 
 /// Grounds the program for its queries and evidence. Errors are diagnostics; the result is `None` when
@@ -180,6 +193,9 @@ pub fn ground(
         delta: None,
         grew_in_pass: BTreeSet::new(),
         answer_clock: 0,
+        stack_depth: 0,
+        subquery_floor: None,
+        subquery_cache: HashMap::new(),
     };
     grounder.index();
     let query_tables: Vec<usize> = input
@@ -199,6 +215,7 @@ pub fn ground(
         grounder.rules.clear();
         grounder.budget.clear_rules();
         grounder.random_vars.clear();
+        grounder.subquery_cache.clear();
         let mut changed = false;
         let mut idx = 0;
         while idx < grounder.tables.len() && !grounder.overflow {

@@ -94,6 +94,7 @@ codes! {
     UnknownPredicateFails = "W0414", Warning, "a call of a predicate nothing defines, under `:- unknown(fail).`: it fails instead of being an error";
     LandscapeQuery = "E0410", Error, "a landscape query that is not one ground instance with the location as its first argument";
     Cancelled = "E0413", Error, "the compilation was cancelled before it finished (Ctrl-C at the REPL)";
+    CallMode = "E0416", Error, "a builtin called with an argument of the wrong kind (`subquery/2` with its probability already bound, a goal that is not callable)";
 
     // Lints: W05xx.
     UnusedPredicate = "W0501", Warning, "a predicate that no query, entry clause or other clause uses";

@@ -48,10 +48,6 @@ const UNSUPPORTED: &[(&str, &str)] = &[
         "changing the program while it runs is outside the supported fragment",
     ),
     ("ignore", "meta-calls are outside the supported fragment"),
-    (
-        "subquery",
-        "ProbLog's `subquery` (an inference inside the program) is outside the supported fragment",
-    ),
     ("apply", "meta-calls are outside the supported fragment"),
     ("!", "the cut is outside the supported fragment"),
     ("->", "if-then-else is outside the supported fragment"),

@@ -303,9 +303,16 @@ const GOAL_ARGUMENTS: &[(&str, usize, &[usize], bool)] = &[
     ("aggregate_all", 3, &[1], true),
     ("aggregate", 5, &[3], true),
     ("forall", 2, &[0, 1], true),
+    // The evidence list of `subquery/3,5` is a list of goals (`GOAL_LIST_ARGUMENTS`).
+    ("subquery", 2, &[0], true),
+    ("subquery", 3, &[0], true),
+    ("subquery", 5, &[0], true),
     ("once", 1, &[0], false),
     ("call", 1, &[0], false),
 ];
+
+/// The meta-predicates with an argument that is a list of goals: `name/arity` and its position.
+const GOAL_LIST_ARGUMENTS: &[(&str, usize, usize)] = &[("subquery", 3, 2), ("subquery", 5, 2)];
 
 /// A term used as a goal: conjunctions, disjunctions and negations are looked through.
 fn add_goal_term_uses(term: &ast::Term, negated: bool, site: &UseSite, symbols: &mut Symbols) {
@@ -343,6 +350,14 @@ fn add_use(term: &ast::Term, negated: bool, site: UseSite, symbols: &mut Symbols
         for (idx, arg) in term.args().iter().enumerate() {
             if goals.contains(&idx) {
                 add_goal_term_uses(arg, negated || *negative, &site, symbols);
+            }
+            let goal_list = GOAL_LIST_ARGUMENTS
+                .iter()
+                .any(|(name, arity, at)| *name == key.name && *arity == key.arity && *at == idx);
+            if let (true, ast::TermKind::List(items, _)) = (goal_list, &arg.kind) {
+                for item in items {
+                    add_goal_term_uses(item, negated || *negative, &site, symbols);
+                }
             }
         }
     }

@@ -225,11 +225,12 @@ pub(crate) fn build(
     arena: &mut FormulaArena,
     sampling: SamplingConfig,
 ) -> Continuous {
+    // Terms are looked up only to find random variables, so only theirs are indexed (a subquery's
+    // compilation would otherwise index every atom of the program for each subquery).
     let atom_ids: HashMap<&T, AtomId> = program
-        .atoms
-        .iter()
-        .enumerate()
-        .map(|(i, t)| (t, i as AtomId))
+        .random_vars
+        .keys()
+        .filter_map(|&atom| Some((program.atoms.get(atom as usize)?, atom)))
         .collect();
     let mut continuous = Continuous::default();
     // First pass: linear forms, and how many comparisons use each random variable.

@@ -166,6 +166,11 @@ impl Budget {
         false
     }
 
+    /// Records a cancellation seen outside the budget's checks (a subquery's compilation).
+    pub(super) fn note_cancelled(&mut self) {
+        self.exceed(Reason::Cancelled, self.current);
+    }
+
     /// True when grounding stopped because it was cancelled, not at a limit.
     pub(super) fn was_cancelled(&self) -> bool {
         matches!(self.exceeded, Some((Reason::Cancelled, _)))

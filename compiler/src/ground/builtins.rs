@@ -48,6 +48,10 @@ pub(crate) const DETERMINISTIC: &[(&str, usize)] = &[
     ("aggregate_all", 3),
     ("forall", 2),
     ("aggregate", 5),
+    // A nested exact inference (subquery.rs).
+    ("subquery", 2),
+    ("subquery", 3),
+    ("subquery", 5),
 ];
 
 /// Largest number of solutions one builtin call may enumerate (`between(1, 1000000000, X)` is refused).

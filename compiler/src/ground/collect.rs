@@ -568,7 +568,7 @@ impl Grounder<'_> {
         }
     }
 
-    fn atom_text(&self, atom: AtomId) -> String {
+    pub(super) fn atom_text(&self, atom: AtomId) -> String {
         self.atoms
             .get(atom as usize)
             .map_or_else(|| "?".to_string(), |term| self.text(term))

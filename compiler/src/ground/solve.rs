@@ -269,6 +269,9 @@ impl Grounder<'_> {
             if collecting {
                 return self.all_solutions(&goal, span, state).unwrap_or_default();
             }
+            if self.interner.name(sym) == "subquery" && matches!(arity, 2 | 3 | 5) {
+                return self.subquery(&goal, span, state);
+            }
             if self.builtin_kinds.get(&(sym, arity)) == Some(&BuiltinKind::Probability) {
                 if !goal.is_ground() {
                     let text = self.text(&goal);
@@ -317,6 +320,9 @@ impl Grounder<'_> {
             };
         }
         let table_idx = self.table_for(&goal);
+        if self.cycles_through_subquery(table_idx, &goal) {
+            return Vec::new();
+        }
         let needs_evaluation = self
             .tables
             .get(table_idx)

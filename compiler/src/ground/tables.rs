@@ -86,6 +86,7 @@ impl Grounder<'_> {
             answer_set: BTreeSet::new(),
             evaluated_pass: 0,
             on_stack: false,
+            depth: 0,
         });
         self.table_index.insert(key, self.tables.len() - 1);
         self.tables.len() - 1
@@ -139,6 +140,8 @@ impl Grounder<'_> {
         };
         table.evaluated_pass = self.pass;
         table.on_stack = true;
+        table.depth = self.stack_depth;
+        self.stack_depth += 1;
         let saved_delta = self.delta.take();
         // The working states of this table's clauses are charged to its predicate.
         let saved_current = std::mem::replace(&mut self.budget.current, table.call.functor());
@@ -172,6 +175,7 @@ impl Grounder<'_> {
         if let Some(table) = self.tables.get_mut(table_idx) {
             table.on_stack = false;
         }
+        self.stack_depth = self.stack_depth.saturating_sub(1);
         if gained_any {
             self.grew_in_pass.insert(table_idx);
         }

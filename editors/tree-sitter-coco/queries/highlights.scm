@@ -136,7 +136,7 @@
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
     "sum_list" "max_list" "min_list"
-    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
+    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate" "subquery"
     "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
     "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
 
@@ -181,7 +181,7 @@
     "over" "distance" "depth"
     "between" "succ" "plus" "member" "memberchk" "append" "length" "nth0" "nth1" "reverse"
     "sum_list" "max_list" "min_list"
-    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate"
+    "call" "once" "findall" "all" "all_or_none" "forall" "aggregate_all" "aggregate" "subquery"
     "==" "@<" "@>" "@=<" "@>=" "compare" "sort" "var" "nonvar" "atom" "atomic" "compound" "callable"
     "number" "integer" "float" "simple" "ground" "is_list" "=.." "functor" "arg"))
 

@@ -56,7 +56,7 @@ syn match   cocoNegation  "\<not\>"
 " The stdlib builtins: stdlib/spatial.coco, then stdlib/prelude.coco.
 syn match   cocoBuiltin   "\<\(over\|distance\|depth\)\ze\s*("
 syn match   cocoBuiltin   "\<\(between\|succ\|plus\|member\|memberchk\|append\|length\|nth0\|nth1\|reverse\|sum_list\|max_list\|min_list\)\ze\s*("
-syn match   cocoBuiltin   "\<\(call\|once\|findall\|all\|all_or_none\|forall\|aggregate_all\|aggregate\|compare\|sort\|var\|nonvar\|atom\|atomic\|compound\|callable\|number\|integer\|float\|simple\|ground\|is_list\|functor\|arg\)\ze\s*("
+syn match   cocoBuiltin   "\<\(call\|once\|findall\|all\|all_or_none\|forall\|aggregate_all\|aggregate\|subquery\|compare\|sort\|var\|nonvar\|atom\|atomic\|compound\|callable\|number\|integer\|float\|simple\|ground\|is_list\|functor\|arg\)\ze\s*("
 " The term-order and univ builtins are operators: @< @> @=< @>= =.. (== is above).
 syn match   cocoBuiltin   "@=<\|@>=\|@<\|@>\|=\.\."
 syn match   cocoBadDistribution "\%(\~\s*\)\@<=[a-z][A-Za-z0-9_]*\ze("
