@@ -132,6 +132,16 @@ pub fn cases() -> Vec<Case> {
             mentions: "path/2",
             max_rounds: None,
         },
+        // The same compilation inside a subquery (issue 12) stops at the same node budget.
+        Case {
+            name: "subquery_reachability",
+            source: format!(
+                "{edges}path(X, Y) :- edge(X, Y).\npath(X, Y) :- edge(X, Z), path(Z, Y).\nreach(X, Y, P) :- subquery(path(X, Y), P).\nquery(reach(X, Y, P)).\n"
+            ),
+            expected: Some("E0411"),
+            mentions: "path/2",
+            max_rounds: None,
+        },
         Case {
             name: "long_body",
             source: format!(
