@@ -15,7 +15,16 @@ use coco_compiler::testing::to_ddnnf;
 use coco_compiler::testing::{FormulaArena, FormulaId, RandomVar};
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, BenchmarkId, Criterion};
+
+/// The circuit's size, printed before the timings.
+fn print_size(name: &str, k: usize, circuit: &coco_compiler::Circuit) {
+    println!(
+        "{name} k = {k}: {} nodes, {} edges",
+        circuit.n_nodes(),
+        circuit.n_edges()
+    );
+}
 
 fn noisy_or(k: usize) -> (FormulaArena, FormulaId) {
     let mut arena = FormulaArena::new();
@@ -40,12 +49,7 @@ fn bench_noisy_or(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(1));
     for k in [20usize, 40, 100, 400, 1000, 10000] {
         let (arena, root) = noisy_or(k);
-        let circuit = to_ddnnf(&arena, &[root]);
-        println!(
-            "noisy_or k = {k}: {} nodes, {} edges",
-            circuit.n_nodes(),
-            circuit.n_edges()
-        );
+        print_size("noisy_or", k, &to_ddnnf(&arena, &[root]));
         group.bench_with_input(BenchmarkId::from_parameter(k), &k, |b, _| {
             b.iter(|| to_ddnnf(&arena, &[root]))
         });
@@ -78,12 +82,7 @@ fn bench_connected_disjunction(c: &mut Criterion) {
     let mut per_disjunct: Vec<(usize, f64)> = Vec::new();
     for k in [1000usize, 10_000, 100_000] {
         let (arena, root) = connected_disjunction(k);
-        let circuit = to_ddnnf(&arena, &[root]);
-        println!(
-            "connected_disjunction k = {k}: {} nodes, {} edges",
-            circuit.n_nodes(),
-            circuit.n_edges()
-        );
+        print_size("connected_disjunction", k, &to_ddnnf(&arena, &[root]));
         group.bench_with_input(BenchmarkId::from_parameter(k), &k, |b, _| {
             b.iter(|| to_ddnnf(&arena, &[root]))
         });
@@ -101,4 +100,19 @@ fn bench_connected_disjunction(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench_noisy_or, bench_connected_disjunction);
-criterion_main!(benches);
+
+/// `COCO_DISJUNCTION_ONCE=k`: builds the connected disjunction of k and compiles it once, then exits, so a
+/// tool that counts instructions (`valgrind --tool=callgrind --toggle-collect=coco_compiler::knowledge::to_ddnnf_solved`) sees one
+/// compilation and no criterion loop; the load-independent figure beside the timings.
+fn main() {
+    if let Some(k) = std::env::var("COCO_DISJUNCTION_ONCE")
+        .ok()
+        .and_then(|k| k.parse::<usize>().ok())
+    {
+        let (arena, root) = connected_disjunction(k);
+        print_size("connected_disjunction", k, &to_ddnnf(&arena, &[root]));
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

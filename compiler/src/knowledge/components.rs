@@ -6,8 +6,6 @@
 //! O(k) time. Groups come out in the order of their first child and keep the children's (sorted) order,
 //! so the result does not depend on any hash order.
 
-use std::collections::HashMap;
-
 use super::condition::VarSets;
 use crate::logic::{FormulaArena, FormulaId};
 
@@ -18,7 +16,7 @@ pub(super) fn components(
     children: &[FormulaId],
 ) -> Option<Vec<Vec<FormulaId>>> {
     let mut parent: Vec<usize> = (0..children.len()).collect();
-    let mut owner: HashMap<u32, usize> = HashMap::new();
+    let mut owner: rustc_hash::FxHashMap<u32, usize> = rustc_hash::FxHashMap::default();
     for (idx, child) in children.iter().enumerate() {
         for var in var_sets.of(arena, *child).iter() {
             match owner.get(var) {

@@ -17,7 +17,7 @@
 //! the context's `on_true` and `on_false`, and the padding of a suffix of `W` (what a terminal child needs)
 //! is one shared chain of products, so the circuit is linear in the diagram, not in diagram x variables.
 
-use std::collections::{HashMap, HashSet};
+use rustc_hash::FxHashMap;
 
 use super::{Compiled, Compiler, Context};
 use crate::circuit::NodeId;
@@ -58,42 +58,61 @@ impl Compiler {
             pad_suffix.push(self.builder.product([all, rest]));
         }
         pad_suffix.reverse();
-        // The nodes under the root, children first.
-        let mut pending: Vec<BddNode> = Vec::new();
-        let mut stack = vec![root];
-        let mut seen: HashSet<BddNode> = HashSet::new();
-        while let Some(node) = stack.pop() {
-            if node <= BDD_TRUE || !seen.insert(node) {
+        // The nodes under the root, children first: the manager holds this formula's diagrams only, and
+        // ids are a topological order, so one pass down the ids marks what the root reaches (no stack, no
+        // hashing), and the circuit of each node is a slot of a vector indexed by its id.
+        let n_nodes = manager.n_nodes();
+        let mut reached = vec![false; n_nodes];
+        if let Some(slot) = reached.get_mut(root as usize) {
+            *slot = true;
+        }
+        for node in (2..n_nodes).rev() {
+            if !reached.get(node).copied().unwrap_or(false) {
                 continue;
             }
-            pending.push(node);
-            let triple = manager.triple(node);
-            stack.push(triple.low);
-            stack.push(triple.high);
+            let triple = manager.triple(node as BddNode);
+            for child in [triple.low, triple.high] {
+                if let Some(slot) = reached.get_mut(child as usize) {
+                    *slot = true;
+                }
+            }
         }
-        pending.sort_unstable();
-        let mut circuit_of: HashMap<BddNode, NodeId> = HashMap::with_capacity(pending.len() + 2);
-        circuit_of.insert(BDD_FALSE, context.on_false);
-        circuit_of.insert(BDD_TRUE, context.on_true);
-        for node in pending {
+        let mut circuit_of: Vec<NodeId> = vec![context.on_false; n_nodes];
+        if let Some(slot) = circuit_of.get_mut(BDD_TRUE as usize) {
+            *slot = context.on_true;
+        }
+        for node in (2..n_nodes).filter(|node| reached.get(*node).copied().unwrap_or(false)) {
+            let node = node as BddNode;
             let triple = manager.triple(node);
             let var = VarId(triple.level);
             let here = position(&manager, node);
-            let mut children: Vec<NodeId> = Vec::with_capacity(2);
+            let mut children = [self.one; 2];
+            let mut n_children = 0;
             for (value, child) in [(1u32, triple.high), (0u32, triple.low)] {
-                let compiled = circuit_of.get(&child).copied().unwrap_or(context.on_false);
+                let compiled = circuit_of
+                    .get(child as usize)
+                    .copied()
+                    .unwrap_or(context.on_false);
                 if self.builder.is_zero(compiled) {
                     continue;
                 }
                 let padding =
                     self.pad_range(&vars, &pad_suffix, here + 1, position(&manager, child));
                 let indicator = self.builder.indicator(var, value);
-                children.push(self.builder.product([indicator, compiled, padding]));
+                if let Some(slot) = children.get_mut(n_children) {
+                    *slot = self.builder.product([indicator, compiled, padding]);
+                    n_children += 1;
+                }
             }
-            let sum = self.builder.sum(children);
-            circuit_of.insert(node, sum);
+            let sum = self.builder.sum(children.into_iter().take(n_children));
+            if let Some(slot) = circuit_of.get_mut(node as usize) {
+                *slot = sum;
+            }
         }
-        let top = circuit_of.get(&root).copied().unwrap_or(context.on_false);
+        let top = circuit_of
+            .get(root as usize)
+            .copied()
+            .unwrap_or(context.on_false);
         let padding = self.pad_range(&vars, &pad_suffix, 0, position(&manager, root));
         manager.clear_computed();
         Some(Compiled {
@@ -123,7 +142,7 @@ impl Compiler {
     /// a variable with more than two values or a diagram over the cap.
     fn diagram_of(&self, formula: FormulaId) -> Option<(BddManager, BddNode)> {
         let mut cap = NODE_ALLOWANCE;
-        let mut done: HashMap<FormulaId, BddNode> = HashMap::new();
+        let mut done: FxHashMap<FormulaId, BddNode> = FxHashMap::default();
         let mut manager = BddManager::new(usize::MAX);
         // Post-order with an explicit stack: (formula, children already pushed).
         let mut stack: Vec<(FormulaId, bool)> = vec![(formula, false)];
